@@ -1,0 +1,69 @@
+# ljump default configuration. Every constant and bound the paper uses, SI units.
+# Source: Wensing & Orin, ICRA 2014 (Tables I and III, Section III); DESIGN.md for the choices
+# the paper leaves open. Override any key with `--set dotted.key=value` or `--config FILE`.
+
+model:                      # Long Jump 3D-SLIP constants, Table I
+  m1: 58.1                  # main mass [kg] (80% of the 72.6 kg humanoid)
+  m2: 14.5                  # stance-leg mass [kg] (20%)
+  r2: 0.25                  # rest radius of m2 on the leg [m] (~1/4 of the 0.975 m leg)
+  k2: 14600.0               # m2 spring constant [N/m]
+  d2: 316227766.01683795    # m2 damper constant, 10^8.5 [N s/m]
+  c2: 2.8                   # exponent of the nonlinear spring-damper, eq (8) [-]
+  g: 9.81                   # gravity [m/s^2]
+
+robot:                      # the humanoid of models/humanoid.xml
+  hip_lateral_offset: 0.09  # |y| of each hip joint from the CoM [m]; p_hip = [0, +-0.09, 0]
+  hip_vertical_offset: 0.0  # hip above CoM in eq (12) [m]; 0: CoM at hip height (DESIGN 5)
+  extended_leg_length: 0.975  # hip-to-sole, knee straight [m]
+  thrust_leg: right         # eq (12) with phi<0 puts the foot under the CoM for the right leg
+
+thrust:                     # Table III
+  bounds:
+    theta: [0.0, 0.7853981633974483]     # touchdown angle from vertical [rad], [0, pi/4]
+    phi: [-0.7853981633974483, 0.7853981633974483]  # lateral touchdown angle [rad]
+    l_td: [0.7, 0.97]                    # touchdown leg length [m]
+    k_s: [10000.0, 100000.0]             # leg stiffness [N/m] (10-100 kN/m)
+    b_a: [-2.0, 2.0]                     # leg lengthening parameter [m/rad]
+    stance_time: [0.05, 0.6]             # stance duration search range [s] (not in the paper)
+  max_vertical_grf: 4000.0  # maximum vertical GRF [N]
+  grf_limit: spring         # which force the 4 kN bounds: spring (f_s r_z) | total (m1 a1 + m2 a2 - m g)
+  min_com_height: 0.72      # minimum CoM height during stance [m]
+  max_liftoff_leg_length: 1.0   # |p_c - p_f| at liftoff [m]
+  liftoff_lateral_velocity: 0.0 # CoM lateral velocity at liftoff [m/s] (equality)
+  min_takeoff_angle: null   # optional lower bound on the takeoff-velocity angle [rad]
+  max_takeoff_angle: null   # optional upper bound [rad]
+
+landing:                    # Section III-B: same variables and bounds as the thrust step
+  bounds:
+    theta: [0.0, 0.7853981633974483]
+    phi: [-0.7853981633974483, 0.7853981633974483]
+    l_td: [0.7, 0.97]
+    k_s: [10000.0, 100000.0]
+    b_a: [-2.0, 2.0]
+    stance_time: [0.05, 0.6]
+  max_vertical_grf: 4000.0  # [N], same signal as thrust.grf_limit
+  min_com_height: 0.72      # [m]
+  min_touchdown_leg_length: 0.85  # |p_c - p_f| at touchdown [m], lower bound
+  position_weight: 1.0      # weight of the TOF height error [1/m^2]
+  velocity_weight: 1.0      # weight of the TOF velocity error [s^2/m^2]
+
+transcription:              # DESIGN 6
+  method: collocation       # collocation | multiple_shooting
+  intervals: 30             # stance intervals
+  degree: 3                 # collocation degree
+  scheme: radau             # radau | legendre
+  substeps: 2               # RK4 substeps per shooting interval
+  graded_fraction: 0.06     # share of stance time meshed finely at touchdown (stiff damper) [-]
+  graded_intervals: 10      # intervals inside that share (0: uniform mesh)
+
+solver:                     # IPOPT
+  tol: 1.0e-8
+  constr_viol_tol: 1.0e-8
+  max_iter: 500
+  print_level: 0
+  linear_solver: mumps
+  mu_strategy: adaptive
+
+conventions:                # recorded in result.json
+  m2_touchdown_velocity: com   # com: m2 moves with the CoM at touchdown | leg
+  leg_twist: min_rotation      # how x2, y2 are chosen about r_hat at touchdown

@@ -1,0 +1,366 @@
+"""Configuration: a strict tree of frozen dataclasses loaded from YAML.
+
+``configs/default.yaml`` holds every constant and bound ljump uses, with units in comments.
+:func:`load_config` reads it (or another file), applies ``--set key=value`` overrides with
+dotted keys (``thrust.max_vertical_grf=3500``) and validates every value. Any unknown key, wrong
+type or out-of-range value raises :class:`~ljump.errors.ConfigError` naming the key, the value
+and what is allowed, before anything runs.
+
+Validation rules live next to the fields as ``metadata`` (``min``, ``max``, ``choices``,
+``unit``) for the sections defined here, and in :data:`EXTERNAL_RULES` for dataclasses owned by
+other packages (the template constants, the gait settings), so those stay free of config code.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import types
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+from ljump.errors import ConfigError
+from ljump.gait.settings import GaitSettings
+from ljump.templates.params import ModelParams
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+DEFAULT_CONFIG_PATH = REPO_ROOT / "configs" / "default.yaml"
+
+Bounds = tuple[float, float]
+
+
+def _param(default: Any, unit: str = "", *, min: float | None = None, max: float | None = None,
+           choices: tuple[Any, ...] | None = None, doc: str = "") -> Any:
+    """A dataclass field with validation metadata (``min``/``max`` inclusive)."""
+    meta = {"unit": unit, "min": min, "max": max, "choices": choices, "doc": doc}
+    if isinstance(default, (list, dict)):
+        raise TypeError("use tuples for defaults")
+    return field(default=default, metadata=meta)
+
+
+@dataclass(frozen=True)
+class RobotConfig:
+    """Geometry of the humanoid that the templates must respect (models/humanoid.xml)."""
+
+    hip_lateral_offset: float = _param(0.09, "m", min=0.0, max=0.3,
+                                       doc="|y| of each hip joint from the pelvis/CoM line")
+    hip_vertical_offset: float = _param(0.0, "m", min=-0.3, max=0.3,
+                                        doc="hip height above the CoM used in eq (12)")
+    extended_leg_length: float = _param(0.975, "m", min=0.5, max=1.5,
+                                        doc="hip-to-sole length with the knee straight")
+    thrust_leg: str = _param("right", choices=("right", "left"),
+                             doc="leg that performs the thrust step")
+
+
+@dataclass(frozen=True)
+class StepBounds:
+    """Bounds of the five step parameters x = [theta, phi, l_td, k_s, b_a] (Table III)."""
+
+    theta: Bounds = _param((0.0, math.pi / 4), "rad", min=-math.pi / 2, max=math.pi / 2)
+    phi: Bounds = _param((-math.pi / 4, math.pi / 4), "rad", min=-math.pi / 2, max=math.pi / 2)
+    l_td: Bounds = _param((0.7, 0.97), "m", min=0.1, max=1.5)
+    k_s: Bounds = _param((10e3, 100e3), "N/m", min=1.0, max=1e7)
+    b_a: Bounds = _param((-2.0, 2.0), "m/rad", min=-10.0, max=10.0)
+    stance_time: Bounds = _param((0.05, 0.6), "s", min=1e-3, max=5.0)
+
+
+@dataclass(frozen=True)
+class ThrustConfig:
+    """Thrust-step problem (paper Section III-A, Table III)."""
+
+    bounds: StepBounds = field(default_factory=StepBounds)
+    max_vertical_grf: float = _param(4000.0, "N", min=0.0, max=1e6,
+                                     doc="upper bound on the signal chosen by grf_limit")
+    grf_limit: str = _param("spring", choices=("spring", "total"),
+                            doc="spring: vertical component of the leg-spring force f_s*r_z; "
+                                "total: m1(a1z+g)+m2(a2z+g), which contains the passive peak")
+    min_com_height: float = _param(0.72, "m", min=0.0, max=2.0)
+    max_liftoff_leg_length: float = _param(1.0, "m", min=0.1, max=2.0)
+    liftoff_lateral_velocity: float = _param(0.0, "m/s", min=-5.0, max=5.0)
+    min_takeoff_angle: float | None = _param(None, "rad", min=-math.pi / 2, max=math.pi / 2,
+                                             doc="optional bound on gamma_LO (Fig. 8 study)")
+    max_takeoff_angle: float | None = _param(None, "rad", min=-math.pi / 2, max=math.pi / 2)
+
+
+@dataclass(frozen=True)
+class LandingConfig:
+    """Landing-step problem (paper Section III-B)."""
+
+    bounds: StepBounds = field(default_factory=StepBounds)
+    max_vertical_grf: float = _param(4000.0, "N", min=0.0, max=1e6)
+    min_com_height: float = _param(0.72, "m", min=0.0, max=2.0)
+    min_touchdown_leg_length: float = _param(0.85, "m", min=0.1, max=2.0)
+    position_weight: float = _param(1.0, "1/m^2", min=0.0, max=1e6,
+                                    doc="weight of the TOF height error in the objective")
+    velocity_weight: float = _param(1.0, "s^2/m^2", min=0.0, max=1e6,
+                                    doc="weight of the TOF velocity error in the objective")
+
+
+@dataclass(frozen=True)
+class TranscriptionConfig:
+    """How each stance phase becomes NLP variables (DESIGN section 6)."""
+
+    method: str = _param("collocation", choices=("collocation", "multiple_shooting"))
+    intervals: int = _param(30, "", min=4, max=1000)
+    degree: int = _param(3, "", min=1, max=9, doc="collocation polynomial degree")
+    scheme: str = _param("radau", choices=("radau", "legendre"))
+    substeps: int = _param(2, "", min=1, max=50, doc="RK4 substeps per shooting interval")
+    graded_fraction: float = _param(0.06, "", min=0.0, max=0.9,
+                                    doc="fraction of the stance time covered by the fine mesh")
+    graded_intervals: int = _param(10, "", min=0, max=500,
+                                   doc="intervals in the fine start-of-stance mesh (0: uniform)")
+
+
+@dataclass(frozen=True)
+class SolverConfig:
+    """IPOPT options shared by every NLP."""
+
+    tol: float = _param(1e-8, "", min=1e-14, max=1e-2)
+    constr_viol_tol: float = _param(1e-8, "", min=1e-14, max=1e-2)
+    max_iter: int = _param(500, "", min=1, max=100000)
+    print_level: int = _param(0, "", min=0, max=12)
+    linear_solver: str = _param("mumps", choices=("mumps", "ma27", "ma57", "spral"))
+    mu_strategy: str = _param("adaptive", choices=("adaptive", "monotone"))
+
+
+@dataclass(frozen=True)
+class ConventionsConfig:
+    """Choices the paper leaves open; recorded in result.json (DESIGN section 8)."""
+
+    m2_touchdown_velocity: str = _param("com", choices=("com", "leg"))
+    leg_twist: str = _param("min_rotation", choices=("min_rotation", "pitch_roll"))
+
+
+@dataclass(frozen=True)
+class Config:
+    """The whole configuration tree."""
+
+    model: ModelParams = field(default_factory=ModelParams)
+    robot: RobotConfig = field(default_factory=RobotConfig)
+    gait: GaitSettings = field(default_factory=GaitSettings)
+    thrust: ThrustConfig = field(default_factory=ThrustConfig)
+    landing: LandingConfig = field(default_factory=LandingConfig)
+    transcription: TranscriptionConfig = field(default_factory=TranscriptionConfig)
+    solver: SolverConfig = field(default_factory=SolverConfig)
+    conventions: ConventionsConfig = field(default_factory=ConventionsConfig)
+
+
+# Rules for dataclasses defined outside this module: dotted key -> (min, max, unit).
+EXTERNAL_RULES: dict[str, tuple[float | None, float | None, str]] = {
+    "model.m1": (1e-6, 1e4, "kg"),
+    "model.m2": (1e-6, 1e4, "kg"),
+    "model.r2": (0.0, 2.0, "m"),
+    "model.k2": (0.0, 1e9, "N/m"),
+    "model.d2": (0.0, 1e12, "N s/m"),
+    "model.c2": (0.0, 10.0, ""),
+    "model.g": (0.0, 100.0, "m/s^2"),
+    "model.damper_epsilon": (1e-12, 1e-2, "m"),
+}
+
+
+def _field_rules(cls: type, f: dataclasses.Field, key: str) -> dict[str, Any]:
+    meta = dict(f.metadata)
+    if key in EXTERNAL_RULES:
+        lo, hi, unit = EXTERNAL_RULES[key]
+        meta.update(min=lo, max=hi, unit=unit)
+    return meta
+
+
+def _allowed_text(meta: Mapping[str, Any], type_name: str) -> str:
+    unit = f" {meta['unit']}" if meta.get("unit") else ""
+    if meta.get("choices"):
+        return "one of " + ", ".join(repr(c) for c in meta["choices"])
+    lo, hi = meta.get("min"), meta.get("max")
+    if lo is not None and hi is not None:
+        return f"a {type_name} in [{lo:g}, {hi:g}]{unit}"
+    if lo is not None:
+        return f"a {type_name} >= {lo:g}{unit}"
+    if hi is not None:
+        return f"a {type_name} <= {hi:g}{unit}"
+    return f"a {type_name}{unit}"
+
+
+def _coerce_scalar(value: Any, target: type, key: str, meta: Mapping[str, Any]) -> Any:
+    type_name = {float: "number", int: "integer", str: "string", bool: "boolean"}[target]
+
+    def fail() -> ConfigError:
+        return ConfigError(f"{key}={value!r} is not allowed: expected {_allowed_text(meta, type_name)}")
+
+    if target is bool:
+        if not isinstance(value, bool):
+            raise fail()
+        return value
+    if target is str:
+        if not isinstance(value, str):
+            raise fail()
+        out: Any = value
+    elif target is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            if isinstance(value, float) and value.is_integer():
+                value = int(value)
+            else:
+                raise fail()
+        out = int(value)
+    else:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise fail()
+        out = float(value)
+        if not math.isfinite(out):
+            raise fail()
+    choices = meta.get("choices")
+    if choices and out not in choices:
+        raise fail()
+    lo, hi = meta.get("min"), meta.get("max")
+    if target in (int, float) and ((lo is not None and out < lo) or (hi is not None and out > hi)):
+        raise fail()
+    return out
+
+
+def _coerce(value: Any, annotation: Any, key: str, meta: Mapping[str, Any]) -> Any:
+    """Check ``value`` against a field's type annotation and rules; return the typed value."""
+    origin = typing.get_origin(annotation)
+    args = typing.get_args(annotation)
+    if origin in (typing.Union, types.UnionType):
+        non_none = [a for a in args if a is not type(None)]
+        if value is None and type(None) in args:
+            return None
+        return _coerce(value, non_none[0], key, meta)
+    if origin is tuple:
+        items = args
+        if not isinstance(value, (list, tuple)) or len(value) != len(items):
+            raise ConfigError(
+                f"{key}={value!r} is not allowed: expected a list of {len(items)} "
+                f"{_allowed_text(meta, 'number')[2:]}")
+        out = tuple(_coerce_scalar(v, t, key, meta) for v, t in zip(value, items))
+        if len(out) == 2 and all(isinstance(v, float) for v in out) and out[0] > out[1]:
+            raise ConfigError(f"{key}={list(value)!r} is not allowed: lower bound exceeds upper bound")
+        return out
+    if annotation in (float, int, str, bool):
+        return _coerce_scalar(value, annotation, key, meta)
+    raise TypeError(f"unsupported config annotation {annotation!r} at {key}")
+
+
+def _build(cls: type, data: Mapping[str, Any], prefix: str) -> Any:
+    """Build dataclass ``cls`` from defaults updated by the mapping ``data`` (strict)."""
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"{prefix or 'config'}={data!r} is not allowed: expected a mapping of keys")
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
+    unknown = sorted(set(data) - set(fields))
+    if unknown:
+        key = f"{prefix}.{unknown[0]}" if prefix else str(unknown[0])
+        raise ConfigError(f"unknown key {key!r}: allowed keys at {prefix or 'top level'} are "
+                          + ", ".join(sorted(fields)))
+    kwargs: dict[str, Any] = {}
+    for name, f in fields.items():
+        key = f"{prefix}.{name}" if prefix else name
+        annotation = hints[name]
+        if dataclasses.is_dataclass(annotation):
+            kwargs[name] = _build(annotation, data.get(name, {}) or {}, key)
+        elif name in data:
+            kwargs[name] = _coerce(data[name], annotation, key, _field_rules(cls, f, key))
+    try:
+        return cls(**kwargs)
+    except (ValueError, TypeError) as exc:  # a dataclass's own __post_init__ check
+        if isinstance(exc, ConfigError):
+            raise
+        raise ConfigError(f"{prefix or 'config'}: {exc}") from None
+
+
+def _set_dotted(tree: dict[str, Any], key: str, value: Any) -> None:
+    parts = key.split(".")
+    node = tree
+    for part in parts[:-1]:
+        child = node.setdefault(part, {})
+        if not isinstance(child, dict):
+            raise ConfigError(f"unknown key {key!r}: {part!r} is not a section")
+        node = child
+    node[parts[-1]] = value
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """Split ``"a.b=value"`` into the dotted key and a YAML-parsed value."""
+    key, sep, raw = text.partition("=")
+    key = key.strip()
+    if not sep or not key:
+        raise ConfigError(f"--set {text!r} is not allowed: expected KEY=VALUE with a dotted key, "
+                          "e.g. thrust.max_vertical_grf=3500")
+    try:
+        value = yaml.safe_load(raw) if raw.strip() else None
+    except yaml.YAMLError:
+        value = raw
+    return key, value
+
+
+def read_yaml(path: str | Path) -> dict[str, Any]:
+    """Read a YAML mapping; a missing or malformed file is a ConfigError."""
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except OSError as exc:
+        raise ConfigError(f"config={str(p)!r} cannot be read: {exc.strerror}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        line = getattr(getattr(exc, "problem_mark", None), "line", None)
+        where = f" (line {line + 1})" if line is not None else ""
+        raise ConfigError(f"config={str(p)!r} is not valid YAML{where}") from None
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"config={str(p)!r} is not allowed: expected a YAML mapping at top level")
+    return data
+
+
+def config_from_dict(data: Mapping[str, Any]) -> Config:
+    """Build and validate a :class:`Config` from a nested mapping (missing keys keep defaults)."""
+    return _build(Config, data, "")
+
+
+def load_config(path: str | Path | None = None, overrides: list[str] | tuple[str, ...] = (),
+                extra: Mapping[str, Any] | None = None) -> Config:
+    """Load ``path`` (default ``configs/default.yaml``), then ``extra`` and ``overrides`` on top.
+
+    ``overrides`` are ``"dotted.key=value"`` strings (values parsed as YAML scalars/lists);
+    ``extra`` maps dotted keys to values (used by sweeps).
+    """
+    base = DEFAULT_CONFIG_PATH if path is None else Path(path)
+    data = read_yaml(base) if base.exists() or path is not None else {}
+    for key, value in (extra or {}).items():
+        _set_dotted(data, key, value)
+    for text in overrides:
+        _set_dotted(data, *parse_override(text))
+    return config_from_dict(data)
+
+
+def to_dict(config: Any) -> dict[str, Any]:
+    """The config as plain nested dicts/lists (for result.json and sweeps)."""
+    out = dataclasses.asdict(config)
+
+    def listify(node: Any) -> Any:
+        if isinstance(node, dict):
+            return {k: listify(v) for k, v in node.items()}
+        if isinstance(node, tuple):
+            return [listify(v) for v in node]
+        return node
+
+    return listify(out)
+
+
+def known_keys(cls: type = Config, prefix: str = "") -> list[str]:
+    """Every dotted leaf key of the config tree (for error messages and sweep validation)."""
+    keys: list[str] = []
+    hints = typing.get_type_hints(cls)
+    for f in dataclasses.fields(cls):
+        if not f.init:
+            continue
+        key = f"{prefix}.{f.name}" if prefix else f.name
+        if dataclasses.is_dataclass(hints[f.name]):
+            keys.extend(known_keys(hints[f.name], key))
+        else:
+            keys.append(key)
+    return keys
