@@ -1,0 +1,1 @@
+"""Generic NLP layer: a named-term problem builder and phase transcriptions (no long-jump logic)."""
