@@ -1,0 +1,261 @@
+"""The whole-body QP: a pure builder (:func:`build_qp`) and a warm-started ProxSuite backend.
+
+Decision vector ``x = [q̈ (nv); f (3 k per active contact, world axes)]``. With ``S`` selecting the
+actuated rows (all but the 6 floating-base rows) the problem is
+
+    min  ½ xᵀ H x + gᵀ x                       (sum of task least-squares terms + regularisation)
+    s.t. M_b q̈ + h_b = J_c,bᵀ f                (unactuated floating-base dynamics, 6 rows)
+         J_foot q̈ + J̇_foot v = -Kd v_foot      (rigid stance feet, 6 rows per contact)
+         friction pyramids, unilateral and total normal force bounds
+         -τ_max <= M_a q̈ + h_a - J_c,aᵀ f <= τ_max    (torque limits; τ follows from x)
+
+so the torques never appear as unknowns, and any solution satisfies
+``M q̈ + h = Sᵀ τ + J_cᵀ f`` exactly by construction of τ.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ljump.control.contacts import ContactSet, FootContact
+from ljump.control.state import RobotState
+from ljump.control.tasks import LeastSquaresTerm, Task
+from ljump.errors import ConfigError
+
+_LOG = logging.getLogger(__name__)
+
+N_BASE = 6  # floating-base dofs (unactuated rows of the dynamics)
+
+
+@dataclass(frozen=True, eq=False)
+class QpProblem:
+    """A dense QP ``min ½xᵀHx + gᵀx, Ax = b, l <= Cx <= u`` and how to read its solution.
+
+    Attributes:
+        H, g, A, b, C, l, u: the QP data (ProxSuite's names).
+        nv: number of joint accelerations at the head of ``x``.
+        contact_names: active contacts, in force-slot order.
+        force_slices: per contact, its slice of ``x``.
+        torque_matrix, torque_offset: ``τ = torque_matrix @ x + torque_offset`` (actuated rows).
+        terms: the task least-squares terms that make up the cost (for reports).
+    """
+
+    H: np.ndarray
+    g: np.ndarray
+    A: np.ndarray
+    b: np.ndarray
+    C: np.ndarray
+    l: np.ndarray  # noqa: E741 - ProxSuite's name
+    u: np.ndarray
+    nv: int
+    contact_names: tuple[str, ...]
+    force_slices: tuple[slice, ...]
+    torque_matrix: np.ndarray
+    torque_offset: np.ndarray
+    terms: tuple[LeastSquaresTerm, ...] = field(default=())
+
+    @property
+    def n(self) -> int:
+        """Number of decision variables."""
+        return int(self.H.shape[0])
+
+    @property
+    def dims(self) -> tuple[int, int, int]:
+        """``(n, n_eq, n_in)``: when these change the solver must be re-initialised."""
+        return self.n, int(self.A.shape[0]), int(self.C.shape[0])
+
+    def accelerations(self, x: np.ndarray) -> np.ndarray:
+        """Joint accelerations q̈ from a solution [rad/s², base: m/s² local], shape (nv,)."""
+        return np.asarray(x[: self.nv])
+
+    def forces(self, x: np.ndarray) -> dict[str, np.ndarray]:
+        """Per contact, its point forces in world axes [N], shape (k, 3)."""
+        return {n: np.asarray(x[s]).reshape(-1, 3) for n, s in zip(self.contact_names, self.force_slices)}
+
+    def torques(self, x: np.ndarray) -> np.ndarray:
+        """Actuated joint torques [N m] implied by the solution, shape (nv - 6,)."""
+        return self.torque_matrix @ x + self.torque_offset
+
+
+def build_qp(
+    state: RobotState,
+    tasks: Iterable[Task],
+    contacts: ContactSet | Sequence[FootContact],
+    *,
+    torque_limits: np.ndarray,
+    acceleration_regularization: float = 1e-6,
+    force_regularization: float = 1e-6,
+) -> QpProblem:
+    """Assemble the whole-body QP at ``state`` (pure: no solver state, no side effects).
+
+    Args:
+        state: kinematics and dynamics of this tick.
+        tasks: weighted tasks summed into the cost.
+        contacts: the active contacts (their order fixes the force slots).
+        torque_limits: |τ| bound per actuated dof [N m], shape (nv - 6,), in Pinocchio v order.
+        acceleration_regularization, force_regularization: small diagonal weights that make H
+            positive definite [1/(rad/s²)², 1/N²].
+    """
+    nv = state.nv
+    na = nv - N_BASE
+    limits = np.asarray(torque_limits, dtype=float)
+    if limits.shape != (na,):
+        raise ConfigError(f"torque_limits must have shape ({na},), got {limits.shape}")
+    contact_list = list(contacts)
+    nf = sum(c.n_forces for c in contact_list)
+    n = nv + nf
+
+    # Cost: sum_t ||W^½ (J q̈ - b)||² expands to ½ xᵀ (2 JᵀWJ) x - (2 JᵀWb)ᵀ x.
+    H = np.zeros((n, n))
+    g = np.zeros(n)
+    terms = tuple(t.least_squares(state) for t in tasks)
+    for term in terms:
+        wj = term.matrix * term.weights[:, None]
+        H[:nv, :nv] += 2.0 * term.matrix.T @ wj
+        g[:nv] -= 2.0 * wj.T @ term.target
+    H[np.arange(nv), np.arange(nv)] += 2.0 * acceleration_regularization
+    H[np.arange(nv, n), np.arange(nv, n)] += 2.0 * force_regularization
+
+    # Contact force Jacobian over all active points (3 nf_points, nv).
+    jc = np.zeros((nf, nv))
+    slices: list[slice] = []
+    offset = 0
+    for c in contact_list:
+        sl = slice(nv + offset, nv + offset + c.n_forces)
+        jc[offset : offset + c.n_forces] = c.force_jacobian(state)
+        slices.append(sl)
+        offset += c.n_forces
+
+    M, h = state.mass_matrix, state.nonlinear
+    dyn = np.hstack([M, -jc.T])  # M q̈ - J_cᵀ f = S ᵀτ - h
+
+    eq_rows = [dyn[:N_BASE]]
+    eq_rhs = [-h[:N_BASE]]
+    for c in contact_list:
+        jac, rhs = c.motion_constraint(state)
+        row = np.zeros((jac.shape[0], n))
+        row[:, :nv] = jac
+        eq_rows.append(row)
+        eq_rhs.append(rhs)
+    A = np.vstack(eq_rows)
+    b = np.concatenate(eq_rhs)
+
+    torque_matrix = dyn[N_BASE:]
+    torque_offset = h[N_BASE:].copy()
+    in_rows = [torque_matrix]
+    lower = [-limits - torque_offset]
+    upper = [limits - torque_offset]
+    for c, sl in zip(contact_list, slices):
+        fc = c.friction_constraints()
+        row = np.zeros((fc.matrix.shape[0], n))
+        row[:, sl] = fc.matrix
+        in_rows.append(row)
+        lower.append(fc.lower)
+        upper.append(fc.upper)
+    C = np.vstack(in_rows)
+
+    return QpProblem(
+        H=H,
+        g=g,
+        A=A,
+        b=b,
+        C=C,
+        l=np.concatenate(lower),
+        u=np.concatenate(upper),
+        nv=nv,
+        contact_names=tuple(c.name for c in contact_list),
+        force_slices=tuple(slices),
+        torque_matrix=torque_matrix,
+        torque_offset=torque_offset,
+        terms=terms,
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class QpSolution:
+    """Outcome of one QP solve.
+
+    Attributes:
+        ok: the solver reported success and the solution is finite.
+        status: ProxSuite status name (e.g. ``"PROXQP_SOLVED"``).
+        x: primal solution (may be garbage when not ``ok``).
+        iterations: solver iterations.
+        reinitialized: the QP object was (re)initialised for new dimensions this call.
+    """
+
+    ok: bool
+    status: str
+    x: np.ndarray
+    iterations: int
+    reinitialized: bool
+
+
+class QpSolver:
+    """One ``proxsuite.proxqp.dense.QP`` reused across ticks and warm-started from the last solution.
+
+    The object is rebuilt only when ``(n, n_eq, n_in)`` change (a contact switch); otherwise the
+    matrices are passed with ``update`` and the previous primal/dual solution seeds the solve.
+
+    Args:
+        eps_abs: absolute tolerance of the primal/dual residuals.
+        max_iter: iteration cap; a capped solve is reported as not ``ok``.
+    """
+
+    def __init__(self, *, eps_abs: float = 1e-6, max_iter: int = 200) -> None:
+        from proxsuite import proxqp  # heavy import kept local to the backend
+
+        self._proxqp = proxqp
+        self._eps_abs = eps_abs
+        self._max_iter = max_iter
+        self._qp: object | None = None
+        self._dims: tuple[int, int, int] | None = None
+        self.solves = 0
+        self.failures = 0
+
+    def _new_qp(self, dims: tuple[int, int, int]) -> object:
+        qp = self._proxqp.dense.QP(*dims)
+        qp.settings.eps_abs = self._eps_abs
+        qp.settings.eps_rel = 0.0
+        qp.settings.max_iter = self._max_iter
+        qp.settings.verbose = False
+        qp.settings.initial_guess = self._proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+        return qp
+
+    def solve(self, problem: QpProblem) -> QpSolution:
+        """Solve ``problem``; never raises on solver failure (returns ``ok=False``)."""
+        dims = problem.dims
+        reinit = dims != self._dims or self._qp is None
+        args = (problem.H, problem.g, problem.A, problem.b, problem.C, problem.l, problem.u)
+        # ProxSuite wants finite bounds; a large number acts as infinity.
+        big = 1e20
+        l_in = np.clip(problem.l, -big, big)
+        u_in = np.clip(problem.u, -big, big)
+        args = (*args[:5], l_in, u_in)
+        self.solves += 1
+        try:
+            if reinit:
+                self._qp = self._new_qp(dims)
+                self._qp.init(*args)  # type: ignore[attr-defined]
+                self._dims = dims
+            else:
+                self._qp.update(*args)  # type: ignore[attr-defined]
+            self._qp.solve()  # type: ignore[attr-defined]
+            res = self._qp.results  # type: ignore[attr-defined]
+            status = res.info.status
+            x = np.array(res.x)
+            iterations = int(res.info.iter)
+        except (RuntimeError, ValueError) as exc:  # ProxSuite raises these on malformed data
+            _LOG.warning("QP solver raised: %s", exc)
+            self._dims = None  # force a clean re-init next time
+            self.failures += 1
+            return QpSolution(False, f"exception: {exc}", np.full(problem.n, np.nan), 0, reinit)
+        name = getattr(status, "name", str(status))
+        ok = status == self._proxqp.QPSolverOutput.PROXQP_SOLVED and bool(np.all(np.isfinite(x)))
+        if not ok:
+            self.failures += 1
+            self._dims = None  # a failed iterate is a bad warm start
+        return QpSolution(ok, name, x, iterations, reinit)
