@@ -17,14 +17,15 @@ class ModelParams:
     m1: float = 58.1  # main mass carried by the SLIP spring [kg]
     m2: float = 14.5  # stance-leg (foot-plant) mass [kg]
     r2: float = 0.25  # radius of m2's rest point on the leg, measured from the foot [m]
-    k2: float = 14.6e3  # stiffness coefficient of m2's nonlinear spring-damper [N/m per m^c2]
-    d2: float = 10**8.5  # damping coefficient of m2's nonlinear spring-damper [N s/m per m^c2]
+    k2: float = 14.6e3  # m2 spring, force k2 p |p|^c2 [N/m^(1+c2)] (paper: "kN/m")
+    d2: float = 10**8.5  # m2 damper, force d2 p' |p|^c2 [N s/m^(1+c2)]
     c2: float = 2.8  # exponent of the nonlinear spring-damper |p'_2|^c2 [-]
     g: float = 9.81  # gravity magnitude, acting along -z [m/s^2]
-    # Smoothing length of |p'|^c2 (see long_jump._smooth_abs_pow): the exact form has a NaN
-    # Hessian at p' = 0, the touchdown state. 1e-6 m is ~1e-4 of the ~1 cm deflections of m2
-    # in stance; tests show GRF peak and liftoff state change < 1e-3 relative vs 1e-7 m.
-    damper_epsilon: float = 1e-6  # [m]
+    # Smoothing length of |p'|^c2 (see long_jump.smooth_abs_pow): the exact form has a NaN
+    # Hessian at p' = 0, the touchdown state. m2's deflections in stance are ~1 cm, so 1e-5 m
+    # changes the GRF peak and liftoff state by < 1e-6 relative (tested against 1e-6 m)
+    # while keeping the third derivatives near p' = 0 moderate for Newton-type solvers.
+    damper_epsilon: float = 1e-5  # [m]
 
     def __post_init__(self) -> None:
         for name in ("m1", "m2", "g", "damper_epsilon"):
