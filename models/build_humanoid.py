@@ -1,0 +1,428 @@
+"""Generate ``models/humanoid.xml``, the ljump humanoid, from anthropometric tables.
+
+Run ``python models/build_humanoid.py`` to rewrite the MJCF next to this script. The XML is
+committed too, so nothing needs this script at run time; it exists so the inertial numbers can
+be traced back to their source and re-derived (the XML keeps the derivation in its comments).
+
+Conventions of the generated model (SI units, radians):
+
+* world frame: x forward (running direction), y left, z up; the zero configuration is the
+  upright stance with straight legs, feet flat and soles on z = 0.
+* every hinge axis is a positive unit axis (+x roll, +y pitch, +z yaw): positive hip/ankle
+  pitch swings the distal segment backward (hip extension, ankle plantarflexion), positive
+  knee is flexion, negative elbow is flexion.
+* names are unique across bodies, joints and sites (Pinocchio puts them all in one frame list):
+  the sole-centre sites are ``right_foot``/``left_foot`` and the foot bodies ``*_foot_link``;
+  ``pelvis`` and ``torso`` are bodies.
+* every body that carries a joint has its inertia given explicitly (``inertiafromgeom=false``):
+  visual geoms carry no mass, so MuJoCo and Pinocchio read exactly the same inertias.
+
+Only numpy and the standard library are used.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+TOTAL_MASS = 72.6  # [kg], the humanoid of Wensing & Orin (ICRA 2014)
+
+# de Leva (1996), "Adjustments to Zatsiorsky-Seluyanov's segment inertia parameters",
+# J. Biomech. 29(9), male values: mass fraction of body mass, CoM position as a fraction of the
+# segment length from the proximal end, radii of gyration as a fraction of segment length about
+# the sagittal (x, antero-posterior), transverse (y, medio-lateral) and longitudinal (z) axes.
+DE_LEVA_MALE: dict[str, tuple[float, float, float, float, float]] = {
+    #            mass    com     r_xx   r_yy   r_zz
+    "head": (0.0694, 0.5002, 0.303, 0.315, 0.261),  # vertex -> cervicale
+    "trunk": (0.4346, 0.5138, 0.328, 0.306, 0.169),  # cervicale -> mid-hip
+    "upper_arm": (0.0271, 0.5772, 0.285, 0.269, 0.158),
+    "forearm": (0.0162, 0.4574, 0.276, 0.265, 0.121),
+    "hand": (0.0061, 0.7900, 0.628, 0.513, 0.401),
+    "thigh": (0.1416, 0.4095, 0.329, 0.329, 0.149),
+    "shank": (0.0433, 0.4395, 0.251, 0.246, 0.102),
+    "foot": (0.0137, 0.4415, 0.257, 0.245, 0.124),  # heel -> toe tip
+}
+# Lower-trunk sub-segment (omphalion -> mid-hip) of the same paper, used to split the trunk
+# into pelvis and torso: mass fraction of body mass, CoM from omphalion, radii (x, y, z),
+# reference length [m].
+LOWER_TRUNK = (0.1117, 0.6115, 0.615, 0.551, 0.587, 0.1457)
+
+# Segment lengths of this robot [m] (not de Leva's: the legs are set by the template).
+THIGH = 0.44  # hip centre -> knee centre
+SHANK = 0.44  # knee centre -> ankle centre
+ANKLE_HEIGHT = 0.095  # ankle centre -> sole; hip-to-sole = 0.44 + 0.44 + 0.095 = 0.975
+FOOT_BACK = 0.07  # heel behind the ankle axis
+FOOT_FRONT = 0.17  # toe tip ahead of the ankle axis
+FOOT_WIDTH = 0.10
+HIP_Y = 0.09  # lateral hip offset p_hip = [0, +-0.09, 0]
+WAIST_Z = 0.145  # waist joints above the hip line (~ omphalion)
+TRUNK_LEN = 0.60  # mid-hip -> cervicale
+SHOULDER_Z = 0.41  # shoulder joint centre above the waist
+SHOULDER_Y = 0.19
+UPPER_ARM = 0.28
+FOREARM = 0.27
+HAND = 0.086
+HEAD_LEN = 0.243  # cervicale -> vertex
+
+LINK_MASS = {"hip": 0.2, "ankle": 0.1, "shoulder": 0.1, "waist": 0.3}  # [kg] joint links
+LINK_RADIUS = 0.04  # [m] small solid sphere used for the inertia of a joint link
+ARMATURE = 0.01  # [kg m^2] reflected rotor inertia, identical in MuJoCo and Pinocchio
+
+# Torque limits [N m]; the reasoning is written into the XML comment ``TORQUE_NOTE``.
+TORQUE = {
+    "hip_yaw": 150.0,
+    "hip_roll": 400.0,
+    "hip_pitch": 600.0,
+    "knee": 700.0,
+    "ankle_pitch": 450.0,
+    "ankle_roll": 200.0,
+    "waist_yaw": 150.0,
+    "waist_roll": 300.0,
+    "waist_pitch": 300.0,
+    "shoulder_pitch": 120.0,
+    "shoulder_roll": 120.0,
+    "elbow": 80.0,
+}
+
+TORQUE_NOTE = """
+  Torque limits (motor ctrlrange = joint actuatorfrcrange, gear 1, N m). Design load: a 4 kN
+  vertical ground reaction force (about 5.6 body weights, the peak of the template's thrust
+  step) with the knee bent 25-30 deg.
+  * knee: thigh = shank = 0.44 m, knee flexion 30 deg puts the knee 0.44 sin(15 deg) = 0.114 m
+    off the hip-ankle line; with the force along that line tau = 4000 * 0.114 = 455 N m
+    (25 deg: 0.44 sin(12.5 deg) = 0.095 m -> 381 N m). The force points at the CoM, not the hip,
+    and lies ahead of or behind the ankle, adding ~0.03-0.05 m of lever: 4000 * 0.16 = 640 N m.
+    Limit 700 N m.
+  * hip pitch: force line passing up to 0.12-0.15 m from the hip (CoM above and ahead of the
+    hip, leg angled at touchdown): 4000 * 0.14 = 560 N m. Limit 600 N m.
+  * ankle pitch: centre of pressure up to 0.10 m ahead of the ankle (forefoot) or 0.07 m behind
+    it: 4000 * 0.10 = 400 N m. Limit 450 N m.
+  * hip roll: the CoM is 0.09 m medial of the stance hip: 4000 * 0.09 = 360 N m. Limit 400 N m.
+  * ankle roll: CoP up to 0.05 m lateral of the ankle: 4000 * 0.05 = 200 N m. Limit 200 N m.
+  * hip yaw: only free-moment and swing-leg yaw, ~0.1 of the roll load: limit 150 N m.
+  * waist: torso+head 28.5 kg with its CoM 0.23 m above the waist, 3 g of tangential
+    acceleration: 28.5 * 30 * 0.23 = 197 N m -> pitch/roll 300 N m, yaw 150 N m.
+  * arms (1.9 + 1.6 kg, swung at ~15 rad/s^2 peak): 120 N m shoulder, 80 N m elbow, generous.
+"""
+
+
+@dataclass(frozen=True)
+class Inertial:
+    """Mass [kg], CoM in the body frame [m] and principal inertia about the CoM [kg m^2]."""
+
+    mass: float
+    com: tuple[float, float, float]
+    diag: tuple[float, float, float]
+
+
+def segment(name: str, length: float, direction: float = -1.0, mass: float | None = None,
+            origin: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> Inertial:
+    """de Leva segment of ``length`` [m] hanging from ``origin`` along ``direction`` * z."""
+    frac, com, rx, ry, rz = DE_LEVA_MALE[name]
+    m = TOTAL_MASS * frac if mass is None else mass
+    c = (origin[0], origin[1], origin[2] + direction * com * length)
+    return Inertial(m, c, (m * (rx * length) ** 2, m * (ry * length) ** 2, m * (rz * length) ** 2))
+
+
+def combine(parts: list[Inertial]) -> Inertial:
+    """Rigidly combine inertials (parallel-axis theorem); the result must stay diagonal."""
+    m = sum(p.mass for p in parts)
+    c = sum(p.mass * np.array(p.com) for p in parts) / m
+    inertia = np.zeros((3, 3))
+    for p in parts:
+        d = np.array(p.com) - c
+        inertia += np.diag(p.diag) + p.mass * (d @ d * np.eye(3) - np.outer(d, d))
+    off = inertia - np.diag(np.diag(inertia))
+    if np.abs(off).max() > 1e-12:
+        raise ValueError("combined inertia is not diagonal in the body frame")
+    return Inertial(m, tuple(c), tuple(np.diag(inertia)))
+
+
+def link(mass: float) -> Inertial:
+    """Joint link (actuator housing) as a solid sphere of radius LINK_RADIUS at the joint."""
+    i = 0.4 * mass * LINK_RADIUS**2
+    return Inertial(mass, (0.0, 0.0, 0.0), (i, i, i))
+
+
+def fmt(v: tuple[float, ...] | list[float]) -> str:
+    return " ".join(f"{x:.6g}" for x in v)
+
+
+def inertial_xml(inert: Inertial) -> str:
+    return f'<inertial pos="{fmt(inert.com)}" mass="{inert.mass:.6g}" diaginertia="{fmt(inert.diag)}"/>'
+
+
+class Writer:
+    """Tiny indented XML writer (string based, so comments stay where they are written)."""
+
+    def __init__(self) -> None:
+        self.lines: list[str] = []
+        self.depth = 0
+
+    def line(self, text: str) -> None:
+        self.lines.append("  " * self.depth + text)
+
+    def open(self, text: str) -> None:
+        self.line(text)
+        self.depth += 1
+
+    def close(self, tag: str) -> None:
+        self.depth -= 1
+        self.line(f"</{tag}>")
+
+
+VIS = 'contype="0" conaffinity="0" group="1"'
+
+
+def joint(w: Writer, name: str, axis: str, lo: float, hi: float, torque: float,
+          joints: list[tuple[str, float]]) -> None:
+    w.line(
+        f'<joint name="{name}" type="hinge" axis="{axis}" range="{lo:.4g} {hi:.4g}" '
+        f'armature="{ARMATURE}" damping="0" frictionloss="0" '
+        f'actuatorfrcrange="{-torque:.6g} {torque:.6g}"/>'
+    )
+    joints.append((name, torque))
+
+
+def build() -> tuple[str, dict[str, float]]:
+    """Return the MJCF text and a table of segment masses [kg]."""
+    m_thigh = TOTAL_MASS * DE_LEVA_MALE["thigh"][0]
+    m_foot = TOTAL_MASS * DE_LEVA_MALE["foot"][0]
+    m_uarm = TOTAL_MASS * DE_LEVA_MALE["upper_arm"][0]
+
+    # Trunk split: the pelvis is the lower-trunk sub-segment; the torso (mid + upper trunk)
+    # takes the rest of the trunk mass, with its CoM placed so that pelvis + torso reproduce the
+    # whole-trunk CoM of the table, and its inertia is what remains of the whole-trunk inertia.
+    lt_frac, lt_com, lrx, lry, lrz, lt_len = LOWER_TRUNK
+    trunk_frac, trunk_com, trx, try_, trz = DE_LEVA_MALE["trunk"]
+    m_trunk = TOTAL_MASS * trunk_frac
+    m_pelvis = TOTAL_MASS * lt_frac
+    z_pelvis = (1.0 - lt_com) * lt_len  # CoM above the hip line
+    pelvis = Inertial(m_pelvis, (0.0, 0.0, z_pelvis),
+                      (m_pelvis * (lrx * lt_len) ** 2, m_pelvis * (lry * lt_len) ** 2,
+                       m_pelvis * (lrz * lt_len) ** 2))
+    z_trunk = (1.0 - trunk_com) * TRUNK_LEN
+    m_torso_total = m_trunk - m_pelvis
+    z_torso = (m_trunk * z_trunk - m_pelvis * z_pelvis) / m_torso_total
+    trunk_diag = np.array([m_trunk * (trx * TRUNK_LEN) ** 2, m_trunk * (try_ * TRUNK_LEN) ** 2,
+                           m_trunk * (trz * TRUNK_LEN) ** 2])
+    pelvis_at_trunk = np.array(pelvis.diag) + m_pelvis * (z_trunk - z_pelvis) ** 2 * np.array([1, 1, 0])
+    torso_diag = trunk_diag - pelvis_at_trunk - m_torso_total * (z_torso - z_trunk) ** 2 * np.array([1, 1, 0])
+    m_waist_links = 2 * LINK_MASS["waist"]
+    m_torso = m_torso_total - m_waist_links  # the two waist links carry part of the torso
+    torso_trunk = Inertial(m_torso, (0.0, 0.0, z_torso - WAIST_Z), tuple(torso_diag * m_torso / m_torso_total))
+    head = segment("head", HEAD_LEN, direction=-1.0, origin=(0.0, 0.0, TRUNK_LEN - WAIST_Z + HEAD_LEN))
+    torso = combine([torso_trunk, head])
+
+    upper_arm = segment("upper_arm", UPPER_ARM, mass=m_uarm - LINK_MASS["shoulder"])
+    forearm = segment("forearm", FOREARM)
+    hand = segment("hand", HAND, origin=(0.0, 0.0, -FOREARM))
+    lower_arm = combine([forearm, hand])
+    thigh = segment("thigh", THIGH, mass=m_thigh - 2 * LINK_MASS["hip"])
+    shank = segment("shank", SHANK)
+    # foot: box from heel to toe; CoM from the heel along x, at mid height of the foot block
+    frac, com, rx, ry, rz = DE_LEVA_MALE["foot"]
+    flen = FOOT_BACK + FOOT_FRONT
+    mf = m_foot - LINK_MASS["ankle"]
+    # the foot's long axis is x, so its "longitudinal" radius belongs to x and the others to y/z
+    foot = Inertial(mf, (-FOOT_BACK + com * flen, 0.0, -0.06),
+                    (mf * (rz * flen) ** 2, mf * (rx * flen) ** 2, mf * (ry * flen) ** 2))
+
+    masses = {
+        "pelvis": pelvis.mass,
+        "waist links (2)": m_waist_links,
+        "torso+head": torso.mass,
+        "upper arm (+shoulder link), each": upper_arm.mass + LINK_MASS["shoulder"],
+        "forearm+hand, each": lower_arm.mass,
+        "thigh (+2 hip links), each": thigh.mass + 2 * LINK_MASS["hip"],
+        "shank, each": shank.mass,
+        "foot (+ankle link), each": foot.mass + LINK_MASS["ankle"],
+    }
+
+    w = Writer()
+    joints: list[tuple[str, float]] = []
+    w.line("<!-- GENERATED by models/build_humanoid.py: edit that script, not this file. -->")
+    w.open('<mujoco model="ljump_humanoid">')
+    w.line("<!--")
+    w.line("  ljump humanoid: 72.6 kg, free-floating pelvis, 6-DoF legs (hip yaw, roll, pitch, knee,")
+    w.line("  ankle pitch, roll), 3-DoF waist (yaw, roll, pitch), 3-DoF arms (shoulder pitch, roll, elbow).")
+    w.line("  Frames: x forward, y left, z up; zero pose = upright, straight legs, soles on z = 0.")
+    w.line(f"  Hip centres at y = +-{HIP_Y} m in the pelvis frame (pelvis origin = mid-hip point).")
+    w.line(f"  Leg: thigh {THIGH} + shank {SHANK} + ankle-to-sole {ANKLE_HEIGHT} = "
+           f"{THIGH + SHANK + ANKLE_HEIGHT:.3f} m hip-to-sole (template: r2 ~ 0.975/4, l_TD <= 0.97).")
+    w.line("  Mass distribution: de Leva (1996) adjustments of Zatsiorsky-Seluyanov, male, scaled to")
+    w.line("  72.6 kg. Fractions of body mass used: head 0.0694, trunk 0.4346 (of which lower trunk")
+    w.line("  0.1117 -> pelvis, the rest -> torso), upper arm 0.0271, forearm 0.0162, hand 0.0061,")
+    w.line("  thigh 0.1416, shank 0.0433, foot 0.0137. CoM positions (fraction of segment length from")
+    w.line("  the proximal end): head 0.5002 (from vertex), trunk 0.5138 (from cervicale), upper arm")
+    w.line("  0.5772, forearm 0.4574, hand 0.7900, thigh 0.4095, shank 0.4395, foot 0.4415 (from heel),")
+    w.line("  lower trunk 0.6115 (from omphalion). Radii of gyration (x, y, z) as fractions of length:")
+    w.line("  head .303 .315 .261, trunk .328 .306 .169, upper arm .285 .269 .158, forearm .276 .265")
+    w.line("  .121, hand .628 .513 .401, thigh .329 .329 .149, shank .251 .246 .102, foot .257 .245 .124")
+    w.line("  (foot: long axis = x), lower trunk .615 .551 .587 (of 0.1457 m). Segment lengths are this")
+    w.line("  robot's, not the table's. Joint links (hip yaw/roll, ankle pitch, shoulder pitch, waist")
+    w.line("  yaw/roll) are small spheres whose mass is taken out of the adjacent segment, so segment")
+    w.line("  totals keep the table's fractions. Head is rigidly part of the torso body.")
+    w.line("  Segment masses [kg]: " + ", ".join(f"{k} {v:.3f}" for k, v in masses.items()) + ".")
+    w.line("  Armature: every hinge has armature = %g kg m^2 (reflected rotor inertia); Pinocchio's" % ARMATURE)
+    w.line("  MJCF parser reads it into model.armature, so both mass matrices agree. No joint damping")
+    w.line("  or friction: every torque on the robot comes from its motors.")
+    w.line("-->")
+    w.line('<compiler angle="radian" inertiafromgeom="false" autolimits="true"/>')
+    w.line("<!--")
+    w.line("  timestep 0.5 ms: foot impacts at 6 m/s with 4 kN peaks need a stiff contact; solref")
+    w.line("  time constants must stay >= 2 timesteps. implicitfast: semi-implicit in velocity-dependent")
+    w.line("  forces (Coriolis, damping), one evaluation per step, stable at this step with contact;")
+    w.line("  RK4 costs 4x per step and gains nothing across contact discontinuities.")
+    w.line("-->")
+    w.line('<option timestep="0.0005" integrator="implicitfast" gravity="0 0 -9.81" cone="pyramidal"/>')
+    w.line('<size memory="8M"/>')
+    w.open("<visual>")
+    w.line('<global offwidth="1920" offheight="1080" azimuth="90" elevation="-15"/>')
+    w.line('<quality shadowsize="4096"/>')
+    w.line('<headlight ambient="0.3 0.3 0.3" diffuse="0.5 0.5 0.5"/>')
+    w.close("visual")
+    w.open("<asset>")
+    w.line('<texture name="grid" type="2d" builtin="checker" rgb1="0.25 0.3 0.35" rgb2="0.35 0.4 0.45" width="512" height="512"/>')
+    w.line('<material name="floor" texture="grid" texrepeat="1 1" texuniform="true" reflectance="0.1"/>')
+    w.line('<material name="body" rgba="0.75 0.75 0.8 1"/>')
+    w.line('<material name="limb_r" rgba="0.8 0.35 0.3 1"/>')
+    w.line('<material name="limb_l" rgba="0.3 0.45 0.8 1"/>')
+    w.close("asset")
+
+    w.open("<worldbody>")
+    w.line('<light name="sun" directional="true" pos="0 0 5" dir="0.3 0.4 -1" diffuse="0.7 0.7 0.7" castshadow="true"/>')
+    w.line("<!--")
+    w.line("  Collision filtering: ground geoms have contype=1 (MuJoCo's default), the eight foot corner")
+    w.line("  spheres have contype=0 conaffinity=1, every other geom has contype=conaffinity=0. So only")
+    w.line("  the feet touch the ground, and nothing on the robot collides with the robot. Scenes that")
+    w.line("  add ground geoms just keep contype=1.")
+    w.line("-->")
+    w.line('<geom name="floor" type="plane" size="0 0 0.05" material="floor" contype="1" conaffinity="1" friction="1.0 0.005 0.0001"/>')
+
+    hip_height = THIGH + SHANK + ANKLE_HEIGHT
+    w.open(f'<body name="pelvis" pos="0 0 {hip_height:.6g}">')
+    w.line('<freejoint name="root"/>')
+    w.line(inertial_xml(pelvis))
+    w.line('<camera name="track" mode="trackcom" pos="0 -4.0 0.1" xyaxes="1 0 0 0 0 1" fovy="45"/>')
+    w.line(f'<geom name="pelvis_vis" type="box" size="0.09 0.14 0.07" pos="0 0 0.05" material="body" {VIS}/>')
+
+    # legs first, so v[6:18] are the leg joints (right then left), then waist and arms
+    for side, sgn, mat in (("right", -1.0, "limb_r"), ("left", 1.0, "limb_l")):
+        # roll ranges mirror: positive roll moves the foot to +y (left abduction, right adduction)
+        roll = (-0.35, 0.8) if sgn > 0 else (-0.8, 0.35)
+        ankle_roll = (-0.4, 0.4)
+        w.open(f'<body name="{side}_hip_yaw_link" pos="0 {sgn * HIP_Y:.4g} 0">')
+        w.line(f'<site name="{side}_hip" pos="0 0 0" size="0.01"/>')
+        joint(w, f"{side}_hip_yaw", "0 0 1", -0.6, 0.6, TORQUE["hip_yaw"], joints)
+        w.line(inertial_xml(link(LINK_MASS["hip"])))
+        w.open(f'<body name="{side}_hip_roll_link">')
+        joint(w, f"{side}_hip_roll", "1 0 0", roll[0], roll[1], TORQUE["hip_roll"], joints)
+        w.line(inertial_xml(link(LINK_MASS["hip"])))
+        w.open(f'<body name="{side}_thigh">')
+        joint(w, f"{side}_hip_pitch", "0 1 0", -2.1, 0.5, TORQUE["hip_pitch"], joints)
+        w.line(inertial_xml(thigh))
+        w.line(f'<geom name="{side}_thigh_vis" type="capsule" fromto="0 0 0 0 0 {-THIGH}" size="0.06" material="{mat}" {VIS}/>')
+        w.open(f'<body name="{side}_shank" pos="0 0 {-THIGH}">')
+        joint(w, f"{side}_knee", "0 1 0", 0.0, 2.45, TORQUE["knee"], joints)
+        w.line(inertial_xml(shank))
+        w.line(f'<geom name="{side}_shank_vis" type="capsule" fromto="0 0 0 0 0 {-SHANK}" size="0.045" material="{mat}" {VIS}/>')
+        w.open(f'<body name="{side}_ankle_link" pos="0 0 {-SHANK}">')
+        joint(w, f"{side}_ankle_pitch", "0 1 0", -0.6, 0.9, TORQUE["ankle_pitch"], joints)
+        w.line(inertial_xml(link(LINK_MASS["ankle"])))
+        w.open(f'<body name="{side}_foot_link">')
+        joint(w, f"{side}_ankle_roll", "1 0 0", ankle_roll[0], ankle_roll[1], TORQUE["ankle_roll"], joints)
+        w.line(inertial_xml(foot))
+        cx = 0.5 * (FOOT_FRONT - FOOT_BACK)
+        w.line(f'<site name="{side}_foot" pos="{cx:.4g} 0 {-ANKLE_HEIGHT}" size="0.01"/>')
+        w.line(f'<geom name="{side}_foot_vis" type="box" size="{0.5 * flen:.4g} {0.5 * FOOT_WIDTH:.4g} 0.03" '
+               f'pos="{cx:.4g} 0 {-ANKLE_HEIGHT + 0.03:.4g}" material="{mat}" {VIS}/>')
+        r = 0.01
+        for tag, x in (("heel", -FOOT_BACK + r), ("toe", FOOT_FRONT - r)):
+            for lr, y in (("in", -sgn * (0.5 * FOOT_WIDTH - r)), ("out", sgn * (0.5 * FOOT_WIDTH - r))):
+                w.line(
+                    f'<geom name="{side}_{tag}_{lr}" class="foot_contact" type="sphere" size="{r}" '
+                    f'pos="{x:.4g} {y:.4g} {-ANKLE_HEIGHT + r:.4g}"/>'
+                )
+        for _ in range(6):
+            w.close("body")
+    # waist: yaw -> roll -> pitch (torso)
+    w.open(f'<body name="waist_yaw_link" pos="0 0 {WAIST_Z}">')
+    joint(w, "waist_yaw", "0 0 1", -0.8, 0.8, TORQUE["waist_yaw"], joints)
+    w.line(inertial_xml(link(LINK_MASS["waist"])))
+    w.open('<body name="waist_roll_link">')
+    joint(w, "waist_roll", "1 0 0", -0.5, 0.5, TORQUE["waist_roll"], joints)
+    w.line(inertial_xml(link(LINK_MASS["waist"])))
+    w.open('<body name="torso">')
+    joint(w, "waist_pitch", "0 1 0", -0.5, 1.2, TORQUE["waist_pitch"], joints)
+    w.line(inertial_xml(torso))
+    w.line(f'<geom name="torso_vis" type="box" size="0.1 0.15 0.2" pos="0 0 0.23" material="body" {VIS}/>')
+    w.line(f'<geom name="head_vis" type="sphere" size="0.1" pos="0 0 {TRUNK_LEN - WAIST_Z + 0.13:.4g}" material="body" {VIS}/>')
+    for side, sgn, mat in (("right", -1.0, "limb_r"), ("left", 1.0, "limb_l")):
+        lo_r, hi_r = (-0.3, 2.5) if sgn > 0 else (-2.5, 0.3)
+        w.open(f'<body name="{side}_shoulder_link" pos="0 {sgn * SHOULDER_Y:.4g} {SHOULDER_Z}">')
+        joint(w, f"{side}_shoulder_pitch", "0 1 0", -3.0, 1.0, TORQUE["shoulder_pitch"], joints)
+        w.line(inertial_xml(link(LINK_MASS["shoulder"])))
+        w.open(f'<body name="{side}_upper_arm">')
+        joint(w, f"{side}_shoulder_roll", "1 0 0", lo_r, hi_r, TORQUE["shoulder_roll"], joints)
+        w.line(inertial_xml(upper_arm))
+        w.line(f'<geom name="{side}_upper_arm_vis" type="capsule" fromto="0 0 0 0 0 {-UPPER_ARM}" size="0.04" material="{mat}" {VIS}/>')
+        w.open(f'<body name="{side}_lower_arm" pos="0 0 {-UPPER_ARM}">')
+        joint(w, f"{side}_elbow", "0 1 0", -2.5, 0.0, TORQUE["elbow"], joints)
+        w.line(inertial_xml(lower_arm))
+        w.line(f'<geom name="{side}_lower_arm_vis" type="capsule" fromto="0 0 0 0 0 {-(FOREARM + HAND)}" size="0.035" material="{mat}" {VIS}/>')
+        w.close("body")
+        w.close("body")
+        w.close("body")
+    w.close("body")  # torso
+    w.close("body")  # waist roll
+    w.close("body")  # waist yaw
+
+    w.close("body")  # pelvis
+    w.close("worldbody")
+
+    w.line("<!--" + TORQUE_NOTE + "-->")
+    w.open("<actuator>")
+    for name, tau in joints:
+        w.line(f'<motor name="{name}" joint="{name}" gear="1" ctrlrange="{-tau:.6g} {tau:.6g}" forcerange="{-tau:.6g} {tau:.6g}"/>')
+    w.close("actuator")
+    w.close("mujoco")
+    text = "\n".join(w.lines) + "\n"
+    # the foot-contact default class is inserted after <compiler>: it must precede its users
+    default = (
+        "  <!--\n"
+        "    Foot contacts: 4 spheres per foot at the sole corners (radius 1 cm, bottoms on the sole).\n"
+        "    friction 1.0 (>= the template's mu); condim 3 = point contact with Coulomb friction, the\n"
+        "    same model as the controller's friction pyramids. solref (0.004 s, damping ratio 1):\n"
+        "    critically damped, time constant 8 timesteps (MuJoCo needs >= 2), stiff enough that the\n"
+        "    4 kN peaks sink the foot by millimetres; solimp 0.95-0.99 over 1 mm. solmix is large so\n"
+        "    these parameters win over whatever a scene's ground geoms use (friction: MuJoCo takes the\n"
+        "    max of the pair).\n"
+        "  -->\n"
+        "  <default>\n"
+        '    <default class="foot_contact">\n'
+        '      <geom contype="0" conaffinity="1" condim="3" friction="1.0 0.005 0.0001" solref="0.004 1" '
+        'solimp="0.95 0.99 0.001 0.5 2" solmix="1000" margin="0" group="2" rgba="0.1 0.1 0.1 1"/>\n'
+        "    </default>\n"
+        "  </default>\n"
+    )
+    marker = '<option timestep'
+    i = text.index(marker)
+    i = text.rfind("\n", 0, text.rfind("<!--", 0, i)) + 1
+    text = text[:i] + default + text[i:]
+    return text, masses
+
+
+def main() -> None:
+    text, masses = build()
+    out = Path(__file__).resolve().parent / "humanoid.xml"
+    out.write_text(text)
+    for k, v in masses.items():
+        print(f"{k:36s} {v:7.3f} kg")
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
