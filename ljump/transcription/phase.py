@@ -93,7 +93,8 @@ class Phase:
 
 def call_dynamics(fn: ca.Function, x: Any, p: Any) -> list[Any]:
     """Call a (x[, p]) function, ignoring ``p`` when it takes only the state."""
-    return list(fn(x, p)) if fn.n_in() > 1 else list(fn(x))
+    # Function.call always returns a list, also for single-output functions.
+    return list(fn.call([x, p] if fn.n_in() > 1 else [x]))
 
 
 def sx_dynamics(dynamics: ca.Function) -> ca.Function:
@@ -253,14 +254,17 @@ class DiscretePhase:
             scale=per_point(scale), kind="path",
         )
 
-    def set_state_guess(self, problem: NlpProblem, state_guess: StateGuess = None) -> None:
+    def set_state_guess(
+        self, problem: NlpProblem, state_guess: StateGuess = None, *, simulate: bool = False
+    ) -> None:
         """(Re)set the guesses of this phase's state variables.
 
-        ``state_guess`` as in :class:`Phase`; None forward-simulates the dynamics from ``x0`` at
-        the problem's current guesses (call again after changing parameter guesses).
+        ``state_guess`` as in :class:`Phase` (None: the phase's own ``state_guess``). With
+        ``simulate=True``, or when neither is given, the dynamics are forward-simulated from
+        ``x0`` at the problem's current guesses: call again after changing parameter guesses.
         """
         guess = self.phase.state_guess if state_guess is None else state_guess
-        if guess is None:
+        if simulate or guess is None:
             fn = simulate_guess(problem, self.phase)
         elif callable(guess):
             user = guess

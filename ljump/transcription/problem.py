@@ -304,8 +304,11 @@ class NlpProblem:
     it. Adding a term after a solve invalidates the cache.
     """
 
-    def __init__(self, name: str) -> None:
+    def __init__(self, name: str, *, show_eval_warnings: bool = False) -> None:
+        """``show_eval_warnings``: let CasADi print NaN/Inf evaluation warnings (IPOPT recovers
+        from such trial points by backtracking, so they are silenced by default)."""
         self.name = name
+        self.show_eval_warnings = show_eval_warnings
         self._variables: dict[str, _Variable] = {}
         self._parameters: dict[str, _Parameter] = {}
         self._constraints: dict[str, _Constraint] = {}
@@ -552,7 +555,13 @@ class NlpProblem:
                     f"{self.name}_ipopt",
                     "ipopt",
                     {"x": x, "p": p, "f": total, "g": g},
-                    {"ipopt": options, "print_time": False, "record_time": True, "error_on_fail": False},
+                    {
+                        "ipopt": options,
+                        "print_time": False,
+                        "record_time": True,
+                        "error_on_fail": False,
+                        "show_eval_warnings": self.show_eval_warnings,
+                    },
                 )
             except RuntimeError:
                 self._diagnose_free_symbols()
