@@ -66,6 +66,9 @@ FOREARM = 0.27
 HAND = 0.086
 HEAD_LEN = 0.243  # cervicale -> vertex
 
+STAND_KNEE = 0.3  # [rad] knee flexion of the "stand" keyframe
+STAND_ELBOW = -0.3  # [rad] elbow angle of the "stand" keyframe (negative = flexion)
+
 LINK_MASS = {"hip": 0.2, "ankle": 0.1, "shoulder": 0.1, "waist": 0.3}  # [kg] joint links
 LINK_RADIUS = 0.04  # [m] small solid sphere used for the inertia of a joint link
 ARMATURE = 0.01  # [kg m^2] reflected rotor inertia, identical in MuJoCo and Pinocchio
@@ -282,6 +285,7 @@ def build() -> tuple[str, dict[str, float]]:
     w.open("<visual>")
     w.line('<global offwidth="1920" offheight="1080" azimuth="90" elevation="-15"/>')
     w.line('<quality shadowsize="4096"/>')
+    w.line('<map znear="0.05" shadowclip="5"/>')  # tighter shadow frustum: no shadow acne on the floor
     w.line('<headlight ambient="0.3 0.3 0.3" diffuse="0.5 0.5 0.5"/>')
     w.close("visual")
     w.open("<asset>")
@@ -307,7 +311,7 @@ def build() -> tuple[str, dict[str, float]]:
     w.line('<freejoint name="root"/>')
     w.line(inertial_xml(pelvis))
     w.line('<camera name="track" mode="trackcom" pos="0 -4.0 0.1" xyaxes="1 0 0 0 0 1" fovy="45"/>')
-    w.line(f'<geom name="pelvis_vis" type="box" size="0.09 0.14 0.07" pos="0 0 0.05" material="body" {VIS}/>')
+    w.line(f'<geom name="pelvis_vis" type="box" size="0.09 0.14 0.08" pos="0 0 0.06" material="body" {VIS}/>')
 
     # legs first, so v[6:18] are the leg joints (right then left), then waist and arms
     for side, sgn, mat in (("right", -1.0, "limb_r"), ("left", 1.0, "limb_l")):
@@ -358,7 +362,9 @@ def build() -> tuple[str, dict[str, float]]:
     w.open('<body name="torso">')
     joint(w, "waist_pitch", "0 1 0", -0.5, 1.2, TORQUE["waist_pitch"], joints)
     w.line(inertial_xml(torso))
-    w.line(f'<geom name="torso_vis" type="box" size="0.1 0.15 0.2" pos="0 0 0.23" material="body" {VIS}/>')
+    w.line(f'<geom name="torso_vis" type="box" size="0.1 0.15 0.22" pos="0 0 0.22" material="body" {VIS}/>')
+    neck = TRUNK_LEN - WAIST_Z
+    w.line(f'<geom name="neck_vis" type="capsule" fromto="0 0 {neck - 0.02:.4g} 0 0 {neck + 0.05:.4g}" size="0.05" material="body" {VIS}/>')
     w.line(f'<geom name="head_vis" type="sphere" size="0.1" pos="0 0 {TRUNK_LEN - WAIST_Z + 0.13:.4g}" material="body" {VIS}/>')
     for side, sgn, mat in (("right", -1.0, "limb_r"), ("left", 1.0, "limb_l")):
         lo_r, hi_r = (-0.3, 2.5) if sgn > 0 else (-2.5, 0.3)
@@ -388,6 +394,20 @@ def build() -> tuple[str, dict[str, float]]:
     for name, tau in joints:
         w.line(f'<motor name="{name}" joint="{name}" gear="1" ctrlrange="{-tau:.6g} {tau:.6g}" forcerange="{-tau:.6g} {tau:.6g}"/>')
     w.close("actuator")
+    # "stand": knees bent STAND_KNEE, thigh and shank symmetric about the vertical, feet flat,
+    # soles on z = 0, elbows slightly bent. Same as ljump.sim.model.standing_qpos(model, STAND_KNEE)
+    # apart from the elbows.
+    hinge = {name: 0.0 for name, _ in joints}
+    for side in ("right", "left"):
+        hinge[f"{side}_hip_pitch"] = -0.5 * STAND_KNEE
+        hinge[f"{side}_knee"] = STAND_KNEE
+        hinge[f"{side}_ankle_pitch"] = -0.5 * STAND_KNEE
+        hinge[f"{side}_elbow"] = STAND_ELBOW
+    z = hip_height - (THIGH + SHANK) * (1.0 - np.cos(0.5 * STAND_KNEE))
+    qpos = [0.0, 0.0, z, 1.0, 0.0, 0.0, 0.0] + [hinge[name] for name, _ in joints]
+    w.open("<keyframe>")
+    w.line(f'<key name="stand" qpos="{fmt(qpos)}"/>')
+    w.close("keyframe")
     w.close("mujoco")
     text = "\n".join(w.lines) + "\n"
     # the foot-contact default class is inserted after <compiler>: it must precede its users

@@ -50,6 +50,7 @@
   <visual>
     <global offwidth="1920" offheight="1080" azimuth="90" elevation="-15"/>
     <quality shadowsize="4096"/>
+    <map znear="0.05" shadowclip="5"/>
     <headlight ambient="0.3 0.3 0.3" diffuse="0.5 0.5 0.5"/>
   </visual>
   <asset>
@@ -72,7 +73,7 @@
       <freejoint name="root"/>
       <inertial pos="0 0 0.0566044" mass="8.10942" diaginertia="0.0651117 0.0522651 0.0593178"/>
       <camera name="track" mode="trackcom" pos="0 -4.0 0.1" xyaxes="1 0 0 0 0 1" fovy="45"/>
-      <geom name="pelvis_vis" type="box" size="0.09 0.14 0.07" pos="0 0 0.05" material="body" contype="0" conaffinity="0" group="1"/>
+      <geom name="pelvis_vis" type="box" size="0.09 0.14 0.08" pos="0 0 0.06" material="body" contype="0" conaffinity="0" group="1"/>
       <body name="right_hip_yaw_link" pos="0 -0.09 0">
         <site name="right_hip" pos="0 0 0" size="0.01"/>
         <joint name="right_hip_yaw" type="hinge" axis="0 0 1" range="-0.6 0.6" armature="0.01" damping="0" frictionloss="0" actuatorfrcrange="-150 150"/>
@@ -148,7 +149,8 @@
           <body name="torso">
             <joint name="waist_pitch" type="hinge" axis="0 1 0" range="-0.5 1.2" armature="0.01" damping="0" frictionloss="0" actuatorfrcrange="-300 300"/>
             <inertial pos="0 0 0.291013" mass="27.881" diaginertia="1.06775 0.928096 0.27858"/>
-            <geom name="torso_vis" type="box" size="0.1 0.15 0.2" pos="0 0 0.23" material="body" contype="0" conaffinity="0" group="1"/>
+            <geom name="torso_vis" type="box" size="0.1 0.15 0.22" pos="0 0 0.22" material="body" contype="0" conaffinity="0" group="1"/>
+            <geom name="neck_vis" type="capsule" fromto="0 0 0.435 0 0 0.505" size="0.05" material="body" contype="0" conaffinity="0" group="1"/>
             <geom name="head_vis" type="sphere" size="0.1" pos="0 0 0.585" material="body" contype="0" conaffinity="0" group="1"/>
             <body name="right_shoulder_link" pos="0 -0.19 0.41">
               <joint name="right_shoulder_pitch" type="hinge" axis="0 1 0" range="-3 1" armature="0.01" damping="0" frictionloss="0" actuatorfrcrange="-120 120"/>
@@ -226,4 +228,7 @@
     <motor name="left_shoulder_roll" joint="left_shoulder_roll" gear="1" ctrlrange="-120 120" forcerange="-120 120"/>
     <motor name="left_elbow" joint="left_elbow" gear="1" ctrlrange="-80 80" forcerange="-80 80"/>
   </actuator>
+  <keyframe>
+    <key name="stand" qpos="0 0 0.965119 1 0 0 0 0 0 -0.15 0.3 -0.15 0 0 0 -0.15 0.3 -0.15 0 0 0 0 0 0 -0.3 0 0 -0.3"/>
+  </keyframe>
 </mujoco>

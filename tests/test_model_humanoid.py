@@ -1,0 +1,152 @@
+"""Physical properties of models/humanoid.xml and the MuJoCo loader."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from ljump.control import robot
+from ljump.errors import ConfigError
+from ljump.sim import model as simmodel
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def mj() -> tuple[mujoco.MjModel, mujoco.MjData]:
+    return simmodel.load_mujoco()
+
+
+def test_generated_xml_is_up_to_date() -> None:
+    """models/humanoid.xml is exactly what models/build_humanoid.py writes."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("build_humanoid", REPO / "models" / "build_humanoid.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # dataclasses look their module up while being created
+    try:
+        spec.loader.exec_module(module)
+    finally:
+        del sys.modules[spec.name]
+    text, _ = module.build()
+    assert text == (REPO / "models" / "humanoid.xml").read_text()
+
+
+def test_total_mass(mj) -> None:
+    m, _ = mj
+    assert float(np.sum(m.body_mass)) == pytest.approx(72.6, abs=0.01)
+
+
+def test_mass_distribution_is_human_like(mj) -> None:
+    """Legs carry ~2 x 19.8 %, the trunk+head ~50 % (de Leva male fractions)."""
+    m, _ = mj
+    total = float(np.sum(m.body_mass))
+    leg = sum(m.body_mass[m.body(f"left_{b}").id] for b in
+              ("hip_yaw_link", "hip_roll_link", "thigh", "shank", "ankle_link", "foot_link"))
+    assert leg / total == pytest.approx(0.1416 + 0.0433 + 0.0137, abs=1e-3)
+    upper = m.body_mass[m.body("torso").id] + m.body_mass[m.body("pelvis").id] + 2 * 0.3
+    assert upper / total == pytest.approx(0.4346 + 0.0694, abs=1e-3)
+
+
+def test_extended_leg_length(mj) -> None:
+    """Zero pose: hip centre to sole 0.975 m, sole on the floor, hips at y = +-0.09."""
+    m, d = mj
+    mujoco.mj_forward(m, d)
+    for side, y in (("right", -0.09), ("left", 0.09)):
+        hip = d.site_xpos[m.site(f"{side}_hip").id]
+        sole = d.site_xpos[m.site(f"{side}_foot").id]
+        assert hip[2] - sole[2] == pytest.approx(0.975, abs=0.005)
+        assert sole[2] == pytest.approx(0.0, abs=1e-9)
+        assert hip[1] - d.xpos[m.body("pelvis").id][1] == pytest.approx(y, abs=1e-9)
+        # the contact spheres' bottoms lie on the sole plane
+        for g in simmodel.FOOT_CONTACT_GEOMS[side]:
+            gid = m.geom(g).id
+            assert d.geom_xpos[gid][2] - m.geom_size[gid][0] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_standing_com_near_hip_height(mj) -> None:
+    m, d = mj
+    mujoco.mj_forward(m, d)
+    com = d.subtree_com[m.body("pelvis").id]
+    hip = d.site_xpos[m.site("left_hip").id]
+    assert 0.0 < com[2] - hip[2] < 0.15
+    assert abs(com[1]) < 1e-9
+
+
+def test_simulation_options(mj) -> None:
+    m, _ = mj
+    assert m.opt.timestep <= 1e-3
+    assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    for gid in simmodel.foot_contact_geom_ids(m):
+        assert m.geom_friction[gid][0] >= 1.0
+        assert m.geom_solref[gid][0] >= 2 * m.opt.timestep  # MuJoCo's stability rule
+    assert m.geom_friction[m.geom("floor").id][0] >= 1.0
+
+
+def test_only_feet_can_touch_the_floor(mj) -> None:
+    """contype/conaffinity: feet collide with ground geoms; nothing else collides at all."""
+    m, _ = mj
+    floor = m.geom("floor").id
+    feet = simmodel.foot_contact_geom_ids(m)
+    assert len(feet) == 8
+
+    def collides(a: int, b: int) -> bool:
+        return bool((m.geom_contype[a] & m.geom_conaffinity[b]) or (m.geom_contype[b] & m.geom_conaffinity[a]))
+
+    robot_geoms = [g for g in range(m.ngeom) if m.geom_bodyid[g] != 0]
+    for g in robot_geoms:
+        assert collides(g, floor) == (g in feet), m.geom(g).name
+        for h in robot_geoms:
+            assert not collides(g, h)
+
+
+def test_every_actuated_joint_has_a_torque_limit(mj) -> None:
+    m, _ = mj
+    assert m.nu == len(simmodel.JOINT_NAMES)
+    for a in range(m.nu):
+        assert m.actuator_ctrllimited[a] and m.actuator_forcelimited[a]
+        lo, hi = m.actuator_ctrlrange[a]
+        assert lo == -hi and hi > 0
+        assert m.actuator_gear[a][0] == 1.0
+    idx = simmodel.MjIndex.of(m)
+    assert idx.torque_limit[idx.actuator["left_knee"]] >= 600.0
+    assert idx.torque_limit[idx.actuator["left_hip_pitch"]] >= 500.0
+    assert idx.torque_limit[idx.actuator["left_ankle_pitch"]] >= 400.0
+
+
+def test_index_tables(mj) -> None:
+    m, _ = mj
+    idx = simmodel.MjIndex.of(m)
+    assert idx.root_qpos == 0 and idx.root_qvel == 0
+    assert [idx.joint_qpos[n] for n in simmodel.JOINT_NAMES] == list(range(7, m.nq))
+    assert [idx.joint_qvel[n] for n in simmodel.JOINT_NAMES] == list(range(6, m.nv))
+    assert idx.foot_sites == (m.site("right_foot").id, m.site("left_foot").id)
+
+
+def test_standing_qpos_keeps_soles_flat_on_the_floor(mj) -> None:
+    m, d = mj
+    d.qpos[:] = simmodel.standing_qpos(m, knee=0.5)
+    mujoco.mj_forward(m, d)
+    for sid in simmodel.MjIndex.of(m).foot_sites:
+        assert d.site_xpos[sid][2] == pytest.approx(0.0, abs=1e-9)
+        np.testing.assert_allclose(d.site_xmat[sid].reshape(3, 3), np.eye(3), atol=1e-9)
+    assert d.qpos[2] == pytest.approx(m.qpos0[2] - 0.88 * (1.0 - np.cos(0.25)), abs=1e-12)
+
+
+def test_missing_files_raise_config_error(tmp_path: Path) -> None:
+    with pytest.raises(ConfigError):
+        simmodel.load_mujoco(tmp_path / "nope.xml")
+    with pytest.raises(ConfigError):
+        robot.load_pinocchio(tmp_path / "nope.xml")
+
+
+def test_index_rejects_a_different_robot() -> None:
+    xml = """<mujoco><worldbody><body name="b"><freejoint name="root"/><geom size="0.1"/>
+    <body name="c"><joint name="j" type="hinge"/><geom size="0.1"/></body></body></worldbody></mujoco>"""
+    with pytest.raises(ConfigError):
+        simmodel.MjIndex.of(mujoco.MjModel.from_xml_string(xml))
