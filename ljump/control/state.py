@@ -22,6 +22,16 @@ from ljump.errors import LjumpError
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
+def frame_id(model: pin.Model, name: str) -> int:
+    """Id of frame ``name``, preferring an operational frame (an MJCF site) over a body of the
+    same name: the MJCF parser makes both for ``<site name="left_foot">`` in body ``left_foot``."""
+    if model.existFrame(name, pin.FrameType.OP_FRAME):
+        return int(model.getFrameId(name, pin.FrameType.OP_FRAME))
+    if not model.existFrame(name):
+        raise LjumpError(f"frame {name!r} does not exist in the Pinocchio model")
+    return int(model.getFrameId(name))
+
+
 @dataclass(frozen=True, eq=False)
 class FrameState:
     """Kinematics of one operational frame.
@@ -136,9 +146,7 @@ class RobotState:
         pin.updateFramePlacements(model, data)
         frames: dict[str, FrameState] = {}
         for name in frame_names:
-            if not model.existFrame(name):
-                raise LjumpError(f"frame {name!r} does not exist in the Pinocchio model")
-            fid = model.getFrameId(name)
+            fid = frame_id(model, name)
             placement = data.oMf[fid]
             jac = np.array(pin.getFrameJacobian(model, data, fid, _LWA))
             drift = pin.getFrameClassicalAcceleration(model, data, fid, _LWA)

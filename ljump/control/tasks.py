@@ -126,7 +126,8 @@ class CentroidalMomentumTask(Task):
     ``compute_error`` returns ``[p_ref - p, k_ref - k]`` (m, kg m²/s).
 
     Args:
-        weight_linear, weight_angular: row weights for the force and moment rows [1/N²], [1/(N m)²].
+        weight_linear, weight_angular: row weights of the force and moment rows, applied to the
+            rates divided by the total mass (so in 1/(m/s²)² and 1/(m²/s²)²).
         kp, kd: CoM gains [1/s²], [1/s].
         kd_angular: angular momentum regulation gain [1/s].
     """
@@ -181,6 +182,12 @@ class CentroidalMomentumTask(Task):
     def reference_rates(self) -> tuple[np.ndarray, np.ndarray]:
         # Unused by desired_acceleration (overridden); kept for the Task contract.
         return np.r_[self.com_vel_ref, self.angular_ref], np.r_[self.com_acc_ref, self.angular_rate_ref]
+
+    def least_squares(self, state: RobotState) -> LeastSquaresTerm:
+        # Weights apply to the momentum rate divided by the mass (m/s² for the linear rows), so
+        # they are comparable with the acceleration-level tasks whatever the robot's mass.
+        term = super().least_squares(state)
+        return LeastSquaresTerm(term.name, term.matrix, term.target, term.weights / state.mass**2)
 
     def desired_acceleration(self, state: RobotState) -> np.ndarray:
         m = state.mass

@@ -1,0 +1,313 @@
+"""The per-tick whole-body controller: state -> tasks from references -> QP -> joint torques.
+
+One :class:`WholeBodyController` lives for a whole run. Each tick:
+
+1. :meth:`WholeBodyController.measure` turns ``(q, v)`` (Pinocchio convention) into a
+   :class:`~ljump.control.state.RobotState` (all kinematics once);
+2. the caller (a scenario / state machine) turns time and that state into a
+   :class:`ControlReference`: CoM reference, which feet are in stance, swing-foot targets;
+3. :meth:`WholeBodyController.solve` switches contacts as objects, updates the task targets,
+   builds the QP (:func:`~ljump.control.qp.build_qp`), solves it with the one warm-started
+   :class:`~ljump.control.qp.QpSolver` and returns torques clipped to the limits.
+
+A failed QP never raises: the last good torques are replayed with a decay for a few ticks, then a
+joint PD towards the nominal posture takes over; every failure is counted and logged.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from ljump.control.contacts import ContactSet, FootContact
+from ljump.control.qp import N_BASE, QpSolver, build_qp
+from ljump.control.state import RobotState
+from ljump.control.tasks import (
+    CentroidalMomentumTask,
+    FramePoseTask,
+    OrientationTask,
+    PostureTask,
+    Task,
+    arm_swing_task,
+)
+from ljump.errors import ConfigError
+
+_LOG = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True, eq=False)
+class ControllerRobot:
+    """What the controller must know about the robot (built from the MJCF by the sim bridge).
+
+    Attributes:
+        model: Pinocchio model with a free-flyer root.
+        feet: contact name -> sole frame name (e.g. ``{"left": "left_foot", ...}``).
+        foot_points: contact name -> corner points in the sole frame [m], shape (k, 3).
+        mu: ground friction coefficient.
+        torso_frame: frame whose orientation is regulated upright.
+        torque_limits: |τ| per actuated dof [N m], Pinocchio v order, shape (nv - 6,).
+        posture_joints: joints of the posture regulariser (legs and waist).
+        arm_joints: joints of the low-weight arm-swing task.
+        q_nominal: nominal standing configuration (posture targets), shape (nq,).
+        joint_damping: passive viscous damping per dof [N m s/rad], shape (nv,) or ``None``.
+    """
+
+    model: pin.Model
+    feet: Mapping[str, str]
+    foot_points: Mapping[str, np.ndarray]
+    mu: float
+    torso_frame: str
+    torque_limits: np.ndarray
+    posture_joints: tuple[str, ...]
+    arm_joints: tuple[str, ...]
+    q_nominal: np.ndarray
+    joint_damping: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class ControllerGains:
+    """Task weights and gains (weights are relative; accelerations in m/s² or rad/s²).
+
+    The centroidal task dominates, feet next, then torso; posture and arms only shape the null
+    space, with arm weights lowest so the momentum task can use the arms (paper Section IV).
+    """
+
+    com_kp: float = 150.0  # CoM position gain [1/s²]
+    com_kd: float = 25.0  # CoM velocity gain [1/s]
+    angular_kd: float = 10.0  # angular momentum regulation [1/s]
+    weight_com: float = 10.0
+    weight_angular: float = 0.5
+    weight_flight_linear: float = 0.0  # no force is available in flight: don't ask for it
+    swing_kp: float = 400.0
+    swing_kd: float = 40.0
+    weight_swing: float = 10.0
+    torso_kp: float = 150.0
+    torso_kd: float = 25.0
+    weight_torso: float = 2.0
+    posture_kp: float = 60.0
+    posture_kd: float = 15.0
+    weight_posture: float = 0.05
+    arm_kp: float = 60.0
+    arm_kd: float = 15.0
+    weight_arm: float = 0.01
+    contact_damping: float = 20.0  # Kd of the rigid-contact rows [1/s]
+    min_normal_force: float = 5.0  # per stance foot, keeps the foot loaded [N]
+    fallback_ticks: int = 20  # ticks of decayed last-good torques before the PD fallback
+    fallback_decay: float = 0.9
+    fallback_kp: float = 200.0  # PD fallback on the actuated joints [N m/rad]
+    fallback_kd: float = 10.0  # [N m s/rad]
+
+
+@dataclass(frozen=True)
+class FootTarget:
+    """A swing-foot target: sole position [m], orientation, twist ``[v; ω]`` and its rate."""
+
+    position: np.ndarray
+    rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
+    velocity: np.ndarray = field(default_factory=lambda: np.zeros(6))
+    acceleration: np.ndarray = field(default_factory=lambda: np.zeros(6))
+
+
+@dataclass(frozen=True)
+class ControlReference:
+    """What the controller should do at one tick.
+
+    Attributes:
+        com, com_velocity, com_acceleration: CoM reference [m, m/s, m/s²], world.
+        stance: contact names of the feet in stance (rigid contacts).
+        foot_targets: targets of the swing feet (feet not in ``stance``); a swing foot without a
+            target holds its current pose.
+        angular_momentum: centroidal angular momentum target [kg m²/s] (default 0).
+        arm_targets: joint targets of the arm joints [rad] (default: nominal posture).
+    """
+
+    com: np.ndarray
+    com_velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    com_acceleration: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    stance: frozenset[str] = frozenset({"left", "right"})
+    foot_targets: Mapping[str, FootTarget] = field(default_factory=dict)
+    angular_momentum: np.ndarray | None = None
+    arm_targets: np.ndarray | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class ControlOutput:
+    """Result of one tick.
+
+    Attributes:
+        tau: actuated joint torques [N m], Pinocchio v order, clipped to the limits (nv - 6,).
+        qp_ok: the QP solved; otherwise ``tau`` is a fallback.
+        status: solver status or fallback description.
+        forces: per stance foot, point forces of the QP [N] (k, 3) (empty on failure).
+        qdd: planned joint accelerations (nv,) (NaN on failure).
+        timing_ms: wall time of the tick's parts [ms]: ``state``, ``build``, ``solve``, ``total``.
+    """
+
+    tau: np.ndarray
+    qp_ok: bool
+    status: str
+    forces: Mapping[str, np.ndarray]
+    qdd: np.ndarray
+    timing_ms: Mapping[str, float]
+
+
+class WholeBodyController:
+    """Task-space whole-body controller over a ProxSuite QP (one warm-started QP object)."""
+
+    def __init__(self, robot: ControllerRobot, gains: ControllerGains | None = None) -> None:
+        self.robot = robot
+        self.gains = gains or ControllerGains()
+        g = self.gains
+        model = robot.model
+        if robot.torque_limits.shape != (model.nv - N_BASE,):
+            raise ConfigError(f"torque_limits must have shape ({model.nv - N_BASE},)")
+        self._data = model.createData()
+        self._frames = (*robot.feet.values(), robot.torso_frame)
+        self.contacts = ContactSet()
+        self._foot_contacts = {
+            name: FootContact(
+                name,
+                frame,
+                robot.foot_points[name],
+                robot.mu,
+                min_normal_force=g.min_normal_force,
+                motion_damping=g.contact_damping,
+            )
+            for name, frame in robot.feet.items()
+        }
+        self.centroidal = CentroidalMomentumTask(
+            weight_linear=g.weight_com,
+            weight_angular=g.weight_angular,
+            kp=g.com_kp,
+            kd=g.com_kd,
+            kd_angular=g.angular_kd,
+        )
+        self.swing = {
+            name: FramePoseTask(frame, f"swing_{name}", weight=g.weight_swing, kp=g.swing_kp, kd=g.swing_kd)
+            for name, frame in robot.feet.items()
+        }
+        self.torso = OrientationTask(
+            robot.torso_frame, "torso", weight=g.weight_torso, kp=g.torso_kp, kd=g.torso_kd
+        )
+        self.posture = PostureTask(
+            model, robot.posture_joints, weight=g.weight_posture, kp=g.posture_kp, kd=g.posture_kd
+        )
+        self.posture.set_target_from_configuration(robot.q_nominal)
+        self.arms = arm_swing_task(model, robot.arm_joints, weight=g.weight_arm, kp=g.arm_kp, kd=g.arm_kd)
+        self._arm_nominal = np.asarray(robot.q_nominal)[self.arms.idx_q]
+        self.arms.set_target(self._arm_nominal)
+        self.solver = QpSolver()
+        self._last_tau: np.ndarray | None = None
+        self._failure_streak = 0
+        self.qp_failures = 0
+        self.ticks = 0
+        self._swing_hold: dict[str, FootTarget] = {}
+
+    # -- per tick ---------------------------------------------------------------------------
+
+    def measure(self, q: np.ndarray, v: np.ndarray) -> RobotState:
+        """All kinematics/dynamics of this tick (Pinocchio ``q`` (nq,), ``v`` (nv,))."""
+        return RobotState.compute(
+            self.robot.model, self._data, q, v, self._frames, joint_damping=self.robot.joint_damping
+        )
+
+    def set_stance(self, stance: Sequence[str] | frozenset[str], state: RobotState | None = None) -> None:
+        """Add/remove foot contacts so that exactly ``stance`` is active.
+
+        A foot that leaves stance gets a hold target at its current pose (if ``state`` given),
+        used until the reference supplies a swing target.
+        """
+        for name in self._foot_contacts:
+            if name in stance and name not in self.contacts:
+                self.contacts.add(self._foot_contacts[name])
+            elif name not in stance and name in self.contacts:
+                self.contacts.remove(name)
+                if state is not None:
+                    fs = state.frame(self.robot.feet[name])
+                    self._swing_hold[name] = FootTarget(fs.position.copy(), fs.rotation.copy())
+        unknown = set(stance) - set(self._foot_contacts)
+        if unknown:
+            raise ConfigError(f"unknown stance feet {sorted(unknown)}; known: {sorted(self._foot_contacts)}")
+
+    def active_tasks(self, reference: ControlReference) -> list[Task]:
+        """The tasks of this tick with their targets set from ``reference``."""
+        g = self.gains
+        in_flight = len(self.contacts) == 0
+        self.centroidal.weight[:3] = g.weight_flight_linear if in_flight else g.weight_com
+        self.centroidal.set_target(
+            reference.com, reference.com_velocity, reference.com_acceleration, reference.angular_momentum
+        )
+        tasks: list[Task] = [self.centroidal, self.torso, self.posture, self.arms]
+        for name, task in self.swing.items():
+            if name in self.contacts:
+                continue
+            target = reference.foot_targets.get(name) or self._swing_hold.get(name)
+            if target is None:
+                continue
+            task.set_target(target.position, target.rotation, target.velocity, target.acceleration)
+            tasks.append(task)
+        self.arms.set_target(self._arm_nominal if reference.arm_targets is None else reference.arm_targets)
+        return tasks
+
+    def solve(self, state: RobotState, reference: ControlReference, *, state_ms: float = 0.0) -> ControlOutput:
+        """Torques for this tick; never raises on a QP failure (see module docstring)."""
+        t0 = time.perf_counter()
+        self.ticks += 1
+        self.set_stance(reference.stance, state)
+        tasks = self.active_tasks(reference)
+        problem = build_qp(state, tasks, self.contacts, torque_limits=self.robot.torque_limits)
+        t1 = time.perf_counter()
+        sol = self.solver.solve(problem)
+        t2 = time.perf_counter()
+        limits = self.robot.torque_limits
+        if sol.ok:
+            tau = np.clip(problem.torques(sol.x), -limits, limits)
+            self._last_tau = tau
+            self._failure_streak = 0
+            out_status, forces, qdd = sol.status, problem.forces(sol.x), problem.accelerations(sol.x)
+        else:
+            tau = self.fallback_torques(state)
+            out_status, forces, qdd = f"fallback after {sol.status}", {}, np.full(state.nv, np.nan)
+        t3 = time.perf_counter()
+        timing = {
+            "state": state_ms,
+            "build": (t1 - t0) * 1e3,
+            "solve": (t2 - t1) * 1e3,
+            "total": state_ms + (t3 - t0) * 1e3,
+        }
+        return ControlOutput(tau, sol.ok, out_status, forces, qdd, timing)
+
+    def step(self, q: np.ndarray, v: np.ndarray, reference_fn: object) -> tuple[RobotState, ControlOutput]:
+        """``measure`` + ``reference_fn(state) -> ControlReference`` + ``solve``, timed."""
+        t0 = time.perf_counter()
+        state = self.measure(q, v)
+        state_ms = (time.perf_counter() - t0) * 1e3
+        reference = reference_fn(state)  # type: ignore[operator]
+        return state, self.solve(state, reference, state_ms=state_ms)
+
+    # -- failure handling -------------------------------------------------------------------
+
+    def fallback_torques(self, state: RobotState) -> np.ndarray:
+        """Torques used when the QP failed; counts and logs the failure.
+
+        For ``fallback_ticks`` consecutive failures the last good torques are replayed with a
+        geometric decay (a single bad tick should barely disturb the robot); after that, or if no
+        QP ever succeeded, a joint PD towards the nominal posture holds the robot.
+        """
+        g = self.gains
+        self.qp_failures += 1
+        self._failure_streak += 1
+        _LOG.warning("QP failed (%d in a row, %d total); using fallback torques", self._failure_streak, self.qp_failures)
+        limits = self.robot.torque_limits
+        if self._last_tau is not None and self._failure_streak <= g.fallback_ticks:
+            tau = self._last_tau * g.fallback_decay**self._failure_streak
+        else:
+            model = self.robot.model
+            q_err = pin.difference(model, state.q, self.robot.q_nominal)[N_BASE:]
+            tau = g.fallback_kp * q_err - g.fallback_kd * state.v[N_BASE:]
+        return np.clip(tau, -limits, limits)
