@@ -10,12 +10,19 @@ model:                      # Long Jump 3D-SLIP constants, Table I
   d2: 316227766.01683795    # m2 damper constant, 10^8.5 [N s/m]
   c2: 2.8                   # exponent of the nonlinear spring-damper, eq (8) [-]
   g: 9.81                   # gravity [m/s^2]
+  damper_epsilon: 1.0e-5    # smoothing length of |p2'|^c2 [m]: finite Hessian at touchdown (DESIGN 3)
 
-robot:                      # the humanoid of models/humanoid.xml
-  hip_lateral_offset: 0.09  # |y| of each hip joint from the CoM [m]; p_hip = [0, +-0.09, 0]
-  hip_vertical_offset: 0.0  # hip above CoM in eq (12) [m]; 0: CoM at hip height (DESIGN 5)
-  extended_leg_length: 0.975  # hip-to-sole, knee straight [m]
-  thrust_leg: right         # eq (12) with phi<0 puts the foot under the CoM for the right leg
+gait:                       # steady-state 3D-SLIP running gait (DESIGN 4); see ljump/gait/settings.py
+  tof_height: 0.98          # CoM height at top of flight [m]; must lie above the fold
+  l_td: 0.97                # touchdown leg length, hip to foot [m] (Table III upper bound)
+  k_s: 20000.0              # leg stiffness [N/m], the same at every speed
+  hip_lateral_offset: 0.09  # w in p_hip = [0, +-w, 0]: humanoid hip half-width [m]; CoM at hip height (DESIGN 5)
+  step_width: 0.05          # lateral distance between right and left footprints [m]
+  stance_leg: right         # leg of the stance after the reported TOF: the thrust leg (eq 12 with phi<0 puts the foot under the CoM)
+  intervals: 30             # RK4 shooting intervals over the gait stance
+  substeps: 4               # RK4 substeps per interval
+  periodicity_tol: 1.0e-9   # max |mirrored next TOF - TOF| after the adaptive re-simulation [m, m/s]
+  polish: true              # Newton-polish the NLP gait on the adaptive (Radau) step map
 
 thrust:                     # Table III
   bounds:

@@ -43,20 +43,6 @@ def _param(default: Any, unit: str = "", *, min: float | None = None, max: float
 
 
 @dataclass(frozen=True)
-class RobotConfig:
-    """Geometry of the humanoid that the templates must respect (models/humanoid.xml)."""
-
-    hip_lateral_offset: float = _param(0.09, "m", min=0.0, max=0.3,
-                                       doc="|y| of each hip joint from the pelvis/CoM line")
-    hip_vertical_offset: float = _param(0.0, "m", min=-0.3, max=0.3,
-                                        doc="hip height above the CoM used in eq (12)")
-    extended_leg_length: float = _param(0.975, "m", min=0.5, max=1.5,
-                                        doc="hip-to-sole length with the knee straight")
-    thrust_leg: str = _param("right", choices=("right", "left"),
-                             doc="leg that performs the thrust step")
-
-
-@dataclass(frozen=True)
 class StepBounds:
     """Bounds of the five step parameters x = [theta, phi, l_td, k_s, b_a] (Table III)."""
 
@@ -140,7 +126,6 @@ class Config:
     """The whole configuration tree."""
 
     model: ModelParams = field(default_factory=ModelParams)
-    robot: RobotConfig = field(default_factory=RobotConfig)
     gait: GaitSettings = field(default_factory=GaitSettings)
     thrust: ThrustConfig = field(default_factory=ThrustConfig)
     landing: LandingConfig = field(default_factory=LandingConfig)

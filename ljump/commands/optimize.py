@@ -1,18 +1,70 @@
-"""`ljump optimize`: not built yet (see the open issues)."""
+"""``ljump optimize``: gait, thrust and landing NLPs, checked, reported and saved."""
 
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
 from typing import Any
 
-from ljump.errors import LjumpError
+from ljump.errors import ConfigError
+
+TRANSCRIPTIONS = ("collocation", "multiple_shooting")
+MAX_SPEED = 12.0  # [m/s] beyond any running humanoid; the gait solver has its own limits
+
+
+def check_speed(value: float) -> float:
+    """Validate an approach speed [m/s] (ConfigError naming the key otherwise)."""
+    import math
+
+    if not (math.isfinite(value) and 0.0 < value <= MAX_SPEED):
+        raise ConfigError(f"speed={value!r} is not allowed: expected a number in "
+                          f"(0, {MAX_SPEED:g}] m/s")
+    return value
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
-    """Register the 'optimize' subcommand."""
-    return subparsers.add_parser("optimize", help="(not built yet)")
+    """Register 'optimize'."""
+    p = subparsers.add_parser("optimize", help="optimize the thrust and landing steps of a "
+                              "running long jump (paper Section III)")
+    p.add_argument("--speed", type=float, required=True, help="approach speed [m/s]")
+    p.add_argument("--out", metavar="DIR", default=None,
+                   help="write result.json, trajectory.npz and Figs 5-7 here")
+    p.add_argument("--transcription", choices=TRANSCRIPTIONS, default=None,
+                   help="override transcription.method")
+    p.add_argument("--json", action="store_true", help="print result.json instead of the table")
+    return p
 
 
 def run(args: argparse.Namespace, config: Any) -> int:
-    """Say plainly that this command does not exist yet."""
-    raise LjumpError("'ljump optimize' is not built yet")
+    """Solve, report, and (with --out) write the outputs; nothing is written on failure."""
+    check_speed(args.speed)
+    from ljump.io import to_jsonable, write_json
+    from ljump.jump.pipeline import optimize_jump
+    from ljump.jump.plan import build_plan
+    from ljump.jump.report import format_report, result_dict
+
+    result = optimize_jump(args.speed, config, transcription=args.transcription)
+    doc = result_dict(result)
+    if args.json:
+        import json
+
+        sys.stdout.write(json.dumps(to_jsonable(doc), indent=2) + "\n")
+    else:
+        sys.stdout.write(format_report(result) + "\n")
+    if args.out:
+        from ljump.plots import save_figures
+
+        out = Path(args.out)
+        plan = build_plan(result)
+        bounds = {"min_com_height": config.thrust.min_com_height,
+                  "max_liftoff_leg_length": config.thrust.max_liftoff_leg_length,
+                  "min_touchdown_leg_length": config.landing.min_touchdown_leg_length,
+                  "max_vertical_grf": config.thrust.max_vertical_grf,
+                  "grf_limit": config.thrust.grf_limit}
+        plan.to_npz(out / "trajectory.npz")
+        save_figures(plan, bounds, out)
+        write_json(out / "result.json", doc)  # last: its presence means the run completed
+        if not args.json:
+            sys.stdout.write(f"wrote {out / 'result.json'}, trajectory.npz, fig5-7 PNGs\n")
+    return 0

@@ -1,0 +1,281 @@
+"""The staged optimization of the paper: gait -> thrust -> landing -> checked result and plan.
+
+:func:`optimize_jump` is the composition root: one example of combining the pieces (gait,
+step problems, built-in terms, transcription, re-simulation, plan). Users can assemble their own
+from :mod:`ljump.jump.step` and :mod:`ljump.jump.terms`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, replace
+from typing import Any, Callable
+
+import numpy as np
+
+from ljump.errors import InfeasibleError, SolverError
+from ljump.jump.simulate import SimulatedStep, StepParameters, simulate_step
+from ljump.jump.step import StepProblem, StepSolution, StepSpec
+from ljump.jump.terms import add_landing_terms, add_thrust_terms
+
+#: Table IV of the paper (6 m/s, right thrust leg): the initial guesses of both steps.
+TABLE_IV_THRUST = StepParameters(math.radians(28.8), math.radians(-12.3), 0.89, 16.5e3, 0.16)
+TABLE_IV_LANDING = StepParameters(math.radians(24.8), math.radians(-14.4), 0.97, 14.4e3, -0.01)
+
+#: structural terms that are not physical limits (no sensitivity is reported for them).
+STRUCTURAL_TERMS = ("liftoff_spring_force", "spring_force_nonnegative", "touchdown_reachable",
+                    "liftoff_vertical_velocity")
+
+StepHook = Callable[[StepProblem], None]
+
+
+def make_transcription(cfg: Any, method: str | None = None) -> Any:
+    """The transcription strategy of a :class:`ljump.config.TranscriptionConfig`."""
+    from ljump.transcription.collocation import Collocation
+    from ljump.transcription.mesh import Mesh
+    from ljump.transcription.multiple_shooting import MultipleShooting
+
+    name = method or cfg.method
+    if cfg.graded_intervals > 0 and cfg.graded_fraction > 0:
+        mesh = Mesh.graded(cfg.intervals, cfg.graded_fraction, cfg.graded_intervals)
+    else:
+        mesh = Mesh.uniform(cfg.intervals)
+    if name == "multiple_shooting":
+        return MultipleShooting(mesh=mesh, integrator="rk4", substeps=cfg.substeps)
+    return Collocation(mesh=mesh, degree=cfg.degree, scheme=cfg.scheme)
+
+
+def ipopt_options(solver: Any) -> dict[str, Any]:
+    """IPOPT options of a :class:`ljump.config.SolverConfig`."""
+    return {"tol": solver.tol, "constr_viol_tol": solver.constr_viol_tol,
+            "max_iter": solver.max_iter, "print_level": solver.print_level,
+            "linear_solver": solver.linear_solver, "mu_strategy": solver.mu_strategy}
+
+
+def _mirror(step: StepParameters, leg: str) -> StepParameters:
+    """Table IV is for a right thrust leg; a left leg mirrors phi."""
+    return step if leg == "right" else replace(step, phi=-step.phi)
+
+
+def _other(leg: str) -> str:
+    return "left" if leg == "right" else "right"
+
+
+@dataclass(frozen=True)
+class Accuracy:
+    """NLP value vs adaptive re-simulation for one step: {name: (nlp, resimulated, rel_err)}."""
+
+    entries: dict[str, tuple[float, float, float]]
+
+    def max_error(self) -> float:
+        return max((e[2] for e in self.entries.values()), default=0.0)
+
+
+@dataclass(frozen=True)
+class JumpResult:
+    """Everything ``ljump optimize`` reports (see DESIGN section 8)."""
+
+    speed: float
+    config: Any
+    gait: Any
+    thrust: StepSolution
+    landing: StepSolution
+    thrust_sim: SimulatedStep
+    landing_sim: SimulatedStep
+    span: dict[str, float]
+    sensitivities: dict[str, float]
+    accuracy: dict[str, Accuracy]
+    tof_error: float
+    final_tof_position: np.ndarray
+    final_tof_velocity: np.ndarray
+    transcription: str
+    timings: dict[str, float] = field(default_factory=dict)
+
+
+def thrust_spec(gait: Any, config: Any) -> StepSpec:
+    """The thrust step starts at the gait's TOF before a step of the gait's stance leg."""
+    leg = config.gait.stance_leg
+    return StepSpec("thrust", tuple(gait.tof_position), tuple(gait.tof_velocity),
+                    tuple(config.gait.p_hip(leg)), config.thrust.bounds,
+                    _mirror(TABLE_IV_THRUST, leg), float(gait.touchdown_height),
+                    leg_twist=config.conventions.leg_twist,
+                    m2_touchdown_velocity=config.conventions.m2_touchdown_velocity)
+
+
+def landing_spec(apex_position: np.ndarray, apex_velocity: np.ndarray, config: Any) -> StepSpec:
+    """The landing step starts at the apex after the thrust and uses the other leg."""
+    leg = _other(config.gait.stance_leg)
+    return StepSpec("landing", tuple(map(float, apex_position)), tuple(map(float, apex_velocity)),
+                    tuple(config.gait.p_hip(leg)), config.landing.bounds,
+                    _mirror(TABLE_IV_LANDING, config.gait.stance_leg), None,
+                    leg_twist=config.conventions.leg_twist,
+                    m2_touchdown_velocity=config.conventions.m2_touchdown_velocity)
+
+
+def build_thrust(gait: Any, config: Any, transcription: Any,
+                 hooks: tuple[StepHook, ...] = ()) -> StepProblem:
+    """The thrust-step problem with its Table III terms (plus user ``hooks``)."""
+    problem = StepProblem(thrust_spec(gait, config), config.model, transcription,
+                          ipopt_options(config.solver))
+    add_thrust_terms(problem, config.thrust, float(gait.touchdown_span))
+    for hook in hooks:
+        hook(problem)
+    return problem
+
+
+def build_landing(apex_position: np.ndarray, apex_velocity: np.ndarray, gait: Any, config: Any,
+                  transcription: Any, hooks: tuple[StepHook, ...] = ()) -> StepProblem:
+    """The landing-step problem: back to the gait's TOF state."""
+    problem = StepProblem(landing_spec(apex_position, apex_velocity, config), config.model,
+                          transcription, ipopt_options(config.solver))
+    add_landing_terms(problem, config.landing, config.thrust.grf_limit,
+                      float(gait.tof_position[2]), gait.tof_velocity)
+    for hook in hooks:
+        hook(problem)
+    return problem
+
+
+def check_solution(sol: StepSolution) -> None:
+    """Raise (InfeasibleError / SolverError) with IPOPT's status and violated terms on failure."""
+    if not sol.success:
+        try:
+            sol.raise_for_status()
+        except (InfeasibleError, SolverError) as exc:
+            raise type(exc)(f"{sol.name} step: {exc}") from None
+        raise SolverError(f"{sol.name} step: IPOPT status {sol.status}")
+
+
+def resimulate(sol: StepSolution, spec: StepSpec, config: Any) -> SimulatedStep:
+    """The step re-simulated with the adaptive Radau integrator (rtol 1e-10)."""
+    return simulate_step("long_jump", spec.start_position, spec.start_velocity, sol.parameters,
+                         spec.p_hip, config.model, leg_twist=spec.leg_twist,
+                         m2_touchdown_velocity=spec.m2_touchdown_velocity)
+
+
+def _rel(a: float, b: float, floor: float) -> float:
+    return abs(a - b) / max(abs(b), floor)
+
+
+def step_accuracy(sol: StepSolution, sim: SimulatedStep, grf_limit: str) -> Accuracy:
+    """Discretization error of each reported quantity: NLP vs re-simulation (relative; for
+    quantities whose target is zero, absolute error over a typical scale)."""
+    t = sol.trajectory
+    nlp_grf = np.asarray(t["spring_grf_z"] if grf_limit == "spring" else np.asarray(t["grf"])[:, 2])
+    entries = {
+        "stance_time": (sol.stance_time, sim.stance_time, _rel(sol.stance_time, sim.stance_time, 1e-3)),
+        "liftoff_position_x": (float(sol.values["liftoff_position"][0]),
+                               float(sim.liftoff_position[0]),
+                               _rel(sol.values["liftoff_position"][0], sim.liftoff_position[0], 1.0)),
+        "liftoff_velocity_x": (float(sol.values["liftoff_velocity"][0]),
+                               float(sim.liftoff_velocity[0]),
+                               _rel(sol.values["liftoff_velocity"][0], sim.liftoff_velocity[0], 1.0)),
+        "liftoff_velocity_z": (float(sol.values["liftoff_velocity"][2]),
+                               float(sim.liftoff_velocity[2]),
+                               _rel(sol.values["liftoff_velocity"][2], sim.liftoff_velocity[2], 1.0)),
+        "liftoff_lateral_velocity": (float(sol.values["liftoff_velocity"][1]),
+                                     float(sim.liftoff_velocity[1]),
+                                     abs(sol.values["liftoff_velocity"][1] - sim.liftoff_velocity[1])
+                                     / 1.0),
+        "max_vertical_grf": (float(np.max(nlp_grf)),
+                             sim.peak_vertical_grf_spring if grf_limit == "spring"
+                             else sim.peak_vertical_grf_total,
+                             _rel(float(np.max(nlp_grf)),
+                                  sim.peak_vertical_grf_spring if grf_limit == "spring"
+                                  else sim.peak_vertical_grf_total, 1.0)),
+        # stance outputs are foot-relative and the foot is on the ground (z = 0)
+        "min_com_height": (float(np.min(np.asarray(t["com_position"])[:, 2])), sim.min_com_height,
+                           _rel(float(np.min(np.asarray(t["com_position"])[:, 2])),
+                                sim.min_com_height, 1.0)),
+        "liftoff_leg_length": (float(np.asarray(t["leg_length"])[-1]), sim.liftoff_leg_length,
+                               _rel(float(np.asarray(t["leg_length"])[-1]), sim.liftoff_leg_length, 1.0)),
+        "touchdown_leg_length": (float(np.asarray(t["leg_length"])[0]), sim.touchdown_leg_length,
+                                 _rel(float(np.asarray(t["leg_length"])[0]), sim.touchdown_leg_length, 1.0)),
+    }
+    return Accuracy(entries)
+
+
+def apex_after(sim: SimulatedStep, g: float) -> tuple[np.ndarray, np.ndarray]:
+    """Top of flight after a step's liftoff (requires a rising CoM)."""
+    from ljump.templates.flight import apex
+
+    if sim.liftoff_velocity[2] <= 0:
+        raise InfeasibleError("the CoM falls at liftoff: no top of flight after the step")
+    _, p, v = apex(sim.liftoff_position, sim.liftoff_velocity, g)
+    return np.asarray(p, dtype=float), np.asarray(v, dtype=float)
+
+
+def optimize_jump(speed: float, config: Any, *, transcription: str | None = None,
+                  gait: Any = None, thrust_hooks: tuple[StepHook, ...] = (),
+                  landing_hooks: tuple[StepHook, ...] = ()) -> JumpResult:
+    """Gait at ``speed`` [m/s], then the thrust and landing NLPs, each re-simulated.
+
+    Raises InfeasibleError / SolverError (one line: step, IPOPT status, violated terms) when a
+    step does not converge; nothing is passed off as a result.
+    """
+    from ljump.gait.running import solve_gait
+
+    timings: dict[str, float] = {}
+    start = time.perf_counter()
+    if gait is None:
+        gait = solve_gait(speed, config.gait, config.model)
+    timings["gait"] = time.perf_counter() - start
+    method = transcription or config.transcription.method
+    tr = make_transcription(config.transcription, method)
+
+    start = time.perf_counter()
+    thrust_problem = build_thrust(gait, config, tr, thrust_hooks)
+    thrust = thrust_problem.solve()
+    timings["thrust"] = time.perf_counter() - start
+    check_solution(thrust)
+    thrust_sim = resimulate(thrust, thrust_problem.spec, config)
+
+    apex_p, apex_v = apex_after(thrust_sim, config.model.g)
+    start = time.perf_counter()
+    landing_problem = build_landing(apex_p, apex_v, gait, config, tr, landing_hooks)
+    landing = landing_problem.solve()
+    timings["landing"] = time.perf_counter() - start
+    check_solution(landing)
+    landing_sim = resimulate(landing, landing_problem.spec, config)
+
+    final_p, final_v = apex_after(landing_sim, config.model.g)
+    target = np.array([gait.tof_position[2], gait.tof_velocity[0], gait.tof_velocity[1], 0.0])
+    reached = np.array([final_p[2], final_v[0], final_v[1], final_v[2]])
+    tof_error = float(np.linalg.norm(reached - target))
+
+    span = span_breakdown(thrust, thrust_sim, landing_sim, gait, config.model.g)
+    sens = {name: rep.sensitivity for name, rep in thrust.terms.items()
+            if rep.active and rep.kind in ("constraint", "bound") and name not in STRUCTURAL_TERMS}
+    accuracy = {"thrust": step_accuracy(thrust, thrust_sim, config.thrust.grf_limit),
+                "landing": step_accuracy(landing, landing_sim, config.thrust.grf_limit)}
+    span_nlp = float(thrust.terms["span"].value)
+    accuracy["thrust"].entries["span_estimate"] = (span_nlp, span["thrust_estimate"],
+                                                   _rel(span_nlp, span["thrust_estimate"], 1.0))
+    return JumpResult(speed=speed, config=config, gait=gait, thrust=thrust, landing=landing,
+                      thrust_sim=thrust_sim, landing_sim=landing_sim, span=span,
+                      sensitivities=sens, accuracy=accuracy, tof_error=tof_error,
+                      final_tof_position=final_p, final_tof_velocity=final_v,
+                      transcription=method, timings=timings)
+
+
+def span_breakdown(thrust: StepSolution, thrust_sim: SimulatedStep, landing_sim: SimulatedStep,
+                   gait: Any, g: float) -> dict[str, float]:
+    """Fig. 4 span [m], from the re-simulated steps.
+
+    takeoff: thrust foot -> CoM x at liftoff; flight: CoM x from liftoff to the landing
+    touchdown; touchdown: CoM -> landing foot at touchdown; total: footprint to footprint.
+    thrust_estimate: the thrust stage's own estimate (flight to the gait's touchdown height, the
+    gait's touchdown span), as the paper optimizes it.
+    """
+    from ljump.templates.flight import time_to_height
+
+    foot_t = thrust_sim.foot_position
+    lo_p, lo_v = thrust_sim.liftoff_position, thrust_sim.liftoff_velocity
+    takeoff = float(lo_p[0] - foot_t[0])
+    flight = float(landing_sim.touchdown_position[0] - lo_p[0])
+    touchdown = float(landing_sim.foot_position[0] - landing_sim.touchdown_position[0])
+    t_est = float(time_to_height(lo_p[2], lo_v[2], float(gait.touchdown_height), g))
+    estimate = takeoff + float(lo_v[0]) * t_est + float(gait.touchdown_span)
+    return {"takeoff": takeoff, "flight": flight, "touchdown": touchdown,
+            "total": takeoff + flight + touchdown, "thrust_estimate": estimate}
+
