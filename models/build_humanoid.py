@@ -105,8 +105,9 @@ TORQUE_NOTE = """
   * hip roll: the CoM is 0.09 m medial of the stance hip: 4000 * 0.09 = 360 N m. Limit 400 N m.
   * ankle roll: CoP up to 0.05 m lateral of the ankle: 4000 * 0.05 = 200 N m. Limit 200 N m.
   * hip yaw: only free-moment and swing-leg yaw, ~0.1 of the roll load: limit 150 N m.
-  * waist: torso+head 28.5 kg with its CoM 0.23 m above the waist, 3 g of tangential
-    acceleration: 28.5 * 30 * 0.23 = 197 N m -> pitch/roll 300 N m, yaw 150 N m.
+  * waist: torso+head {m_torso:.1f} kg with its CoM {z_torso:.2f} m above the waist, 3 g of
+    tangential acceleration: {m_torso:.1f} * 30 * {z_torso:.2f} = {tau_waist:.0f} N m -> pitch/roll
+    300 N m, yaw 150 N m.
   * arms (1.9 + 1.6 kg, swung at ~15 rad/s^2 peak): 120 N m shoulder, 80 N m elbow, generous.
 """
 
@@ -229,9 +230,10 @@ def build() -> tuple[str, dict[str, float]]:
     frac, com, rx, ry, rz = DE_LEVA_MALE["foot"]
     flen = FOOT_BACK + FOOT_FRONT
     mf = m_foot - LINK_MASS["ankle"]
-    # the foot's long axis is x, so its "longitudinal" radius belongs to x and the others to y/z
-    foot = Inertial(mf, (-FOOT_BACK + com * flen, 0.0, -0.06),
-                    (mf * (rz * flen) ** 2, mf * (rx * flen) ** 2, mf * (ry * flen) ** 2))
+    # The foot's long axis is x: its longitudinal radius (rz) goes to Ixx, the transverse
+    # (medio-lateral, pitch) radius ry to Iyy and the remaining (sagittal) radius rx to Izz.
+    foot = Inertial(mf, (-FOOT_BACK + com * flen, 0.0, -ANKLE_HEIGHT + 0.03),
+                    (mf * (rz * flen) ** 2, mf * (ry * flen) ** 2, mf * (rx * flen) ** 2))
 
     masses = {
         "pelvis": pelvis.mass,
@@ -389,7 +391,9 @@ def build() -> tuple[str, dict[str, float]]:
     w.close("body")  # pelvis
     w.close("worldbody")
 
-    w.line("<!--" + TORQUE_NOTE + "-->")
+    note = TORQUE_NOTE.format(m_torso=torso.mass, z_torso=torso.com[2],
+                              tau_waist=torso.mass * 30.0 * torso.com[2])
+    w.line("<!--" + note + "-->")
     w.open("<actuator>")
     for name, tau in joints:
         w.line(f'<motor name="{name}" joint="{name}" gear="1" ctrlrange="{-tau:.6g} {tau:.6g}" forcerange="{-tau:.6g} {tau:.6g}"/>')

@@ -94,7 +94,7 @@
                 <inertial pos="0 0 0" mass="0.1" diaginertia="6.4e-05 6.4e-05 6.4e-05"/>
                 <body name="right_foot_link">
                   <joint name="right_ankle_roll" type="hinge" axis="1 0 0" range="-0.4 0.4" armature="0.01" damping="0" frictionloss="0" actuatorfrcrange="-200 200"/>
-                  <inertial pos="0.03596 0 -0.06" mass="0.89462" diaginertia="0.000792327 0.00340351 0.00309309"/>
+                  <inertial pos="0.03596 0 -0.065" mass="0.89462" diaginertia="0.000792327 0.00309309 0.00340351"/>
                   <site name="right_foot" pos="0.05 0 -0.095" size="0.01"/>
                   <geom name="right_foot_vis" type="box" size="0.12 0.05 0.03" pos="0.05 0 -0.065" material="limb_r" contype="0" conaffinity="0" group="1"/>
                   <geom name="right_heel_in" class="foot_contact" type="sphere" size="0.01" pos="-0.06 0.04 -0.085"/>
@@ -127,7 +127,7 @@
                 <inertial pos="0 0 0" mass="0.1" diaginertia="6.4e-05 6.4e-05 6.4e-05"/>
                 <body name="left_foot_link">
                   <joint name="left_ankle_roll" type="hinge" axis="1 0 0" range="-0.4 0.4" armature="0.01" damping="0" frictionloss="0" actuatorfrcrange="-200 200"/>
-                  <inertial pos="0.03596 0 -0.06" mass="0.89462" diaginertia="0.000792327 0.00340351 0.00309309"/>
+                  <inertial pos="0.03596 0 -0.065" mass="0.89462" diaginertia="0.000792327 0.00309309 0.00340351"/>
                   <site name="left_foot" pos="0.05 0 -0.095" size="0.01"/>
                   <geom name="left_foot_vis" type="box" size="0.12 0.05 0.03" pos="0.05 0 -0.065" material="limb_l" contype="0" conaffinity="0" group="1"/>
                   <geom name="left_heel_in" class="foot_contact" type="sphere" size="0.01" pos="-0.06 -0.04 -0.085"/>
@@ -201,8 +201,9 @@
   * hip roll: the CoM is 0.09 m medial of the stance hip: 4000 * 0.09 = 360 N m. Limit 400 N m.
   * ankle roll: CoP up to 0.05 m lateral of the ankle: 4000 * 0.05 = 200 N m. Limit 200 N m.
   * hip yaw: only free-moment and swing-leg yaw, ~0.1 of the roll load: limit 150 N m.
-  * waist: torso+head 28.5 kg with its CoM 0.23 m above the waist, 3 g of tangential
-    acceleration: 28.5 * 30 * 0.23 = 197 N m -> pitch/roll 300 N m, yaw 150 N m.
+  * waist: torso+head 27.9 kg with its CoM 0.29 m above the waist, 3 g of
+    tangential acceleration: 27.9 * 30 * 0.29 = 243 N m -> pitch/roll
+    300 N m, yaw 150 N m.
   * arms (1.9 + 1.6 kg, swung at ~15 rad/s^2 peak): 120 N m shoulder, 80 N m elbow, generous.
 -->
   <actuator>

@@ -197,3 +197,18 @@ def test_stand_keyframe_is_the_same_in_both_models(models) -> None:
     expected = simmodel.standing_qpos(mm, knee=0.3)
     legs = slice(0, 7 + 12)
     np.testing.assert_allclose(qpos[legs], expected[legs], atol=1e-6)
+
+
+def test_pinocchio_joint_indices_and_stand(models) -> None:
+    mm, md, pm, pd = models
+    for name in robot.JOINT_NAMES:
+        assert robot.joint_v_index(pm, name) == mm.joint(name).dofadr[0]
+    with pytest.raises(robot.ConfigError):
+        robot.joint_v_index(pm, "tail")
+    q = robot.stand_configuration(pm)
+    pin.framesForwardKinematics(pm, pd, q)
+    for frame in robot.FOOT_FRAMES:
+        assert pd.oMf[pm.getFrameId(frame)].translation[2] == pytest.approx(0.0, abs=1e-6)
+    np.testing.assert_allclose(robot.actuator_torques(np.arange(pm.nv, dtype=float)), np.arange(6, pm.nv))
+    with pytest.raises(ValueError):
+        robot.actuator_torques(np.zeros(5))

@@ -179,3 +179,17 @@ def actuator_torques(tau: np.ndarray) -> np.ndarray:
     if tau.shape[0] != len(JOINT_NAMES):
         raise ValueError(f"expected {len(JOINT_NAMES)} or {len(JOINT_NAMES) + NV_BASE} torques, got {tau.shape[0]}")
     return tau.copy()
+
+
+def joint_v_index(model: pin.Model, name: str) -> int:
+    """Index of hinge ``name`` in ``v``/``tau`` (``q`` index is this + 1, after the quaternion)."""
+    if not model.existJointName(name):
+        raise ConfigError(f"unknown joint {name!r}; expected one of {list(JOINT_NAMES)}")
+    return int(model.joints[model.getJointId(name)].idx_v)
+
+
+def stand_configuration(model: pin.Model) -> np.ndarray:
+    """The MJCF ``stand`` keyframe as a Pinocchio ``q`` (knees bent 0.3 rad, soles on z = 0)."""
+    if "stand" not in model.referenceConfigurations:
+        raise ConfigError("the model has no 'stand' keyframe")
+    return np.array(model.referenceConfigurations["stand"], dtype=float)

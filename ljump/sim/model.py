@@ -160,3 +160,52 @@ def standing_qpos(model: mujoco.MjModel, knee: float = 0.0, height_offset: float
     drop = (thigh + shank) * (1.0 - np.cos(0.5 * knee))
     qpos[2] = model.qpos0[2] - drop + height_offset
     return qpos
+
+
+@dataclass(frozen=True, eq=False)
+class FootContact:
+    """Ground contact of one foot at one instant.
+
+    Attributes:
+        side: ``"right"`` or ``"left"``.
+        points: number of active corner contacts (0-4).
+        force: total ground reaction force on the foot in world axes [N], shape (3,).
+    """
+
+    side: str
+    points: int
+    force: np.ndarray
+
+    @property
+    def in_contact(self) -> bool:
+        """True when at least one corner sphere touches the ground."""
+        return self.points > 0
+
+
+def foot_contacts(model: mujoco.MjModel, data: mujoco.MjData, index: MjIndex) -> dict[str, FootContact]:
+    """Per-foot contact count and total ground reaction force (world axes) after a step.
+
+    MuJoCo's contact normal points from geom1 to geom2 and ``mj_contactForce`` returns the force
+    on geom2 in the contact frame, so a foot that is geom1 receives the opposite force.
+    """
+    owner = {g: side for side, gids in index.foot_geoms.items() for g in gids}
+    force = {side: np.zeros(3) for side in index.foot_geoms}
+    points = {side: 0 for side in index.foot_geoms}
+    local = np.zeros(6)
+    for i in range(data.ncon):
+        c = data.contact[i]
+        g1, g2 = int(c.geom1), int(c.geom2)
+        side = owner.get(g2, owner.get(g1))
+        if side is None:
+            continue
+        mujoco.mj_contactForce(model, data, i, local)
+        world = c.frame.reshape(3, 3).T @ local[:3]
+        force[side] += world if g2 in owner else -world
+        points[side] += 1
+    return {side: FootContact(side, points[side], force[side]) for side in index.foot_geoms}
+
+
+def non_foot_contacts(model: mujoco.MjModel, data: mujoco.MjData) -> int:
+    """Number of active contacts that involve no foot corner sphere (should always be 0)."""
+    feet = foot_contact_geom_ids(model)
+    return sum(1 for c in data.contact[: data.ncon] if int(c.geom1) not in feet and int(c.geom2) not in feet)
