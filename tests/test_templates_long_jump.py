@@ -284,3 +284,27 @@ def test_passive_grf_peak_of_fig2() -> None:
     e_grf = ext.outputs_at(early_t)["grf"][:, 2]
     assert np.all(np.diff(e_grf) > 0.0)
     assert peak_output(ext, "grf", 2)[0] > 0.03
+
+
+def test_hessian_of_full_touchdown_chain_is_finite() -> None:
+    # The NLP differentiates TOF -> flight -> touchdown map -> stance dynamics twice.
+    z = ca.SX.sym("z", 5)  # theta, phi, l_td, k_s, b_a
+    td = tof_to_touchdown(ca.DM(TOF_P), ca.DM(TOF_V), z[0], z[1], z[2], ca.DM([0, -0.09, 0]))
+    x0, geom = touchdown_state("long_jump", td["p_c"], td["v_c"], td["p_f"], PARAMS)
+    p = stance_parameters("long_jump", geom, z[3], z[4])
+    out = long_jump_stance(PARAMS)(x=x0, p=p)
+    obj = ca.sum1(out["xdot"]) + out["grf"][2]
+    hess = ca.Function("hz", [z], [ca.hessian(obj, z)[0]])
+    h = np.array(hess([THETA, np.radians(-12.3), L_TD, K_S, B_A]))
+    assert np.all(np.isfinite(h)) and np.any(h != 0.0)
+
+
+def test_registry() -> None:
+    from ljump.errors import ConfigError
+    from ljump.templates.registry import param_names, state_names, stance_function
+
+    assert stance_function("long_jump", PARAMS).name() == "long_jump_stance"
+    assert state_names("slip3d")[0] == "x" and len(state_names("long_jump")) == 14
+    assert param_names("leg_extension") == ("k_s", "b_a", "r0", "theta_c0")
+    with pytest.raises(ConfigError):
+        stance_function("slip2d", PARAMS)

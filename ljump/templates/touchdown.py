@@ -33,8 +33,8 @@ from ljump.templates._backend import ArrayLike, is_symbolic, to_casadi, to_outpu
 from ljump.templates.flight import flight_state, time_to_height
 from ljump.templates.params import ModelParams
 from ljump.templates.quat import quat_multiply, quat_to_rotation
+from ljump.templates.registry import MODELS
 
-MODELS: tuple[str, ...] = ("slip3d", "leg_extension", "long_jump")
 LEG_TWISTS: tuple[str, ...] = ("min_rotation", "pitch_roll")
 M2_TOUCHDOWN_VELOCITIES: tuple[str, ...] = ("com", "leg")
 
