@@ -71,3 +71,14 @@ def test_dense_state_matches_steps() -> None:
     sim = simulate_stance(slip3d_stance(PARAMS), [0, 0, R0, 0.5, 0, -V0], [K_S, R0])
     np.testing.assert_allclose(sim.state_at(sim.t[1:-1]), sim.x[1:-1], atol=1e-10)
     np.testing.assert_allclose(sim.state_at(sim.t_liftoff), sim.x_liftoff, atol=1e-10)
+
+
+def test_mx_stance_function_is_accepted() -> None:
+    import casadi as ca
+
+    sx = slip3d_stance(PARAMS)
+    x, p = ca.MX.sym("x", 6), ca.MX.sym("p", 2)
+    mx = ca.Function("mx_stance", [x, p], sx.call([x, p]), ["x", "p"], sx.name_out())
+    a = simulate_stance(sx, [0, 0, R0, 0, 0, -V0], [K_S, R0])
+    b = simulate_stance(mx, [0, 0, R0, 0, 0, -V0], [K_S, R0])
+    assert b.t_liftoff == pytest.approx(a.t_liftoff, abs=1e-12)
