@@ -19,9 +19,11 @@ from ljump.sim import model as simmodel
 N_SAMPLES = 10
 RTOL = 1e-6
 
+Models = tuple[mujoco.MjModel, mujoco.MjData, pin.Model, pin.Data]
+
 
 @pytest.fixture(scope="module")
-def models() -> tuple[mujoco.MjModel, mujoco.MjData, pin.Model, pin.Data]:
+def models() -> Models:
     mm, md = simmodel.load_mujoco()
     pm, pd = robot.load_pinocchio()
     return mm, md, pm, pd
@@ -54,7 +56,7 @@ def mj_forward(mm: mujoco.MjModel, md: mujoco.MjData, qpos: np.ndarray, qvel: np
     mujoco.mj_forward(mm, md)
 
 
-def test_joint_order_and_names_match(models) -> None:
+def test_joint_order_and_names_match(models: Models) -> None:
     mm, _, pm, _ = models
     mj_names = [mm.joint(j).name for j in range(mm.njnt)]
     assert mj_names == list(pm.names[1:])
@@ -63,7 +65,7 @@ def test_joint_order_and_names_match(models) -> None:
     assert pm.nq == mm.nq and pm.nv == mm.nv
 
 
-def test_conversion_round_trip(models) -> None:
+def test_conversion_round_trip(models: Models) -> None:
     mm, _, _, _ = models
     for qpos, qvel in states(mm):
         q, v = robot.mujoco_to_pinocchio(qpos, qvel)
@@ -73,7 +75,7 @@ def test_conversion_round_trip(models) -> None:
         assert q[6] == pytest.approx(qpos[3])  # scalar part moves from first to last
 
 
-def test_velocity_convention_by_finite_differences(models) -> None:
+def test_velocity_convention_by_finite_differences(models: Models) -> None:
     """Integrating qvel in MuJoCo and the converted v in Pinocchio gives the same pose."""
     mm, _, pm, _ = models
     dt = 1e-6
@@ -90,7 +92,7 @@ def test_velocity_convention_by_finite_differences(models) -> None:
         np.testing.assert_allclose((qpos_next[:3] - qpos[:3]) / dt, qvel[:3], atol=1e-5)
 
 
-def test_mass_matrix_agrees(models) -> None:
+def test_mass_matrix_agrees(models: Models) -> None:
     mm, md, pm, pd = models
     worst = 0.0
     for qpos, qvel in states(mm):
@@ -105,7 +107,7 @@ def test_mass_matrix_agrees(models) -> None:
     assert worst < RTOL
 
 
-def test_armature_is_in_both_models(models) -> None:
+def test_armature_is_in_both_models(models: Models) -> None:
     mm, _, pm, _ = models
     np.testing.assert_allclose(pm.armature[6:], mm.dof_armature[6:])
     assert np.all(mm.dof_armature[6:] > 0.0)
@@ -113,7 +115,7 @@ def test_armature_is_in_both_models(models) -> None:
     np.testing.assert_allclose(pm.damping, 0.0)
 
 
-def test_bias_forces_agree(models) -> None:
+def test_bias_forces_agree(models: Models) -> None:
     """rnea(q, v, 0) = T^T (qfrc_bias + M_mj Tdot v) with Tdot v = [R (omega x v_lin); 0]."""
     mm, md, pm, pd = models
     worst = 0.0
@@ -131,7 +133,7 @@ def test_bias_forces_agree(models) -> None:
     assert worst < RTOL
 
 
-def test_forward_dynamics_agree(models) -> None:
+def test_forward_dynamics_agree(models: Models) -> None:
     """MuJoCo qacc under random torques (robot in the air) equals Pinocchio's aba."""
     mm, md, pm, pd = models
     rng = np.random.default_rng(3)
@@ -149,7 +151,7 @@ def test_forward_dynamics_agree(models) -> None:
         assert rel_err(a_mj, a_pin) < RTOL
 
 
-def test_center_of_mass_agrees(models) -> None:
+def test_center_of_mass_agrees(models: Models) -> None:
     mm, md, pm, pd = models
     for qpos, qvel in states(mm):
         mj_forward(mm, md, qpos, qvel)
@@ -159,7 +161,7 @@ def test_center_of_mass_agrees(models) -> None:
 
 
 @pytest.mark.parametrize("site", ["right_foot", "left_foot", "right_hip", "left_hip"])
-def test_frame_poses_and_jacobians_agree(models, site: str) -> None:
+def test_frame_poses_and_jacobians_agree(models: Models, site: str) -> None:
     """mj_jacSite (world axes, w.r.t. qvel) = Pinocchio LOCAL_WORLD_ALIGNED Jacobian T^-1."""
     mm, md, pm, pd = models
     sid = mm.site(site).id
@@ -180,7 +182,7 @@ def test_frame_poses_and_jacobians_agree(models, site: str) -> None:
         np.testing.assert_allclose(pd.oMf[fid].rotation, md.site_xmat[sid].reshape(3, 3), atol=1e-9)
 
 
-def test_torque_limits_agree(models) -> None:
+def test_torque_limits_agree(models: Models) -> None:
     mm, _, pm, _ = models
     limits = robot.torque_limits(pm)
     assert np.all(np.isfinite(limits)) and np.all(limits > 0)
@@ -189,7 +191,7 @@ def test_torque_limits_agree(models) -> None:
     np.testing.assert_allclose(simmodel.MjIndex.of(mm).torque_limit, limits)
 
 
-def test_stand_keyframe_is_the_same_in_both_models(models) -> None:
+def test_stand_keyframe_is_the_same_in_both_models(models: Models) -> None:
     mm, _, pm, _ = models
     qpos = mm.key("stand").qpos.copy()
     q, _ = robot.mujoco_to_pinocchio(qpos, np.zeros(mm.nv))
@@ -199,7 +201,7 @@ def test_stand_keyframe_is_the_same_in_both_models(models) -> None:
     np.testing.assert_allclose(qpos[legs], expected[legs], atol=1e-6)
 
 
-def test_pinocchio_joint_indices_and_stand(models) -> None:
+def test_pinocchio_joint_indices_and_stand(models: Models) -> None:
     mm, md, pm, pd = models
     for name in robot.JOINT_NAMES:
         assert robot.joint_v_index(pm, name) == mm.joint(name).dofadr[0]

@@ -15,9 +15,11 @@ from ljump.sim import model as simmodel
 
 REPO = Path(__file__).resolve().parents[1]
 
+Mj = tuple[mujoco.MjModel, mujoco.MjData]
+
 
 @pytest.fixture(scope="module")
-def mj() -> tuple[mujoco.MjModel, mujoco.MjData]:
+def mj() -> Mj:
     return simmodel.load_mujoco()
 
 
@@ -37,12 +39,12 @@ def test_generated_xml_is_up_to_date() -> None:
     assert text == (REPO / "models" / "humanoid.xml").read_text()
 
 
-def test_total_mass(mj) -> None:
+def test_total_mass(mj: Mj) -> None:
     m, _ = mj
     assert float(np.sum(m.body_mass)) == pytest.approx(72.6, abs=0.01)
 
 
-def test_mass_distribution_is_human_like(mj) -> None:
+def test_mass_distribution_is_human_like(mj: Mj) -> None:
     """Legs carry ~2 x 19.8 %, the trunk+head ~50 % (de Leva male fractions)."""
     m, _ = mj
     total = float(np.sum(m.body_mass))
@@ -53,9 +55,10 @@ def test_mass_distribution_is_human_like(mj) -> None:
     assert upper / total == pytest.approx(0.4346 + 0.0694, abs=1e-3)
 
 
-def test_extended_leg_length(mj) -> None:
+def test_extended_leg_length(mj: Mj) -> None:
     """Zero pose: hip centre to sole 0.975 m, sole on the floor, hips at y = +-0.09."""
     m, d = mj
+    mujoco.mj_resetData(m, d)
     mujoco.mj_forward(m, d)
     for side, y in (("right", -0.09), ("left", 0.09)):
         hip = d.site_xpos[m.site(f"{side}_hip").id]
@@ -69,8 +72,9 @@ def test_extended_leg_length(mj) -> None:
             assert d.geom_xpos[gid][2] - m.geom_size[gid][0] == pytest.approx(0.0, abs=1e-9)
 
 
-def test_standing_com_near_hip_height(mj) -> None:
+def test_standing_com_near_hip_height(mj: Mj) -> None:
     m, d = mj
+    mujoco.mj_resetData(m, d)
     mujoco.mj_forward(m, d)
     com = d.subtree_com[m.body("pelvis").id]
     hip = d.site_xpos[m.site("left_hip").id]
@@ -78,7 +82,7 @@ def test_standing_com_near_hip_height(mj) -> None:
     assert abs(com[1]) < 1e-9
 
 
-def test_simulation_options(mj) -> None:
+def test_simulation_options(mj: Mj) -> None:
     m, _ = mj
     assert m.opt.timestep <= 1e-3
     assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
@@ -88,7 +92,7 @@ def test_simulation_options(mj) -> None:
     assert m.geom_friction[m.geom("floor").id][0] >= 1.0
 
 
-def test_only_feet_can_touch_the_floor(mj) -> None:
+def test_only_feet_can_touch_the_floor(mj: Mj) -> None:
     """contype/conaffinity: feet collide with ground geoms; nothing else collides at all."""
     m, _ = mj
     floor = m.geom("floor").id
@@ -105,7 +109,7 @@ def test_only_feet_can_touch_the_floor(mj) -> None:
             assert not collides(g, h)
 
 
-def test_every_actuated_joint_has_a_torque_limit(mj) -> None:
+def test_every_actuated_joint_has_a_torque_limit(mj: Mj) -> None:
     m, _ = mj
     assert m.nu == len(simmodel.JOINT_NAMES)
     for a in range(m.nu):
@@ -119,7 +123,7 @@ def test_every_actuated_joint_has_a_torque_limit(mj) -> None:
     assert idx.torque_limit[idx.actuator["left_ankle_pitch"]] >= 400.0
 
 
-def test_index_tables(mj) -> None:
+def test_index_tables(mj: Mj) -> None:
     m, _ = mj
     idx = simmodel.MjIndex.of(m)
     assert idx.root_qpos == 0 and idx.root_qvel == 0
@@ -128,7 +132,7 @@ def test_index_tables(mj) -> None:
     assert idx.foot_sites == (m.site("right_foot").id, m.site("left_foot").id)
 
 
-def test_standing_qpos_keeps_soles_flat_on_the_floor(mj) -> None:
+def test_standing_qpos_keeps_soles_flat_on_the_floor(mj: Mj) -> None:
     m, d = mj
     d.qpos[:] = simmodel.standing_qpos(m, knee=0.5)
     mujoco.mj_forward(m, d)
