@@ -291,6 +291,7 @@ def build() -> tuple[str, dict[str, float]]:
     w.line('<headlight ambient="0.3 0.3 0.3" diffuse="0.5 0.5 0.5"/>')
     w.close("visual")
     w.open("<asset>")
+    w.line('<texture name="sky" type="skybox" builtin="gradient" rgb1="0.55 0.7 0.9" rgb2="0.1 0.12 0.18" width="512" height="512"/>')
     w.line('<texture name="grid" type="2d" builtin="checker" rgb1="0.25 0.3 0.35" rgb2="0.35 0.4 0.45" width="512" height="512"/>')
     w.line('<material name="floor" texture="grid" texrepeat="1 1" texuniform="true" reflectance="0.1"/>')
     w.line('<material name="body" rgba="0.75 0.75 0.8 1"/>')

@@ -54,6 +54,7 @@
     <headlight ambient="0.3 0.3 0.3" diffuse="0.5 0.5 0.5"/>
   </visual>
   <asset>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.55 0.7 0.9" rgb2="0.1 0.12 0.18" width="512" height="512"/>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.25 0.3 0.35" rgb2="0.35 0.4 0.45" width="512" height="512"/>
     <material name="floor" texture="grid" texrepeat="1 1" texuniform="true" reflectance="0.1"/>
     <material name="body" rgba="0.75 0.75 0.8 1"/>
