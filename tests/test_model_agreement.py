@@ -214,3 +214,21 @@ def test_pinocchio_joint_indices_and_stand(models: Models) -> None:
     np.testing.assert_allclose(robot.actuator_torques(np.arange(pm.nv, dtype=float)), np.arange(6, pm.nv))
     with pytest.raises(ValueError):
         robot.actuator_torques(np.zeros(5))
+
+
+def test_sole_corners_are_the_contact_sphere_bottoms(models: Models) -> None:
+    """robot.SOLE_CORNERS (sole frame) = the lowest points of MuJoCo's corner spheres."""
+    mm, md, _, _ = models
+    mujoco.mj_resetData(mm, md)
+    mujoco.mj_forward(mm, md)
+    for side in ("right", "left"):
+        site = mm.site(f"{side}_foot").id
+        rot = md.site_xmat[site].reshape(3, 3)
+        bottoms = []
+        for name in simmodel.FOOT_CONTACT_GEOMS[side]:
+            g = mm.geom(name).id
+            low = md.geom_xpos[g] - np.array([0.0, 0.0, mm.geom_size[g][0]])
+            bottoms.append(rot.T @ (low - md.site_xpos[site]))
+        got = sorted(tuple(np.round(b, 9)) for b in bottoms)
+        want = sorted(tuple(np.round(c, 9)) for c in np.array(robot.SOLE_CORNERS))
+        np.testing.assert_allclose(got, want, atol=1e-9)

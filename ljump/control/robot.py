@@ -46,6 +46,13 @@ JOINT_NAMES: tuple[str, ...] = (
 ROOT_JOINT = "root"
 FOOT_FRAMES: tuple[str, str] = ("right_foot", "left_foot")
 """Sole-centre operational frames (MJCF sites): origin mid-sole, axes of the foot."""
+SOLE_HALF_LENGTH = 0.11  # [m] sole-frame x of the toe/heel contact points (+-)
+SOLE_HALF_WIDTH = 0.04  # [m] sole-frame y of the inner/outer contact points (+-)
+SOLE_CORNERS: tuple[tuple[float, float, float], ...] = tuple(
+    (sx * SOLE_HALF_LENGTH, sy * SOLE_HALF_WIDTH, 0.0) for sx in (-1.0, 1.0) for sy in (-1.0, 1.0)
+)
+"""Where the four corner spheres touch flat ground, in the sole frame (``right_foot`` /
+``left_foot``) [m]: the support rectangle for friction pyramids and centre-of-pressure limits."""
 PELVIS_FRAME = "pelvis"
 TORSO_FRAME = "torso"
 
