@@ -60,6 +60,10 @@ PHI_BOUNDS = (-math.pi / 4, math.pi / 4)
 STANCE_TIME_BOUNDS = (0.02, 0.6)
 # Smallest TOF-to-touchdown drop [m] the NLP may use (keeps sqrt(2 g drop) differentiable).
 MIN_DROP = 1e-5
+# IPOPT endings that mean "no periodic orbit here" rather than a numerical failure.
+_INFEASIBLE_STATUSES: frozenset[str] = frozenset({
+    "Infeasible_Problem_Detected", "Restoration_Failed", "Local_Infeasibility",
+    "Search_Direction_Becomes_Too_Small"})
 
 # The JSON keys of DESIGN section 8 (`gait` object), in contract order.
 CONTRACT_KEYS: tuple[str, ...] = (
@@ -185,9 +189,10 @@ def validate_speed(speed: Any) -> float:
         value = math.nan
     if not (math.isfinite(value) and 0.0 < value <= MAX_SPEED):
         lo, hi = SUPPORTED_SPEEDS
+        shown = speed.strip() if isinstance(speed, str) else repr(speed)
         raise ConfigError(
-            f"speed = {speed!r}: allowed 0 < speed <= {MAX_SPEED:g} m/s (running gaits are "
-            f"verified for {lo:g}-{hi:g} m/s with the default gait settings)")
+            f"speed = {shown}: allowed 0 < speed <= {MAX_SPEED:g} m/s (the default gait "
+            f"settings are tested for {lo:g}-{hi:g} m/s)")
     return value
 
 
@@ -259,7 +264,9 @@ def _symbolic(params: ModelParams, p_hip: Vec3, intervals: int, substeps: int) -
     nlp = {"x": w, "p": par, "f": ca.MX(0), "g": ca.vertcat(*g)}
     opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
             "ipopt.tol": 1e-12, "ipopt.constr_viol_tol": 1e-12, "ipopt.max_iter": 200,
-            "error_on_fail": False}
+            "error_on_fail": False,
+            # NaNs of sqrt(2 g drop) at rejected trial points are expected; IPOPT backtracks.
+            "show_eval_warnings": False}
     solver = ca.nlpsol("gait_nlp", "ipopt", nlp, opts)
 
     # --- forward simulation for guesses (1 ms RK4, 0.6 s) ------------------------------
@@ -344,7 +351,6 @@ def _cold_guess(sym: _Symbolic, speed: float, settings: GaitSettings, p_hip: Vec
     """
     z0 = settings.tof_height
     thetas = np.radians(np.arange(1.0, 45.01, 1.0))
-    best = -math.inf
     prev: tuple[float, float] | None = None
     for th in thetas:
         phi = _lateral_guess(th, settings.l_td, p_hip, foot_y)
@@ -354,23 +360,21 @@ def _cold_guess(sym: _Symbolic, speed: float, settings: GaitSettings, p_hip: Vec
             prev = None
             continue
         d = fw[4][0] - z0
-        best = max(best, d)
         if prev is not None and prev[1] < 0.0 <= d:
             th_root = prev[0] + (th - prev[0]) * (-prev[1]) / (d - prev[1])
             return np.array([0.0, 0.0, th_root, _lateral_guess(th_root, settings.l_td, p_hip,
                                                                  foot_y)])
         prev = (th, d)
-    raise InfeasibleError(_fold_message(speed, settings, best))
+    raise InfeasibleError(_fold_message(speed, settings))
 
 
-def _fold_message(speed: float, settings: GaitSettings, best_gain: float | None = None) -> str:
-    extra = ""
-    if best_gain is not None and math.isfinite(best_gain):
-        extra = f"; best return height {settings.tof_height + best_gain:.3f} m"
+def _fold_message(speed: float, settings: GaitSettings) -> str:
+    th_max = math.degrees(THETA_BOUNDS[1])
     return (f"no periodic 3D-SLIP running gait at speed {speed:g} m/s with gait.tof_height = "
-            f"{settings.tof_height:g} m (l_td = {settings.l_td:g} m, k_s = "
-            f"{settings.k_s / 1e3:g} kN/m): gaits fold and exist only above a minimum TOF "
-            f"height{extra}; raise gait.tof_height or change l_td / k_s")
+            f"{settings.tof_height:g} m, gait.l_td = {settings.l_td:g} m, gait.k_s = "
+            f"{settings.k_s / 1e3:g} kN/m (theta <= {th_max:g} deg): periodic gaits fold and "
+            f"exist only above a minimum TOF height for a given leg length and stiffness; "
+            f"raise gait.tof_height or change gait.l_td / gait.k_s")
 
 
 def _initial_w(sym: _Symbolic, q: np.ndarray, speed: float, settings: GaitSettings
@@ -393,27 +397,23 @@ def _initial_w(sym: _Symbolic, q: np.ndarray, speed: float, settings: GaitSettin
 
 def _solve_nlp(sym: _Symbolic, w0: np.ndarray, par: np.ndarray, speed: float,
                settings: GaitSettings) -> tuple[np.ndarray, int]:
-    n = sym.n_nodes
     lbx = np.full(w0.size, -np.inf)
     ubx = np.full(w0.size, np.inf)
     lbx[0:5] = [-3.0, -1.0, THETA_BOUNDS[0], PHI_BOUNDS[0], STANCE_TIME_BOUNDS[0]]
     ubx[0:5] = [3.0, 1.0, THETA_BOUNDS[1], PHI_BOUNDS[1], STANCE_TIME_BOUNDS[1]]
     lbx[7::6] = 0.0  # CoM height above the ground at every node (z is index 2 of each node)
-    del n
     sol = sym.nlp(x0=w0, p=par, lbx=lbx, ubx=ubx, lbg=sym.lbg, ubg=sym.ubg)
     stats = sym.nlp.stats()
     w = np.asarray(sol["x"], float).reshape(-1)
     g = np.asarray(sol["g"], float).reshape(-1)
     viol = float(np.max(np.maximum(0.0, np.maximum(sym.lbg - g, g - sym.ubg))))
     status = str(stats.get("return_status", "unknown"))
-    if not stats.get("success", False) or viol > 1e-8:
-        if status in ("Infeasible_Problem_Detected", "Restoration_Failed",
-                      "Search_Direction_Becomes_Too_Small", "Solve_Succeeded",
-                      "Solved_To_Acceptable_Level", "Local_Infeasibility"):
-            raise InfeasibleError(_fold_message(speed, settings) + f" (IPOPT: {status})")
-        raise SolverError(f"gait NLP at speed {speed:g} m/s did not converge: IPOPT {status}, "
-                          f"constraint violation {viol:.2e}")
-    return w, int(stats.get("iter_count", 0))
+    if stats.get("success", False) and viol <= 1e-8:
+        return w, int(stats.get("iter_count", 0))
+    if status in _INFEASIBLE_STATUSES:
+        raise InfeasibleError(_fold_message(speed, settings) + f" (IPOPT: {status})")
+    raise SolverError(f"gait NLP at speed {speed:g} m/s did not converge: IPOPT {status}, "
+                      f"constraint violation {viol:.2e}")
 
 
 def _adaptive_residual(q: np.ndarray, speed: float, settings: GaitSettings, p_hip: Vec3,
