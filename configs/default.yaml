@@ -39,6 +39,7 @@ thrust:                     # Table III
   liftoff_lateral_velocity: 0.0 # CoM lateral velocity at liftoff [m/s] (equality)
   min_takeoff_angle: null   # optional lower bound on the takeoff-velocity angle [rad]
   max_takeoff_angle: null   # optional upper bound [rad]
+  objective: span           # span (the paper) | takeoff_speed (maximal |v_LO|, for Fig. 9)
 
 landing:                    # Section III-B: same variables and bounds as the thrust step
   bounds:
@@ -53,6 +54,7 @@ landing:                    # Section III-B: same variables and bounds as the th
   min_touchdown_leg_length: 0.85  # |p_c - p_f| at touchdown [m], lower bound
   position_weight: 1.0      # weight of the TOF height error [1/m^2]
   velocity_weight: 1.0      # weight of the TOF velocity error [s^2/m^2]
+  return_mode: exact        # exact: next TOF = gait TOF as constraints, step closest to a gait step | least_squares: paper's objective only
 
 transcription:              # DESIGN 6
   method: collocation       # collocation | multiple_shooting

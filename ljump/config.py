@@ -70,6 +70,9 @@ class ThrustConfig:
     min_takeoff_angle: float | None = _param(None, "rad", min=-math.pi / 2, max=math.pi / 2,
                                              doc="optional bound on gamma_LO (Fig. 8 study)")
     max_takeoff_angle: float | None = _param(None, "rad", min=-math.pi / 2, max=math.pi / 2)
+    objective: str = _param("span", choices=("span", "takeoff_speed"),
+                            doc="span: maximize the Fig. 4 span (the paper); takeoff_speed: "
+                                "maximize |v_LO| (Fig. 9's frontier, with a fixed angle)")
 
 
 @dataclass(frozen=True)
@@ -84,6 +87,10 @@ class LandingConfig:
                                     doc="weight of the TOF height error in the objective")
     velocity_weight: float = _param(1.0, "s^2/m^2", min=0.0, max=1e6,
                                     doc="weight of the TOF velocity error in the objective")
+    return_mode: str = _param("exact", choices=("exact", "least_squares"),
+                              doc="exact: the next TOF equals the gait's (constraints) and the "
+                                  "step closest to a gait step is chosen; least_squares: the "
+                                  "paper's objective alone (its optimum is not unique)")
 
 
 @dataclass(frozen=True)

@@ -129,8 +129,10 @@ def build_landing(apex_position: np.ndarray, apex_velocity: np.ndarray, gait: An
     """The landing-step problem: back to the gait's TOF state."""
     problem = StepProblem(landing_spec(apex_position, apex_velocity, config), config.model,
                           transcription, ipopt_options(config.solver))
+    # the gait's step for the landing leg: the gait's phi is for its stance leg, mirrored here
+    gait_step = StepParameters(gait.theta, -gait.phi, gait.l_td, gait.k_s, 0.0)
     add_landing_terms(problem, config.landing, config.thrust.grf_limit,
-                      float(gait.tof_position[2]), gait.tof_velocity)
+                      float(gait.tof_position[2]), gait.tof_velocity, gait_step)
     for hook in hooks:
         hook(problem)
     return problem
@@ -207,8 +209,12 @@ def apex_after(sim: SimulatedStep, g: float) -> tuple[np.ndarray, np.ndarray]:
 
 def optimize_jump(speed: float, config: Any, *, transcription: str | None = None,
                   gait: Any = None, thrust_hooks: tuple[StepHook, ...] = (),
-                  landing_hooks: tuple[StepHook, ...] = ()) -> JumpResult:
+                  landing_hooks: tuple[StepHook, ...] = (),
+                  warm_start: JumpResult | None = None) -> JumpResult:
     """Gait at ``speed`` [m/s], then the thrust and landing NLPs, each re-simulated.
+
+    ``warm_start``: a neighbouring result (same transcription) whose primal-dual solutions
+    start IPOPT; ignored if the problem sizes differ.
 
     Raises InfeasibleError / SolverError (one line: step, IPOPT status, violated terms) when a
     step does not converge; nothing is passed off as a result.
@@ -225,7 +231,7 @@ def optimize_jump(speed: float, config: Any, *, transcription: str | None = None
 
     start = time.perf_counter()
     thrust_problem = build_thrust(gait, config, tr, thrust_hooks)
-    thrust = thrust_problem.solve()
+    thrust = thrust_problem.solve(warm_start=_compatible(warm_start, "thrust", thrust_problem))
     timings["thrust"] = time.perf_counter() - start
     check_solution(thrust)
     thrust_sim = resimulate(thrust, thrust_problem.spec, config)
@@ -233,7 +239,8 @@ def optimize_jump(speed: float, config: Any, *, transcription: str | None = None
     apex_p, apex_v = apex_after(thrust_sim, config.model.g)
     start = time.perf_counter()
     landing_problem = build_landing(apex_p, apex_v, gait, config, tr, landing_hooks)
-    landing = landing_problem.solve()
+    landing = landing_problem.solve(warm_start=_compatible(warm_start, "landing",
+                                                           landing_problem))
     timings["landing"] = time.perf_counter() - start
     check_solution(landing)
     landing_sim = resimulate(landing, landing_problem.spec, config)
@@ -248,14 +255,26 @@ def optimize_jump(speed: float, config: Any, *, transcription: str | None = None
             if rep.active and rep.kind in ("constraint", "bound") and name not in STRUCTURAL_TERMS}
     accuracy = {"thrust": step_accuracy(thrust, thrust_sim, config.thrust.grf_limit),
                 "landing": step_accuracy(landing, landing_sim, config.thrust.grf_limit)}
-    span_nlp = float(thrust.terms["span"].value)
-    accuracy["thrust"].entries["span_estimate"] = (span_nlp, span["thrust_estimate"],
-                                                   _rel(span_nlp, span["thrust_estimate"], 1.0))
+    if "span" in thrust.terms:
+        span_nlp = float(thrust.terms["span"].value)
+        accuracy["thrust"].entries["span_estimate"] = (span_nlp, span["thrust_estimate"],
+                                                       _rel(span_nlp, span["thrust_estimate"], 1.0))
     return JumpResult(speed=speed, config=config, gait=gait, thrust=thrust, landing=landing,
                       thrust_sim=thrust_sim, landing_sim=landing_sim, span=span,
                       sensitivities=sens, accuracy=accuracy, tof_error=tof_error,
                       final_tof_position=final_p, final_tof_velocity=final_v,
                       transcription=method, timings=timings)
+
+
+def _compatible(previous: JumpResult | None, step: str,
+                problem: StepProblem) -> StepSolution | None:
+    """The previous result's step solution if it fits this problem's NLP layout."""
+    if previous is None:
+        return None
+    sol: StepSolution = getattr(previous, step)
+    if sol.nlp.x.size != problem.nlp.n_variables:
+        return None
+    return sol
 
 
 def span_breakdown(thrust: StepSolution, thrust_sim: SimulatedStep, landing_sim: SimulatedStep,

@@ -58,6 +58,10 @@ def add_thrust_terms(problem: StepProblem, thrust: Any, touchdown_span: float) -
     hi = math.inf if thrust.max_takeoff_angle is None else thrust.max_takeoff_angle
     if math.isfinite(lo) or math.isfinite(hi):
         problem.add_constraint("takeoff_angle", takeoff_angle, at="liftoff", lower=lo, upper=hi)
+    if thrust.objective == "takeoff_speed":
+        problem.add_objective("takeoff_speed", lambda q: ca.norm_2(q.com_velocity),
+                              at="liftoff", sense="max")
+        return
     problem.add_objective("span", lambda q: thrust_span(q, problem, touchdown_span),
                           at="liftoff", sense="max")
 
@@ -78,10 +82,22 @@ def thrust_span(q: Quantities, problem: StepProblem, touchdown_span: float) -> A
     return takeoff + v[0] * t_flight + touchdown_span
 
 
+#: typical size of each step parameter, for the landing regularization [rad, rad, m, N/m, m/rad]
+STEP_PARAMETER_SCALES = {"theta": 0.1, "phi": 0.1, "l_td": 0.05, "k_s": 5e3, "b_a": 0.1}
+
+
 def add_landing_terms(problem: StepProblem, landing: Any, grf_limit: str,
-                      target_height: float, target_velocity: Any) -> None:
+                      target_height: float, target_velocity: Any,
+                      gait_step: Any = None) -> None:
     """Section III-B: same stance terms, |p_c - p_f| >= 0.85 m at touchdown, and the squared
-    error between the next top of flight and the gait's TOF state as the objective."""
+    error between the next top of flight and the gait's TOF state as the objective.
+
+    Six variables meet three targets (TOF height, v_x, v_y), so the paper's least-squares
+    optimum is a whole manifold of exact returns, and IPOPT may pick an odd one (a near-vertical
+    leg, a long lift-off leg). ``landing.return_mode = "exact"`` makes the return three
+    equality constraints and picks the step closest to ``gait_step`` (a
+    :class:`~ljump.jump.simulate.StepParameters`, the gait's own step for this leg).
+    """
     add_stance_terms(problem, max_vertical_grf=landing.max_vertical_grf, grf_limit=grf_limit,
                      min_com_height=landing.min_com_height)
     problem.add_constraint("touchdown_leg_length", lambda q: q.leg_length, at="touchdown",
@@ -97,7 +113,21 @@ def add_landing_terms(problem: StepProblem, landing: Any, grf_limit: str,
         dv = v_h - target_v
         return landing.position_weight * dz ** 2 + landing.velocity_weight * ca.sumsqr(dv)
 
-    problem.add_objective("tof_error", tof_error, at="liftoff", sense="min")
+    if landing.return_mode == "least_squares" or gait_step is None:
+        problem.add_objective("tof_error", tof_error, at="liftoff", sense="min")
+        return
+    problem.add_constraint("tof_height", lambda q: next_tof(q, problem.params.g)[0],
+                           at="liftoff", lower=target_height, upper=target_height)
+    problem.add_constraint("tof_forward_velocity", lambda q: q.com_velocity[0], at="liftoff",
+                           lower=float(target_velocity[0]), upper=float(target_velocity[0]))
+    problem.add_constraint("tof_lateral_velocity", lambda q: q.com_velocity[1], at="liftoff",
+                           lower=float(target_velocity[1]), upper=float(target_velocity[1]))
+
+    def regularization(q: Quantities) -> Any:
+        return sum(((q[n] - getattr(gait_step, n)) / s) ** 2
+                   for n, s in STEP_PARAMETER_SCALES.items())
+
+    problem.add_objective("step_regularization", regularization, at="liftoff", sense="min")
 
 
 def next_tof(q: Quantities, g: float) -> tuple[Any, Any]:
