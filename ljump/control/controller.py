@@ -50,11 +50,15 @@ class ControllerRobot:
         foot_points: contact name -> corner points in the sole frame [m], shape (k, 3).
         mu: ground friction coefficient.
         torso_frame: frame whose orientation is regulated upright.
+        pelvis_frame: floating-base frame, also regulated upright: with both feet fixed the
+            pelvis orientation is otherwise only weakly set (through the waist posture).
         torque_limits: |τ| per actuated dof [N m], Pinocchio v order, shape (nv - 6,).
         posture_joints: joints of the posture regulariser (legs and waist).
         arm_joints: joints of the low-weight arm-swing task.
         q_nominal: nominal standing configuration (posture targets), shape (nq,).
         joint_damping: passive viscous damping per dof [N m s/rad], shape (nv,) or ``None``.
+        joint_limits: ``(lower, upper)`` of the actuated joints [rad], Pinocchio order, each
+            (nv - 6,), already shrunk by a safety margin; ``None``: unlimited.
     """
 
     model: pin.Model
@@ -62,11 +66,13 @@ class ControllerRobot:
     foot_points: Mapping[str, np.ndarray]
     mu: float
     torso_frame: str
+    pelvis_frame: str
     torque_limits: np.ndarray
     posture_joints: tuple[str, ...]
     arm_joints: tuple[str, ...]
     q_nominal: np.ndarray
     joint_damping: np.ndarray | None = None
+    joint_limits: tuple[np.ndarray, np.ndarray] | None = None
 
 
 @dataclass(frozen=True)
@@ -83,15 +89,17 @@ class ControllerGains:
     weight_com: float = 10.0
     weight_angular: float = 0.5
     weight_flight_linear: float = 0.0  # no force is available in flight: don't ask for it
-    swing_kp: float = 400.0
-    swing_kd: float = 40.0
+    swing_kp: float = 1600.0
+    swing_kd: float = 80.0
     weight_swing: float = 10.0
     torso_kp: float = 150.0
     torso_kd: float = 25.0
     weight_torso: float = 2.0
+    weight_pelvis: float = 1.0
+    flight_orientation_scale: float = 0.1  # torso/pelvis weights are multiplied by this in flight
     posture_kp: float = 60.0
     posture_kd: float = 15.0
-    weight_posture: float = 0.05
+    weight_posture: float = 1e-3
     arm_kp: float = 60.0
     arm_kd: float = 15.0
     weight_arm: float = 0.01
@@ -167,7 +175,7 @@ class WholeBodyController:
         if robot.torque_limits.shape != (model.nv - N_BASE,):
             raise ConfigError(f"torque_limits must have shape ({model.nv - N_BASE},)")
         self._data = model.createData()
-        self._frames = (*robot.feet.values(), robot.torso_frame)
+        self._frames = (*robot.feet.values(), robot.torso_frame, robot.pelvis_frame)
         self.contacts = ContactSet()
         self._foot_contacts = {
             name: FootContact(
@@ -193,6 +201,9 @@ class WholeBodyController:
         }
         self.torso = OrientationTask(
             robot.torso_frame, "torso", weight=g.weight_torso, kp=g.torso_kp, kd=g.torso_kd
+        )
+        self.pelvis = OrientationTask(
+            robot.pelvis_frame, "pelvis", weight=g.weight_pelvis, kp=g.torso_kp, kd=g.torso_kd
         )
         self.posture = PostureTask(
             model, robot.posture_joints, weight=g.weight_posture, kp=g.posture_kp, kd=g.posture_kd
@@ -239,10 +250,15 @@ class WholeBodyController:
         g = self.gains
         in_flight = len(self.contacts) == 0
         self.centroidal.weight[:3] = g.weight_flight_linear if in_flight else g.weight_com
+        # In flight the body orientation is mostly set by the (conserved) angular momentum;
+        # insisting on it would stop the legs from retracting, so the feet win there.
+        scale = g.flight_orientation_scale if in_flight else 1.0
+        self.torso.weight[:] = g.weight_torso * scale
+        self.pelvis.weight[:] = g.weight_pelvis * scale
         self.centroidal.set_target(
             reference.com, reference.com_velocity, reference.com_acceleration, reference.angular_momentum
         )
-        tasks: list[Task] = [self.centroidal, self.torso, self.posture, self.arms]
+        tasks: list[Task] = [self.centroidal, self.torso, self.pelvis, self.posture, self.arms]
         for name, task in self.swing.items():
             if name in self.contacts:
                 continue
@@ -260,7 +276,13 @@ class WholeBodyController:
         self.ticks += 1
         self.set_stance(reference.stance, state)
         tasks = self.active_tasks(reference)
-        problem = build_qp(state, tasks, self.contacts, torque_limits=self.robot.torque_limits)
+        problem = build_qp(
+            state,
+            tasks,
+            self.contacts,
+            torque_limits=self.robot.torque_limits,
+            joint_limits=self.robot.joint_limits,
+        )
         t1 = time.perf_counter()
         sol = self.solver.solve(problem)
         t2 = time.perf_counter()

@@ -8,6 +8,7 @@ actuated rows (all but the 6 floating-base rows) the problem is
          J_foot q̈ + J̇_foot v = -Kd v_foot      (rigid stance feet, 6 rows per contact)
          friction pyramids, unilateral and total normal force bounds
          -τ_max <= M_a q̈ + h_a - J_c,aᵀ f <= τ_max    (torque limits; τ follows from x)
+         q̈_min <= q̈_a <= q̈_max                     (optional joint position limits, below)
 
 so the torques never appear as unknowns, and any solution satisfies
 ``M q̈ + h = Sᵀ τ + J_cᵀ f`` exactly by construction of τ.
@@ -87,6 +88,8 @@ def build_qp(
     contacts: ContactSet | Sequence[FootContact],
     *,
     torque_limits: np.ndarray,
+    joint_limits: tuple[np.ndarray, np.ndarray] | None = None,
+    limit_horizon: float = 0.05,
     acceleration_regularization: float = 1e-6,
     force_regularization: float = 1e-6,
 ) -> QpProblem:
@@ -97,6 +100,12 @@ def build_qp(
         tasks: weighted tasks summed into the cost.
         contacts: the active contacts (their order fixes the force slots).
         torque_limits: |τ| bound per actuated dof [N m], shape (nv - 6,), in Pinocchio v order.
+        joint_limits: ``(lower, upper)`` positions of the actuated one-dof joints [rad], each
+            (nv - 6,), or ``None``. They become acceleration bounds such that constant q̈ over
+            ``limit_horizon`` seconds keeps the joint inside: ``q + v h + ½ q̈ h² ∈ [lower, upper]``.
+            Without them the QP would plan through MuJoCo's joint-limit constraints (e.g. a
+            straight knee) and its acceleration model would be wrong.
+        limit_horizon: ``h`` above [s].
         acceleration_regularization, force_regularization: small diagonal weights that make H
             positive definite [1/(rad/s²)², 1/N²].
     """
@@ -156,6 +165,25 @@ def build_qp(
         in_rows.append(row)
         lower.append(fc.lower)
         upper.append(fc.upper)
+    if joint_limits is not None:
+        lo, hi = (np.asarray(x, dtype=float) for x in joint_limits)
+        if lo.shape != (na,) or hi.shape != (na,):
+            raise ConfigError(f"joint_limits must be two arrays of shape ({na},)")
+        hz = float(limit_horizon)
+        qa, va = state.q[state.model.nq - na :], state.v[N_BASE:]
+        acc_lo = 2.0 * (lo - qa - va * hz) / hz**2
+        acc_hi = 2.0 * (hi - qa - va * hz) / hz**2
+        # Outside a limit already (or moving fast towards it) the two bounds can cross; then
+        # only ask for "back towards the inside" so the QP stays feasible.
+        crossed = acc_lo > acc_hi
+        mid = 0.5 * (acc_lo + acc_hi)
+        acc_lo = np.where(crossed, np.minimum(mid, 0.0), acc_lo)
+        acc_hi = np.where(crossed, np.maximum(mid, 0.0), acc_hi)
+        row = np.zeros((na, n))
+        row[:, N_BASE:nv] = np.eye(na)
+        in_rows.append(row)
+        lower.append(acc_lo)
+        upper.append(acc_hi)
     C = np.vstack(in_rows)
 
     return QpProblem(

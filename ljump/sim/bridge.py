@@ -12,7 +12,7 @@ import numpy as np
 import pinocchio as pin
 
 from ljump.control.controller import ControllerRobot
-from ljump.control.robot import FOOT_FRAMES, JOINT_NAMES, TORSO_FRAME, mujoco_to_pinocchio, torque_limits
+from ljump.control.robot import FOOT_FRAMES, JOINT_NAMES, PELVIS_FRAME, TORSO_FRAME, mujoco_to_pinocchio, torque_limits
 from ljump.errors import ConfigError
 from ljump.sim.model import ARM_JOINTS, FOOT_CONTACT_GEOMS, LEG_JOINTS, WAIST_JOINTS
 
@@ -54,10 +54,26 @@ def nominal_configuration(mj_model: mujoco.MjModel, qpos: np.ndarray) -> np.ndar
     return q
 
 
+def joint_limits(pin_model: pin.Model, margin: float) -> tuple[np.ndarray, np.ndarray]:
+    """Actuated joint ranges shrunk by ``margin`` [rad] on each side (Pinocchio order)."""
+    nq_base = pin_model.nq - (pin_model.nv - 6)
+    lo = np.array(pin_model.lowerPositionLimit[nq_base:], dtype=float) + margin
+    hi = np.array(pin_model.upperPositionLimit[nq_base:], dtype=float) - margin
+    return lo, np.maximum(hi, lo)
+
+
 def controller_robot(
-    mj_model: mujoco.MjModel, pin_model: pin.Model, qpos_nominal: np.ndarray
+    mj_model: mujoco.MjModel,
+    pin_model: pin.Model,
+    qpos_nominal: np.ndarray,
+    *,
+    limit_margin: float = 0.05,
 ) -> ControllerRobot:
-    """The :class:`ControllerRobot` of the humanoid, with posture targets at ``qpos_nominal``."""
+    """The :class:`ControllerRobot` of the humanoid, with posture targets at ``qpos_nominal``.
+
+    ``limit_margin`` [rad] keeps the QP's joint-limit bounds inside MuJoCo's ranges, so the
+    simulator's limit constraint (which the QP does not model) never engages.
+    """
     damping = np.array(mj_model.dof_damping, dtype=float)
     return ControllerRobot(
         model=pin_model,
@@ -65,6 +81,7 @@ def controller_robot(
         foot_points={side: foot_corner_points(mj_model, side) for side in FEET},
         mu=ground_friction(mj_model),
         torso_frame=TORSO_FRAME,
+        pelvis_frame=PELVIS_FRAME,
         torque_limits=torque_limits(pin_model),
         posture_joints=(
             *(f"right_{j}" for j in LEG_JOINTS),
@@ -74,6 +91,7 @@ def controller_robot(
         arm_joints=(*(f"right_{j}" for j in ARM_JOINTS), *(f"left_{j}" for j in ARM_JOINTS)),
         q_nominal=nominal_configuration(mj_model, qpos_nominal),
         joint_damping=damping if np.any(damping) else None,
+        joint_limits=joint_limits(pin_model, limit_margin),
     )
 
 

@@ -26,7 +26,16 @@ from ljump.sim.model import standing_qpos
 
 GRAVITY = 9.81  # [m/s²]
 BOTH = frozenset({"left", "right"})
-NOMINAL_KNEE = 0.9  # knee flexion of the standing posture [rad]: room to go up and down
+NOMINAL_KNEE = 0.8  # knee flexion of the standing posture [rad]: room to go up and down
+NOMINAL_ELBOW = -0.3  # [rad] off the elbow's straight-arm limit (0), which the QP avoids
+
+
+def nominal_qpos(model: mujoco.MjModel) -> np.ndarray:
+    """Standing posture of all scenarios: knees bent, elbows slightly bent, soles on z = 0."""
+    qpos = standing_qpos(model, knee=NOMINAL_KNEE)
+    for side in ("right", "left"):
+        qpos[model.joint(f"{side}_elbow").qposadr[0]] = NOMINAL_ELBOW
+    return qpos
 
 
 def min_jerk(t: float, duration: float, start: np.ndarray, end: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -54,7 +63,7 @@ class _Standing:
         self.foot0: dict[str, np.ndarray] = {}
 
     def initial_qpos(self, model: mujoco.MjModel) -> np.ndarray:
-        return standing_qpos(model, knee=NOMINAL_KNEE)
+        return nominal_qpos(model)
 
     def start(self, state: RobotState) -> None:
         self.com0 = state.com.copy()
@@ -184,7 +193,8 @@ class Bounce(_Standing):
     The reference clock is re-synchronised at every measured touchdown (a contact-triggered
     state machine, as on a real robot): the flight reference continues ballistically until the
     feet report contact, and the stance reference starts at the orbit's touchdown phase then.
-    In flight the feet are held under the hips at their liftoff offset from the CoM.
+    In flight the soles stay under the hips (at their standing x, y) and rise with the CoM so that
+    they reach the ground when the CoM is back at the touchdown height.
     """
 
     name = "bounce"
@@ -194,9 +204,9 @@ class Bounce(_Standing):
         self,
         bounces: int = 5,
         *,
-        td_above_stand: float = 0.04,
-        flight_height: float = 0.035,
-        omega: float = 15.0,
+        td_above_stand: float = 0.02,
+        flight_height: float = 0.04,
+        omega: float = 20.0,
         duration: float | None = None,
     ) -> None:
         super().__init__()
@@ -216,7 +226,6 @@ class Bounce(_Standing):
         self.phase = "settle"
         self._t0 = 0.0
         self._flights = 0
-        self._lo_offset: dict[str, np.ndarray] = {}
         self._bottom = np.zeros(3)
         self.events: list[tuple[str, float]] = []
 
@@ -252,9 +261,6 @@ class Bounce(_Standing):
         if self.phase == "stance":
             phi = self._phi0 + orbit.omega * (t - self._t0)
             if phi >= 2.0 * np.pi - orbit.phi_td:
-                self._lo_offset = {
-                    side: state.frame(frame).position - state.com for side, frame in FEET.items()
-                }
                 self._flights += 1
                 self._enter("flight", t)
             else:
@@ -271,13 +277,16 @@ class Bounce(_Standing):
                     return ControlReference(*self._xy(*orbit.stance(self._phi0)), BOTH)
             else:
                 z, vz, az = orbit.flight(tau)
+                # Soles follow the CoM so that they reach the ground when the CoM is back at
+                # the touchdown height: the legs land in the liftoff posture.
+                lift = orbit.z_td
                 feet = {
                     side: FootTarget(
-                        state.com + off,
-                        velocity=np.r_[state.com_velocity, np.zeros(3)],
+                        np.array([p0[0], p0[1], p0[2] + max(state.com[2] - lift, 0.0)]),
+                        velocity=np.r_[0.0, 0.0, state.com_velocity[2], np.zeros(3)],
                         acceleration=np.r_[0.0, 0.0, -GRAVITY, np.zeros(3)],
                     )
-                    for side, off in self._lo_offset.items()
+                    for side, p0 in self.foot0.items()
                 }
                 return ControlReference(*self._xy(z, vz, az), frozenset(), feet)
         # recover: finish the landing stance down to the bottom, then stand up
