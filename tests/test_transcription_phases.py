@@ -260,3 +260,17 @@ def test_interval_hook_replaces_the_mapped_function() -> None:
     pr, _ = projectile(MultipleShooting(intervals=10, interval_hook=hook))
     assert seen == ["ballistic_rk4x2"]
     assert pr.solve().success
+
+
+def test_outputs_can_drop_the_start_and_end_nodes() -> None:
+    pr = NlpProblem("ends")
+    duration = pr.variable("T", lower=0.1, upper=2.0, guess=1.0)
+    phase = Phase("flight", ballistic(), ca.DM([0, 0, 1, 5]), ca.MX(0, 1), duration)
+    dp = Collocation(intervals=4, degree=3).discretize(pr, phase)
+    n_all = dp.outputs("height").shape[1]
+    assert dp.outputs("height", start=False).shape[1] == n_all - 1
+    assert dp.outputs("height", start=False, end=False).shape[1] == n_all - 2
+    times = pr.guess_value(dp.point_times(end=False)).reshape(-1)
+    assert times[0] == 0.0 and times[-1] < 1.0
+    dp.path_constraint(pr, "inner", "height", lower=0.0, points="nodes", start=False, end=False)
+    assert pr.solve().constraints["inner"].value.size == 3

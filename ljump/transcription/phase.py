@@ -178,42 +178,58 @@ class DiscretePhase:
     def duration(self) -> ca.MX:
         return self.phase.duration
 
-    def _selection(self, points: str) -> NDArray[np.bool_]:
+    def _selection(self, points: str, start: bool = True, end: bool = True) -> NDArray[np.bool_]:
         if points == "all":
-            return np.ones(self._point_kinds.size, dtype=bool)
-        if points == "nodes":
-            return self._point_kinds == "node"
-        if points == "collocation":
+            sel = np.ones(self._point_kinds.size, dtype=bool)
+        elif points == "nodes":
+            sel = self._point_kinds == "node"
+        elif points == "collocation":
             sel = self._point_kinds == "collocation"
             if not sel.any():
                 raise ConfigError(f"phase '{self.phase.name}' has no collocation points")
-            return sel
-        raise ConfigError(f"points must be one of {POINT_SETS}, got '{points}'")
+        else:
+            raise ConfigError(f"points must be one of {POINT_SETS}, got '{points}'")
+        sel = sel.copy()
+        # The first and last entries are always the phase's start and end nodes.
+        if not start:
+            sel[0] = False
+        if not end:
+            sel[-1] = False
+        if not sel.any():
+            raise ConfigError(f"phase '{self.phase.name}': no points selected")
+        return sel
 
-    def point_states(self, points: str = "all") -> ca.MX:
-        """nx x M states at the selected points, in time order."""
-        idx = np.flatnonzero(self._selection(points)).tolist()
+    def point_states(self, points: str = "all", *, start: bool = True, end: bool = True) -> ca.MX:
+        """nx x M states at the selected points, in time order (``start``/``end``: include the
+        phase's first/last node)."""
+        idx = np.flatnonzero(self._selection(points, start, end)).tolist()
         return self._point_states[:, idx]
 
-    def point_times(self, points: str = "all") -> ca.MX:
+    def point_times(self, points: str = "all", *, start: bool = True, end: bool = True) -> ca.MX:
         """M x 1 times [s] from the phase start of the selected points."""
-        taus = self.point_taus[self._selection(points)]
+        taus = self.point_taus[self._selection(points, start, end)]
         return self.phase.duration * ca.DM(taus)
 
-    def outputs(self, name: str | ca.Function, *, points: str = "all") -> ca.MX:
+    def outputs(
+        self, name: str | ca.Function, *, points: str = "all", start: bool = True, end: bool = True
+    ) -> ca.MX:
         """A named output of ``dynamics`` (or any ``(x[, p]) -> y`` Function) at the points.
 
         'all' = every node, and for collocation also every interior collocation point: the set
-        on which path constraints are imposed. Returns a k x M MX (k the output's size).
+        on which path constraints are imposed. ``start=False``/``end=False`` drop the phase's
+        first/last node, e.g. when a point constraint at liftoff already fixes the same
+        quantity (a duplicated active row makes the constraint Jacobian rank deficient).
+        Returns a k x M MX (k the output's size).
         """
-        key = (name if isinstance(name, str) else f"<fn:{name.name()}:{id(name)}>", points)
+        key = (name if isinstance(name, str) else f"<fn:{name.name()}:{id(name)}>",
+               f"{points}:{start}:{end}")
         if key in self._output_cache:
             return self._output_cache[key]
         if isinstance(name, str):
             fn, index = self.phase.dynamics, output_index(self.phase.dynamics, name)
         else:
             fn, index = name, 0
-        states = self.point_states(points)
+        states = self.point_states(points, start=start, end=end)
         m = states.size2()
         mapped = fn.map(m)
         params = ca.repmat(ca.MX(self.phase.params), 1, m)
@@ -232,13 +248,16 @@ class DiscretePhase:
         scale: ArrayLike = 1.0,
         component: int | None = None,
         points: str = "all",
+        start: bool = True,
+        end: bool = True,
     ) -> None:
         """``lower <= output <= upper`` at every point of ``points`` (kind 'path').
 
         ``component`` picks one row of a vector output (e.g. 2 for the z of a 3-vector).
         Bounds/scale are scalars or per output row (k,), repeated over the points.
+        ``start``/``end`` as in :meth:`outputs`.
         """
-        values = self.outputs(output, points=points)
+        values = self.outputs(output, points=points, start=start, end=end)
         if component is not None:
             values = values[component, :]
         k = values.size1()

@@ -48,6 +48,11 @@ DEFAULT_IPOPT_OPTIONS: dict[str, Any] = {
     "max_iter": 3000,
     "linear_solver": "mumps",
     "hessian_approximation": "exact",
+    # MUMPS' default MC64 permuting scaling cost ~1-2 s per 30 iterations on a 2000-variable
+    # Long Jump stance NLP (more than all derivative evaluations); the variables and rows are
+    # already scaled by the user, so a cheap row/column scaling is enough.
+    "mumps_permuting_scaling": 0,
+    "mumps_scaling": 8,
 }
 """IPOPT options used unless overridden by ``solve(ipopt_options=...)``."""
 
@@ -304,11 +309,21 @@ class NlpProblem:
     it. Adding a term after a solve invalidates the cache.
     """
 
-    def __init__(self, name: str, *, show_eval_warnings: bool = False) -> None:
-        """``show_eval_warnings``: let CasADi print NaN/Inf evaluation warnings (IPOPT recovers
-        from such trial points by backtracking, so they are silenced by default)."""
+    def __init__(
+        self, name: str, *, show_eval_warnings: bool = False, expand: bool = False
+    ) -> None:
+        """Args:
+            name: problem name (messages, solver name).
+            show_eval_warnings: let CasADi print NaN/Inf evaluation warnings (IPOPT recovers
+                from such trial points by backtracking, so they are silenced by default).
+            expand: expand the MX NLP to SX when building the solver (no code generation).
+                Slower to build and larger in memory, but derivative evaluations are much
+                faster (about 15x for the Hessian of a 40-interval Long Jump stance). Can be
+                changed between solves (``problem.expand = True``); each setting is cached.
+        """
         self.name = name
         self.show_eval_warnings = show_eval_warnings
+        self.expand = expand
         self._variables: dict[str, _Variable] = {}
         self._parameters: dict[str, _Parameter] = {}
         self._constraints: dict[str, _Constraint] = {}
@@ -546,7 +561,7 @@ class NlpProblem:
                 ) from None
 
     def _solver(self, options: dict[str, Any]) -> tuple[ca.Function, float]:
-        key = repr(sorted(options.items()))
+        key = repr((self.expand, sorted(options.items())))
         if key not in self._solvers:
             start = time.perf_counter()
             x, p, total, g = self._vectors()
@@ -561,6 +576,7 @@ class NlpProblem:
                         "record_time": True,
                         "error_on_fail": False,
                         "show_eval_warnings": self.show_eval_warnings,
+                        "expand": self.expand,
                     },
                 )
             except RuntimeError:
@@ -718,6 +734,7 @@ class NlpProblem:
         stats["build_time"] = build_time
         stats["linear_solver"] = options.get("linear_solver", "mumps")
         stats["hessian_approximation"] = options.get("hessian_approximation", "exact")
+        stats["expand"] = self.expand
         stats["n_variables"] = int(x.size)
         stats["n_constraints"] = int(lam_g.size)
         status = str(raw_stats.get("return_status", "unknown"))
