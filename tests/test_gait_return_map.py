@@ -25,7 +25,7 @@ def gait() -> Gait:
 
 @pytest.fixture(scope="module")
 def rmap(gait: Gait) -> ca.Function:
-    return gait.return_map(PARAMS, SETTINGS)
+    return gait.return_map(SETTINGS, PARAMS)
 
 
 @pytest.fixture(scope="module")
@@ -89,3 +89,23 @@ def test_energy_conservation_gives_a_unit_eigenvalue(jacobian: np.ndarray) -> No
     eig = np.linalg.eigvals(np.diag([1.0, 1.0, -1.0]) @ jacobian[:, :3])
     assert np.min(np.abs(eig - 1.0)) < 1e-6
     assert np.max(np.abs(eig)) > 1.0
+
+
+def test_dead_beat_foot_placement_restores_height_and_lateral_velocity(gait: Gait) -> None:
+    from ljump.gait.feedback import foot_placement_gain
+
+    gain = foot_placement_gain(gait, SETTINGS, PARAMS)
+    assert gain.shape == (2, 3)
+    err = np.array([0.01, 0.0, 0.03])  # TOF 1 cm high and 3 cm/s lateral velocity error
+
+    def next_error(du: np.ndarray) -> np.ndarray:
+        x = gait.tof_state + err
+        u = gait.controls + np.concatenate([du, [0.0, 0.0]])
+        step = simulate_step(np.array([0.0, 0.0, x[0]]), np.array([x[1], x[2], 0.0]), u,
+                             np.array(gait.p_hip), PARAMS)
+        nxt = np.array([step.next_tof_position[2], step.next_tof_velocity[1]])
+        return nxt - np.array([gait.tof_state[0], -gait.tof_state[2]])
+
+    open_loop = np.abs(next_error(np.zeros(2)))
+    closed = np.abs(next_error(gain @ err))
+    assert np.all(closed < 0.1 * open_loop)  # only the second-order remainder is left

@@ -38,7 +38,7 @@ import numpy as np
 from ljump.errors import ConfigError, InfeasibleError, SolverError
 from ljump.gait.settings import STANCE_LEGS, GaitSettings
 from ljump.gait.step_map import (
-    _step_expressions,
+    step_expressions,
     apex_return_map,
     liftoff_to_tof,
     stance_interval,
@@ -130,11 +130,13 @@ class Gait:
         """Return-map state [z, vx, vy] at this TOF."""
         return np.array([self.tof_position[2], self.tof_velocity[0], self.tof_velocity[1]])
 
-    def return_map(self, params: ModelParams, settings: GaitSettings | None = None) -> ca.Function:
-        """:func:`apex_return_map` for this gait's leg, started at its stance time."""
+    def return_map(self, settings: GaitSettings | None = None,
+                   params: ModelParams | None = None) -> ca.Function:
+        """:func:`apex_return_map` of this gait's stance leg (discretization of ``settings``),
+        its liftoff root-finder started at this gait's stance time."""
         s = settings or GaitSettings()
-        return apex_return_map(params, self.p_hip, intervals=s.intervals, substeps=s.substeps,
-                               stance_time_guess=self.stance_time)
+        return apex_return_map(params or ModelParams(), self.p_hip, intervals=s.intervals,
+                               substeps=s.substeps, stance_time_guess=self.stance_time)
 
     def mirrored(self) -> Gait:
         """The same gait seen from the other leg's step (y, vy, phi and p_hip negated)."""
@@ -282,7 +284,7 @@ def _symbolic(params: ModelParams, p_hip: Vec3, intervals: int, substeps: int) -
     t_s = ca.SX.sym("T")
     tof_s = ca.vertcat(par_s[0], par_s[1], q_s[0])
     u_s = ca.vertcat(q_s[2], q_s[3], par_s[2], par_s[3])
-    expr = _step_expressions(tof_s, u_s, t_s, p_hip, params, n, substeps)
+    expr = step_expressions(tof_s, u_s, t_s, p_hip, params, n, substeps)
     lo_res = ca.Function("lo_res", [t_s, ca.vertcat(q_s, par_s)], [expr["liftoff_residual"]])
     root = ca.rootfinder("gait_liftoff_time", "newton", lo_res,
                          {"abstol": 1e-14, "max_iter": 50, "error_on_fail": True})

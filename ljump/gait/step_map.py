@@ -91,7 +91,7 @@ def shoot_stance(interval: ca.Function, x0: Any, p: Any, stance_time: Any,
     return xs
 
 
-def _step_expressions(tof: ca.SX, u: ca.SX, t_stance: ca.SX, p_hip: tuple[float, float, float],
+def step_expressions(tof: ca.SX, u: ca.SX, t_stance: ca.SX, p_hip: tuple[float, float, float],
                       params: ModelParams, intervals: int, substeps: int) -> dict[str, ca.SX]:
     """Step from TOF [z, vx, vy] at (x, y) = (0, 0) with controls u and stance time t_stance."""
     interval = stance_interval(params, substeps)
@@ -136,7 +136,7 @@ def apex_return_map(params: ModelParams, p_hip: tuple[float, float, float], *,
     tof = ca.SX.sym("tof", 3)
     u = ca.SX.sym("u", 4)
     t_stance = ca.SX.sym("t_stance")
-    expr = _step_expressions(tof, u, t_stance, p_hip, params, intervals, substeps)
+    expr = step_expressions(tof, u, t_stance, p_hip, params, intervals, substeps)
     residual = ca.Function("liftoff_residual", [t_stance, ca.vertcat(tof, u)],
                            [expr["liftoff_residual"]])
     solver = ca.rootfinder("liftoff_time", "newton", residual,
