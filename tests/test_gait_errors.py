@@ -29,8 +29,8 @@ def test_tof_height_below_the_fold_is_infeasible() -> None:
     assert gait.periodicity_error < 1e-8
 
 
-def test_ipopt_path_reports_the_fold_too() -> None:
-    """Warm-started from a real gait, IPOPT itself must detect that no orbit exists."""
+def test_warm_start_below_the_fold_still_reports_the_fold() -> None:
+    """A warm start from a real gait must not turn a missing orbit into a result."""
     good = solve_gait(6.0, GaitSettings(), PARAMS)
     with pytest.raises(InfeasibleError, match=r"speed 6 m/s.*fold"):
         solve_gait(6.0, replace(GaitSettings(), tof_height=0.90), PARAMS, warm_start=good)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Callable
+
 import casadi as ca
 import numpy as np
 import pytest
@@ -34,7 +36,8 @@ def jacobian(gait: Gait, rmap: ca.Function) -> np.ndarray:
     return np.hstack([np.asarray(out["d_tof"]), np.asarray(out["d_u"])])
 
 
-def _central_difference(fun, x: np.ndarray, u: np.ndarray) -> np.ndarray:  # type: ignore[no-untyped-def]
+def _central_difference(fun: Callable[[np.ndarray, np.ndarray], np.ndarray], x: np.ndarray,
+                        u: np.ndarray) -> np.ndarray:
     z = np.concatenate([x, u])
     cols = []
     for i, h in enumerate(STEPS):

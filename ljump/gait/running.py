@@ -214,6 +214,8 @@ class _Symbolic:
     forward_dt: float
     residual_jac: ca.Function   # (q, par, t_guess) -> (residual, d residual / d q)
     tof_map: ca.Function        # TOF (y, z, vx, vy) + q controls -> TD state, r0, foot
+    g: float                    # gravity magnitude [m/s^2]
+    hip_height: float           # p_hip z [m] (hip above the CoM)
 
 
 def _periodicity_residual(expr: dict[str, Any], vy0: Any, y0: Any, z0: Any,
@@ -301,7 +303,8 @@ def _symbolic(params: ModelParams, p_hip: Vec3, intervals: int, substeps: int) -
                      tof_q[4:8], ca.DM(p_hip), params)
     tof_map = ca.Function("tof_to_stance", [tof_q], [td_s["x0"], td_s["r0"], td_s["p_f"]])
     return _Symbolic(nlp=solver, lbg=lbg, ubg=ubg, n_nodes=n, forward=forward, forward_dt=dt,
-                     residual_jac=residual_jac, tof_map=tof_map)
+                     residual_jac=residual_jac, tof_map=tof_map, g=params.g,
+                     hip_height=p_hip[2])
 
 
 # ----------------------------------------------------------------------------------------
@@ -314,7 +317,7 @@ def _forward(sym: _Symbolic, y0: float, z0: float, vx: float, vy0: float, u: np.
 
     or None if the foot cannot reach the ground or the leg does not lift off rising.
     """
-    if z0 - u[2] * math.cos(u[0]) <= MIN_DROP:
+    if z0 - (u[2] * math.cos(u[0]) - sym.hip_height) <= MIN_DROP:
         return None
     x0, r0, p_f = sym.tof_map(np.concatenate([[y0, z0, vx, vy0], u]))
     x0 = np.asarray(x0, float).reshape(-1)
@@ -331,7 +334,7 @@ def _forward(sym: _Symbolic, y0: float, z0: float, vx: float, vy0: float, u: np.
     x_lo = traj[:, k - 1] + frac * (traj[:, k] - traj[:, k - 1])
     if x_lo[5] <= 0.0 or t_lo < STANCE_TIME_BOUNDS[0]:
         return None
-    z_next = x_lo[2] + x_lo[5] ** 2 / (2 * 9.81)
+    z_next = x_lo[2] + x_lo[5] ** 2 / (2 * sym.g)
     times = np.arange(traj.shape[1]) * sym.forward_dt
     return t_lo, np.vstack([times, traj]), np.asarray(p_f, float).reshape(-1), r0, \
         np.array([z_next, x_lo[3], x_lo[4]])
@@ -460,16 +463,23 @@ def solve_gait(speed: float, settings: GaitSettings, params: ModelParams, *,
     sym = _symbolic(params, p_hip, settings.intervals, settings.substeps)
     par = np.array([settings.tof_height, speed, settings.l_td, settings.k_s, foot_y])
 
-    w0 = None
+    w = None
+    iterations = 0
     if warm_start is not None and warm_start.leg == settings.stance_leg:
         q_ws = np.array([warm_start.tof_velocity[1], warm_start.tof_position[1],
                          warm_start.theta, warm_start.phi])
         w0 = _initial_w(sym, q_ws, speed, settings)
-    if w0 is None:
-        w0 = _initial_w(sym, _cold_guess(sym, speed, settings, p_hip, foot_y), speed, settings)
-    if w0 is None:
-        raise InfeasibleError(_fold_message(speed, settings))
-    w, iterations = _solve_nlp(sym, w0, par, speed, settings)
+        if w0 is not None:
+            try:
+                w, iterations = _solve_nlp(sym, w0, par, speed, settings)
+            except (InfeasibleError, SolverError):
+                w = None  # a far-away warm start can mislead IPOPT: retry from the scan
+    if w is None:
+        w0 = _initial_w(sym, _cold_guess(sym, speed, settings, p_hip, foot_y), speed,
+                        settings)
+        if w0 is None:
+            raise InfeasibleError(_fold_message(speed, settings))
+        w, iterations = _solve_nlp(sym, w0, par, speed, settings)
     q = w[0:4].copy()
     t_guess = float(w[4])
 
