@@ -230,15 +230,18 @@ class QpSolver:
 
     Args:
         eps_abs: absolute tolerance of the primal/dual residuals.
-        max_iter: iteration cap; a capped solve is reported as not ``ok``.
+        max_iter: outer iteration cap; a capped solve is reported as not ``ok``.
+        max_iter_in: inner iteration cap per outer iteration. ProxSuite's default (1500) lets
+            an infeasible problem run for seconds; a bound keeps a bad tick short.
     """
 
-    def __init__(self, *, eps_abs: float = 1e-6, max_iter: int = 200) -> None:
+    def __init__(self, *, eps_abs: float = 1e-6, max_iter: int = 100, max_iter_in: int = 50) -> None:
         from proxsuite import proxqp  # heavy import kept local to the backend
 
         self._proxqp = proxqp
         self._eps_abs = eps_abs
         self._max_iter = max_iter
+        self._max_iter_in = max_iter_in
         self._qp: object | None = None
         self._dims: tuple[int, int, int] | None = None
         self.solves = 0
@@ -249,6 +252,7 @@ class QpSolver:
         qp.settings.eps_abs = self._eps_abs
         qp.settings.eps_rel = 0.0
         qp.settings.max_iter = self._max_iter
+        qp.settings.max_iter_in = self._max_iter_in
         qp.settings.verbose = False
         qp.settings.initial_guess = self._proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
         return qp
