@@ -40,6 +40,17 @@ thrust:                     # Table III
   min_takeoff_angle: null   # optional lower bound on the takeoff-velocity angle [rad]
   max_takeoff_angle: null   # optional upper bound [rad]
   objective: span           # span (the paper) | takeoff_speed (maximal |v_LO|, for Fig. 9)
+  terms:                    # built-in optional terms (ljump/jump/builtin_terms.py); null = off
+    friction_cone:
+      mu: null              # ||F_xy|| <= mu F_z of the total GRF over the stance [-]
+    max_horizontal_grf: null  # upper bound on ||F_xy|| of the total GRF over the stance [N]
+    board:                  # stance-foot board: the takeoff board (thrust foot x)
+      x: null               # world x of the board centre [m]
+      half_width: 0.0       # allowed |foot x - x| [m]; 0 fixes the foot at x
+    obstacle:               # CoM height >= min_com_height over x in [x_start, x_end] in the flight after liftoff
+      x_start: null         # world x where the obstacle starts [m] (must lie after liftoff)
+      x_end: null           # world x where it ends [m]
+      min_com_height: null  # required CoM height over it [m]
 
 landing:                    # Section III-B: same variables and bounds as the thrust step
   bounds:
@@ -55,13 +66,24 @@ landing:                    # Section III-B: same variables and bounds as the th
   position_weight: 1.0      # weight of the TOF height error [1/m^2]
   velocity_weight: 1.0      # weight of the TOF velocity error [s^2/m^2]
   return_mode: exact        # exact: next TOF = gait TOF as constraints, step closest to a gait step | least_squares: paper's objective only
+  terms:                    # built-in optional terms (ljump/jump/builtin_terms.py); null = off
+    friction_cone:
+      mu: null              # ||F_xy|| <= mu F_z of the total GRF over the stance [-]
+    max_horizontal_grf: null  # upper bound on ||F_xy|| of the total GRF over the stance [N]
+    board:                  # stance-foot board (landing foot x)
+      x: null               # world x of the board centre [m]
+      half_width: 0.0       # allowed |foot x - x| [m]; 0 fixes the foot at x
+    obstacle:               # CoM height >= min_com_height over x in [x_start, x_end] in the flight after liftoff
+      x_start: null         # world x where the obstacle starts [m] (must lie after liftoff)
+      x_end: null           # world x where it ends [m]
+      min_com_height: null  # required CoM height over it [m]
 
 transcription:              # DESIGN 6
   method: collocation       # collocation | multiple_shooting
   intervals: 30             # stance intervals
   degree: 3                 # collocation degree
   scheme: radau             # radau | legendre
-  substeps: 2               # RK4 substeps per shooting interval
+  substeps: 4               # RK4 substeps per shooting interval (4: landing TOF error < 1e-7)
   graded_fraction: 0.06     # share of stance time meshed finely at touchdown (stiff damper) [-]
   graded_intervals: 10      # intervals inside that share (0: uniform mesh)
 

@@ -55,6 +55,53 @@ class StepBounds:
 
 
 @dataclass(frozen=True)
+class FrictionConeTerm:
+    """Coulomb friction cone on the total GRF over the stance: ||F_xy|| <= mu F_z."""
+
+    mu: float | None = _param(None, "", min=1e-3, max=10.0,
+                              doc="friction coefficient [-]; null switches the term off")
+
+
+@dataclass(frozen=True)
+class BoardTerm:
+    """A board for the stance foot: |foot x - x| <= half_width (the takeoff board of a jump)."""
+
+    x: float | None = _param(None, "m", min=-1e3, max=1e3,
+                             doc="world x of the board centre [m]; null switches the term off")
+    half_width: float = _param(0.0, "m", min=0.0, max=10.0,
+                               doc="allowed distance of the foot from x [m]; 0 fixes it")
+
+
+@dataclass(frozen=True)
+class ObstacleTerm:
+    """CoM height >= min_com_height while the CoM x is in [x_start, x_end] in the flight after
+    liftoff (closed form from the liftoff state; the obstacle must lie after liftoff)."""
+
+    x_start: float | None = _param(None, "m", min=-1e3, max=1e3, doc="world x [m]")
+    x_end: float | None = _param(None, "m", min=-1e3, max=1e3, doc="world x [m]")
+    min_com_height: float | None = _param(None, "m", min=0.0, max=10.0,
+                                          doc="CoM height required over the obstacle [m]")
+
+    def __post_init__(self) -> None:
+        given = [v is not None for v in (self.x_start, self.x_end, self.min_com_height)]
+        if any(given) and not all(given):
+            raise ValueError("x_start, x_end and min_com_height must all be set (or all null)")
+        if all(given) and self.x_start > self.x_end:  # type: ignore[operator]
+            raise ValueError(f"x_start={self.x_start} exceeds x_end={self.x_end}")
+
+
+@dataclass(frozen=True)
+class StepTermsConfig:
+    """Built-in optional terms of a step (:mod:`ljump.jump.builtin_terms`); null = off."""
+
+    friction_cone: FrictionConeTerm = field(default_factory=FrictionConeTerm)
+    max_horizontal_grf: float | None = _param(None, "N", min=0.0, max=1e6,
+                                              doc="bound on ||F_xy|| of the total GRF [N]")
+    board: BoardTerm = field(default_factory=BoardTerm)
+    obstacle: ObstacleTerm = field(default_factory=ObstacleTerm)
+
+
+@dataclass(frozen=True)
 class ThrustConfig:
     """Thrust-step problem (paper Section III-A, Table III)."""
 
@@ -73,6 +120,7 @@ class ThrustConfig:
     objective: str = _param("span", choices=("span", "takeoff_speed"),
                             doc="span: maximize the Fig. 4 span (the paper); takeoff_speed: "
                                 "maximize |v_LO| (Fig. 9's frontier, with a fixed angle)")
+    terms: StepTermsConfig = field(default_factory=StepTermsConfig)
 
 
 @dataclass(frozen=True)
@@ -91,6 +139,7 @@ class LandingConfig:
                               doc="exact: the next TOF equals the gait's (constraints) and the "
                                   "step closest to a gait step is chosen; least_squares: the "
                                   "paper's objective alone (its optimum is not unique)")
+    terms: StepTermsConfig = field(default_factory=StepTermsConfig)
 
 
 @dataclass(frozen=True)
@@ -101,7 +150,7 @@ class TranscriptionConfig:
     intervals: int = _param(30, "", min=4, max=1000)
     degree: int = _param(3, "", min=1, max=9, doc="collocation polynomial degree")
     scheme: str = _param("radau", choices=("radau", "legendre"))
-    substeps: int = _param(2, "", min=1, max=50, doc="RK4 substeps per shooting interval")
+    substeps: int = _param(4, "", min=1, max=50, doc="RK4 substeps per shooting interval")
     graded_fraction: float = _param(0.06, "", min=0.0, max=0.9,
                                     doc="fraction of the stance time covered by the fine mesh")
     graded_intervals: int = _param(10, "", min=0, max=500,
