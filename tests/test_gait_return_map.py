@@ -73,7 +73,7 @@ def test_jacobian_matches_finite_differences_of_the_map(gait: Gait, rmap: ca.Fun
     assert np.all(np.max(np.abs(fd - jacobian), axis=0) <= 1e-6 * scale)
 
 
-def test_jacobian_matches_finite_differences_of_the_radau_step(gait: Gait,
+def test_jacobian_matches_finite_differences_of_the_adaptive_step(gait: Gait,
                                                                jacobian: np.ndarray) -> None:
     def fun(x: np.ndarray, u: np.ndarray) -> np.ndarray:
         step = simulate_step(np.array([0.0, 0.0, x[0]]), np.array([x[1], x[2], 0.0]), u,

@@ -76,7 +76,7 @@ def format_gait(gait: "Gait") -> str:
         ("step length / width", f"{gait.step_length:.3f} m / {gait.step_width:.3f} m"),
         ("peak vertical GRF", f"{gait.peak_vertical_grf / 1e3:.3f} kN"),
         ("min CoM height in stance", f"{gait.min_com_height:.4f} m"),
-        ("periodicity error (Radau)", f"{gait.periodicity_error:.1e}"),
+        ("periodicity error (adaptive)", f"{gait.periodicity_error:.1e}"),
     ]
     width = max(len(k) for k, _ in rows[1:])
     lines = [rows[0][0]]

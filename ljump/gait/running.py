@@ -18,7 +18,7 @@ Solution in three stages:
 1. initial guess from a forward simulation (a scan over theta of the sagittal return height,
    or the neighbouring gait given as ``warm_start``);
 2. IPOPT on a multiple-shooting RK4 transcription of the stance with free stance time;
-3. Newton polish on the *adaptive* (Radau, rtol 1e-11) step map, using the exact Jacobian of
+3. Newton polish on the *adaptive* (DOP853, rtol 1e-12) step map, using the exact Jacobian of
    the discretized map (a quasi-Newton step: the two maps differ by ~1e-8, so each iteration
    gains about eight digits). The reported gait is the re-simulated one; its periodicity error
    is measured, never assumed.

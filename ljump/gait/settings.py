@@ -67,7 +67,7 @@ class GaitSettings:
         1e-9, "", min=1e-13, max=1e-3,
         doc="max |mirrored next TOF - TOF| [m, m/s] of the adaptive re-simulation")
     polish: bool = _param(
-        True, doc="Newton-polish the NLP solution on the adaptive (Radau) step map")
+        True, doc="Newton-polish the NLP solution on the adaptive (DOP853) step map")
 
     def __post_init__(self) -> None:
         for f in fields(self):

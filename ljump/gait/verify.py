@@ -1,8 +1,11 @@
-"""Adaptive (Radau) re-simulation of one 3D-SLIP running step, TOF -> next TOF.
+"""Adaptive re-simulation of one 3D-SLIP running step, TOF -> next TOF.
 
 This is the reference against which the discretized gait is checked and polished: closed-form
-flights, and the stance integrated by :func:`ljump.integrate.simulate_stance` (rtol 1e-10,
-liftoff event f_s = 0). Numeric only (NumPy in, NumPy out).
+flights, and the stance integrated by :func:`ljump.integrate.simulate_stance` with its liftoff
+event f_s = 0. The point-mass 3D-SLIP is not stiff, so the default is the explicit adaptive
+DOP853 at rtol 1e-12 (liftoff state within ~2e-13 of an rtol-1e-13 run, ~20 ms per stance);
+Radau at rtol 1e-11 agrees to ~2e-12 but takes ~20x longer (it is what the stiff Long Jump
+model needs, and what the gait tests use as an independent check). Numeric only.
 """
 
 from __future__ import annotations
@@ -35,7 +38,7 @@ class StepSimulation:
     spring rest length (CoM-to-foot distance at touchdown), t_fall / t_rise the flight times
     TOF -> TD and LO -> next TOF, peak_vertical_grf the maximum vertical GRF in stance,
     min_com_height the lowest CoM height in stance, min_spring_force the smallest leg force
-    before liftoff (>= 0 for a single compression), stance the Radau solution.
+    before liftoff (>= 0 for a single compression), stance the adaptive solution.
     """
 
     tof_position: np.ndarray
@@ -58,11 +61,12 @@ class StepSimulation:
 
 
 def simulate_step(tof_position: np.ndarray, tof_velocity: np.ndarray, u: np.ndarray,
-                  p_hip: np.ndarray, params: ModelParams, *, rtol: float = 1e-11,
-                  atol: float = 1e-12) -> StepSimulation:
+                  p_hip: np.ndarray, params: ModelParams, *, method: str = "DOP853",
+                  rtol: float = 1e-12, atol: float = 1e-14) -> StepSimulation:
     """Re-simulate TOF -> TD -> stance -> LO -> next TOF with the adaptive integrator.
 
-    u = [theta, phi, l_td, k_s] ([rad], [rad], [m], [N/m]); p_hip the CoM-to-hip vector [m].
+    u = [theta, phi, l_td, k_s] ([rad], [rad], [m], [N/m]); p_hip the CoM-to-hip vector [m];
+    method / rtol / atol go to :func:`ljump.integrate.simulate_stance`.
     Raises InfeasibleError if the foot never reaches the ground, the leg never lifts off
     within 1 s, or the CoM leaves the ground moving down (no next top of flight).
     """
@@ -72,7 +76,8 @@ def simulate_step(tof_position: np.ndarray, tof_velocity: np.ndarray, u: np.ndar
     x0, geom = touchdown_state("slip3d", td["p_c"], td["v_c"], td["p_f"], params)
     r0 = float(geom["r0"])
     stance = cached_slip3d(params)
-    sim = simulate_stance(stance, x0, [k_s, r0], t_max=1.0, rtol=rtol, atol=atol)
+    sim = simulate_stance(stance, x0, [k_s, r0], t_max=1.0, rtol=rtol, atol=atol,
+                          method=method)
     if sim.t_liftoff is None or sim.x_liftoff is None:
         raise InfeasibleError("3D-SLIP stance never lifts off within 1 s")
     p_f = np.asarray(td["p_f"], float)
