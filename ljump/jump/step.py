@@ -14,6 +14,7 @@ liftoff). The built-in thrust and landing terms use exactly the mechanism that u
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -41,7 +42,7 @@ QUANTITIES: dict[str, str] = {
     "grf": "total ground reaction force m1(a1-g)+m2(a2-g) [N] (3); zero in flight",
     "spring_force": "leg spring force f_s, eq (5) [N]; zero in flight",
     "spring_grf_z": "vertical component of the spring force f_s r_z [N]",
-    "leg_length": "|p_c - p_f| [m]",
+    "leg_length": "|p_c - p_f| [m] (flight: to the last footprint)",
     "foot_position": "stance foot (anchor) position, world [m] (3)",
     "time": "time since touchdown [s] (flight: since liftoff)",
     "stance_time": "stance duration [s]",
@@ -322,11 +323,18 @@ class StepProblem:
             p_t, v_t = flight_state(p_lo, v_lo, tau * t_end, g)
             pos.append(p_t)
             vel.append(v_t)
+        com = ca.horzcat(*pos)
+        foot = ca.repmat(self.foot, 1, FLIGHT_SAMPLES)
         values: dict[str, Any] = {
-            "com_position": ca.horzcat(*pos), "com_velocity": ca.horzcat(*vel),
+            "com_position": com, "com_velocity": ca.horzcat(*vel),
             "com_acceleration": ca.repmat(ca.DM(self.params.gravity()), 1, FLIGHT_SAMPLES),
             "time": (t_end * ca.DM(taus)).T,
-            "foot_position": ca.repmat(self.foot, 1, FLIGHT_SAMPLES),
+            "foot_position": foot,
+            # the foot is off the ground: no force; the leg length is to the last footprint
+            "grf": ca.DM.zeros(3, FLIGHT_SAMPLES),
+            "spring_force": ca.DM.zeros(1, FLIGHT_SAMPLES),
+            "spring_grf_z": ca.DM.zeros(1, FLIGHT_SAMPLES),
+            "leg_length": ca.sqrt(ca.sum1((com - foot) ** 2)),
         }
         return values
 
@@ -375,16 +383,20 @@ class StepProblem:
             raise ConfigError(f"term {term.name!r} already exists in the {self.spec.name} problem")
         try:
             expr = self._evaluate_term(term)
-        except LjumpError:
-            raise
+        except ConfigError:
+            raise  # already names the term
+        except LjumpError as exc:  # e.g. an unknown quantity: say which term asked for it
+            raise ConfigError(f"term {term.name!r}: {exc}") from None
         except Exception as exc:  # a user function with the wrong shape or type
             raise ConfigError(f"term {term.name!r}: {_one_line(exc)}") from None
         depends = [ca.depends_on(expr, s) for s in self.nlp_symbols()]
         if not any(depends):
             raise ConfigError(f"term {term.name!r} does not depend on any decision variable")
-        guess = self.nlp.guess_value(expr)
+        guess = np.asarray(self.nlp.guess_value(expr), dtype=float)
         if not np.all(np.isfinite(guess)):
-            raise ConfigError(f"term {term.name!r} evaluates to NaN/inf at the initial guess")
+            bad = int(np.size(guess) - np.count_nonzero(np.isfinite(guess)))
+            raise ConfigError(f"term {term.name!r} evaluates to NaN/inf at the initial guess "
+                              f"({bad} of {np.size(guess)} entries, at={term.at!r})")
         if term.kind == "constraint":
             self.nlp.constraint(term.name, expr, lower=term.lower, upper=term.upper,
                                 scale=term.scale, kind="path" if term.at in ("path", "flight")
@@ -412,16 +424,28 @@ class StepProblem:
         (``interior_only``: all but the first and last, e.g. where a term is fixed by
         construction at touchdown and by another term at liftoff).
         """
+        _check_callable(name, fn)
+        for label, bound in (("lower", lower), ("upper", upper), ("scale", scale)):
+            if not isinstance(bound, numbers.Real) or math.isnan(bound):
+                raise ConfigError(f"term {name!r}: {label}={bound!r} is not allowed: expected "
+                                  "a number (use math.inf for no bound)")
         if lower > upper:
             raise ConfigError(f"term {name!r}: lower={lower} exceeds upper={upper}")
+        if not (0.0 < scale < math.inf):
+            raise ConfigError(f"term {name!r}: scale={scale!r} is not allowed: expected a "
+                              "positive finite number")
         self._register(Term(name, fn, at, "constraint", lower, upper, scale,
                             interior_only=interior_only))
 
     def add_objective(self, name: str, fn: TermFunction, *, at: str, weight: float = 1.0,
                       sense: str = "min") -> None:
         """Add an objective term ``weight * fn(q)`` (path/flight terms: summed over points)."""
+        _check_callable(name, fn)
         if sense not in ("min", "max"):
             raise ConfigError(f"term {name!r}: sense={sense!r} is not allowed: 'min' or 'max'")
+        if not isinstance(weight, numbers.Real) or not math.isfinite(weight):
+            raise ConfigError(f"term {name!r}: weight={weight!r} is not allowed: expected a "
+                              "finite number")
         self._register(Term(name, fn, at, "objective", weight=weight, sense=sense))
 
     def set_bounds(self, name: str, *, lower: float | None = None,
@@ -487,6 +511,12 @@ class StepProblem:
     def _sensitivity(self, sol: NlpSolution, name: str, term: Term) -> float:
         """d objective / d (the active bound) of a constraint, summed over its points."""
         return float(np.sum(sol.bound_sensitivity(name)))
+
+
+def _check_callable(name: str, fn: Any) -> None:
+    if not callable(fn):
+        raise ConfigError(f"term {name!r}: fn={fn!r} is not allowed: expected a function "
+                          "q -> CasADi expression of the Quantities view q")
 
 
 def _as_column(expr: Any, name: str) -> ca.MX:
