@@ -10,7 +10,13 @@ trajectories.
 from ljump.transcription.collocation import Collocation
 from ljump.transcription.mesh import Mesh
 from ljump.transcription.multiple_shooting import MultipleShooting
-from ljump.transcription.phase import DiscretePhase, Phase, Transcription, simulate_guess
+from ljump.transcription.phase import (
+    DiscretePhase,
+    Phase,
+    Transcription,
+    integrate_phase,
+    simulate_guess,
+)
 from ljump.transcription.problem import NlpProblem, NlpSolution, TermResult
 
 __all__ = [
@@ -23,5 +29,6 @@ __all__ = [
     "Phase",
     "TermResult",
     "Transcription",
+    "integrate_phase",
     "simulate_guess",
 ]

@@ -317,6 +317,33 @@ class DiscretePhase:
         out.update(evaluate_outputs(self.phase.dynamics, x, params))
         return out
 
+    def resimulate(
+        self, solution: NlpSolution, *, rtol: float = 1e-9, atol: float = 1e-11
+    ) -> dict[str, Any]:
+        """Re-simulate the solution's phase with an adaptive implicit integrator.
+
+        Starts from the solution's ``x0`` expression with its parameters and duration, and
+        compares with the NLP node states. Returns 'node_t' (N+1,), 'x' (N+1, nx) simulated,
+        'x_nlp' (N+1, nx), 'error' (max over nodes and states of |x_nlp - x_sim| / state_scale),
+        'final_error' (the same at the last node) and 'success' (integration reached the end).
+        """
+        x0 = solution.value(self.phase.x0).reshape(-1)
+        params = solution.value(self.phase.params).reshape(-1) if self.phase.np_ else np.zeros(0)
+        duration = float(solution.value(self.phase.duration).reshape(-1)[0])
+        node_t = np.clip(self.breakpoints * duration, 0.0, duration)
+        sim = integrate_phase(self.phase, x0, params, duration, rtol=rtol, atol=atol)
+        x_sim = np.asarray(sim.sol(np.minimum(node_t, sim.t[-1])), dtype=float).T
+        x_nlp = solution.value(self.node_states).T
+        dev = np.abs(x_nlp - x_sim) / self.phase.scale_vector()
+        return {
+            "node_t": node_t,
+            "x": x_sim,
+            "x_nlp": x_nlp,
+            "error": float(dev.max()),
+            "final_error": float(dev[-1].max()),
+            "success": bool(sim.success),
+        }
+
 
 def evaluate_outputs(dynamics: ca.Function, x: FloatArray, params: FloatArray) -> dict[str, FloatArray]:
     """Every output of ``dynamics`` at the rows of ``x`` (M, nx), keyed by output name."""
@@ -346,6 +373,43 @@ def _interpolating(
     return fn
 
 
+def integrate_phase(
+    phase: Phase,
+    x0: ArrayLike,
+    params: ArrayLike,
+    duration: float,
+    *,
+    rtol: float = 1e-8,
+    atol: float = 1e-10,
+    t_eval: ArrayLike | None = None,
+) -> Any:
+    """Adaptive implicit (Radau, exact Jacobian) integration of the phase dynamics.
+
+    Returns scipy's ``OdeResult`` with ``dense_output``; stiff dynamics are fine. Check
+    ``.success``: integration may stop early if the state leaves the model's domain.
+    """
+    from scipy.integrate import solve_ivp
+
+    dyn = sx_dynamics(phase.dynamics)
+    sym = ca.SX if dyn.is_a("SXFunction") else ca.MX
+    xs = sym.sym("x", phase.nx)
+    p = ca.DM(np.asarray(params, dtype=float).reshape(-1, 1)) if phase.np_ else ca.DM(0, 1)
+    xdot = call_dynamics(dyn, xs, p)[0]
+    f = ca.Function("f", [xs], [xdot])
+    jac = ca.Function("J", [xs], [ca.jacobian(xdot, xs)])
+    return solve_ivp(
+        lambda _t, y: np.array(f(y)).reshape(-1),
+        (0.0, float(duration)),
+        np.asarray(x0, dtype=float).reshape(-1),
+        method="Radau",
+        jac=lambda _t, y: np.array(jac(y)),
+        dense_output=True,
+        rtol=rtol,
+        atol=atol,
+        t_eval=None if t_eval is None else np.asarray(t_eval, dtype=float),
+    )
+
+
 def simulate_guess(
     problem: NlpProblem, phase: Phase, *, rtol: float = 1e-6, atol: float = 1e-9
 ) -> Callable[[FloatArray], FloatArray]:
@@ -355,27 +419,12 @@ def simulate_guess(
     If the simulation fails part-way (e.g. the guess leaves the model's domain) the last good
     state is held, with a warning: a poor guess is still a guess.
     """
-    from scipy.integrate import solve_ivp
-
     x0 = problem.guess_value(phase.x0).reshape(-1)
     params = problem.guess_value(phase.params).reshape(-1) if phase.np_ else np.zeros(0)
     duration = float(problem.guess_value(phase.duration).reshape(-1)[0])
     if not duration > 0:
         raise ConfigError(f"phase '{phase.name}': guessed duration must be positive, got {duration}")
-    xs = ca.SX.sym("x", phase.nx)
-    xdot = call_dynamics(sx_dynamics(phase.dynamics), xs, ca.DM(params))[0]
-    f = ca.Function("f", [xs], [xdot])
-    jac = ca.Function("J", [xs], [ca.jacobian(xdot, xs)])
-    sol = solve_ivp(
-        lambda _t, y: np.array(f(y)).reshape(-1),
-        (0.0, duration),
-        x0,
-        method="Radau",
-        jac=lambda _t, y: np.array(jac(y)),
-        dense_output=True,
-        rtol=rtol,
-        atol=atol,
-    )
+    sol = integrate_phase(phase, x0, params, duration, rtol=rtol, atol=atol)
     t_end = float(sol.t[-1])
     if not sol.success:
         warnings.warn(
