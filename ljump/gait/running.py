@@ -226,13 +226,15 @@ def _periodicity_residual(expr: dict[str, Any], vy0: Any, y0: Any, z0: Any,
                       y0 + expr["foot_offset"][1] - foot_y)
 
 
-@lru_cache(maxsize=8)
-def _symbolic(params: ModelParams, p_hip: Vec3, intervals: int, substeps: int) -> _Symbolic:
-    interval = stance_interval(params, substeps)
-    n = intervals
+def _build_nlp(params: ModelParams, p_hip: Vec3, interval: ca.Function, n: int
+               ) -> tuple[ca.Function, np.ndarray, np.ndarray]:
+    """Multiple-shooting NLP of one mirror-periodic step: (IPOPT solver, lbg, ubg).
 
-    # --- multiple-shooting NLP ---------------------------------------------------------
-    # w = [vy0, y0, theta, phi, T, X_1 .. X_N]; par = [z0, vx, l_td, k_s, foot_y]
+    w = [vy0, y0, theta, phi, T, X_1 .. X_N] (X_k the stance state at node k, X_0 the
+    touchdown state as an expression); parameters par = [z0, vx, l_td, k_s, foot_y].
+    The objective is zero: after the conditions the system is square, so IPOPT acts as a
+    bounded Newton solver (bounds keep it on the running branch theta <= 45 deg).
+    """
     q = ca.MX.sym("q", 4)
     t_st = ca.MX.sym("T")
     nodes = ca.MX.sym("X", 6, n)
@@ -240,15 +242,12 @@ def _symbolic(params: ModelParams, p_hip: Vec3, intervals: int, substeps: int) -
     z0, vx, l_td, k_s, foot_y = (par[i] for i in range(5))
     vy0, y0, theta, phi = (q[i] for i in range(4))
     u = ca.vertcat(theta, phi, l_td, k_s)
-    p_tof = ca.vertcat(0, y0, z0)
-    v_tof = ca.vertcat(vx, vy0, 0)
-    td = touchdown(p_tof, v_tof, u, ca.DM(p_hip), params)
+    td = touchdown(ca.vertcat(0, y0, z0), ca.vertcat(vx, vy0, 0), u, ca.DM(p_hip), params)
     p_st = ca.vertcat(k_s, td["r0"])
     starts = ca.horzcat(td["x0"], nodes[:, : n - 1])
     ends = interval.map(n)(starts, ca.repmat(p_st, 1, n), ca.repmat(t_st / n, 1, n))
     x_lo = nodes[:, n - 1]
-    p_lo = x_lo[0:3] + td["p_f"]
-    nxt = liftoff_to_tof(p_lo, x_lo[3:6], params)
+    nxt = liftoff_to_tof(x_lo[0:3] + td["p_f"], x_lo[3:6], params)
     radius = ca.sqrt(ca.sum1(nodes[0:3, :] ** 2)).T
     g = [
         ca.vec(ends - nodes),                          # continuity (6 n)
@@ -271,16 +270,15 @@ def _symbolic(params: ModelParams, p_hip: Vec3, intervals: int, substeps: int) -
             "error_on_fail": False,
             # NaNs of sqrt(2 g drop) at rejected trial points are expected; IPOPT backtracks.
             "show_eval_warnings": False}
-    solver = ca.nlpsol("gait_nlp", "ipopt", nlp, opts)
+    return ca.nlpsol("gait_nlp", "ipopt", nlp, opts), lbg, ubg
 
-    # --- forward simulation for guesses (1 ms RK4, 0.6 s) ------------------------------
-    dt = 1e-3
-    x_s = ca.SX.sym("x", 6)
-    p_s = ca.SX.sym("p", 2)
-    step = ca.Function("rk4_fixed", [x_s, p_s], [interval(x_s, p_s, dt)])
-    forward = step.mapaccum("forward_stance", int(STANCE_TIME_BOUNDS[1] / dt))
 
-    # --- discretized residual and its Jacobian (polish) --------------------------------
+def _build_residual(params: ModelParams, p_hip: Vec3, n: int, substeps: int) -> ca.Function:
+    """(q, par, t_guess) -> (residual, d residual/dq, liftoff time) of the discretized step.
+
+    Single shooting with the liftoff time from a Newton root-finder (exact derivatives by
+    the implicit-function theorem); the Jacobian drives the polish on the adaptive map.
+    """
     q_s = ca.SX.sym("q", 4)
     par_s = ca.SX.sym("par", 5)
     t_s = ca.SX.sym("T")
@@ -295,16 +293,30 @@ def _symbolic(params: ModelParams, p_hip: Vec3, intervals: int, substeps: int) -
     q_m, par_m, tg_m = ca.MX.sym("q", 4), ca.MX.sym("par", 5), ca.MX.sym("tg")
     t_lo = root(tg_m, ca.vertcat(q_m, par_m))
     r_m = res_fn(q_m, par_m, t_lo)
-    residual_jac = ca.Function("gait_residual", [q_m, par_m, tg_m],
-                               [r_m, ca.jacobian(r_m, q_m), t_lo])
+    return ca.Function("gait_residual", [q_m, par_m, tg_m], [r_m, ca.jacobian(r_m, q_m), t_lo])
+
+
+@lru_cache(maxsize=8)
+def _symbolic(params: ModelParams, p_hip: Vec3, intervals: int, substeps: int) -> _Symbolic:
+    """Build (once per structure) the NLP, the guess simulator and the polish residual."""
+    interval = stance_interval(params, substeps)
+    solver, lbg, ubg = _build_nlp(params, p_hip, interval, intervals)
+
+    # forward simulation for guesses: 1 ms RK4 steps over the longest allowed stance
+    dt = 1e-3
+    x_s = ca.SX.sym("x", 6)
+    p_s = ca.SX.sym("p", 2)
+    step = ca.Function("rk4_fixed", [x_s, p_s], [interval(x_s, p_s, dt)])
+    forward = step.mapaccum("forward_stance", int(STANCE_TIME_BOUNDS[1] / dt))
 
     tof_q = ca.SX.sym("tof_q", 8)  # [y0, z0, vx, vy0, theta, phi, l_td, k_s]
     td_s = touchdown(ca.vertcat(0, tof_q[0], tof_q[1]), ca.vertcat(tof_q[2], tof_q[3], 0),
                      tof_q[4:8], ca.DM(p_hip), params)
     tof_map = ca.Function("tof_to_stance", [tof_q], [td_s["x0"], td_s["r0"], td_s["p_f"]])
-    return _Symbolic(nlp=solver, lbg=lbg, ubg=ubg, n_nodes=n, forward=forward, forward_dt=dt,
-                     residual_jac=residual_jac, tof_map=tof_map, g=params.g,
-                     hip_height=p_hip[2])
+    return _Symbolic(nlp=solver, lbg=lbg, ubg=ubg, n_nodes=intervals, forward=forward,
+                     forward_dt=dt, residual_jac=_build_residual(params, p_hip, intervals,
+                                                                 substeps),
+                     tof_map=tof_map, g=params.g, hip_height=p_hip[2])
 
 
 # ----------------------------------------------------------------------------------------
