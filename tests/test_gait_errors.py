@@ -9,6 +9,7 @@ import sys
 from dataclasses import replace
 from types import SimpleNamespace
 
+import numpy as np
 import pytest
 
 from ljump.commands import gait as gait_cmd
@@ -88,3 +89,19 @@ def test_command_module_does_not_import_casadi() -> None:
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_ipopt_infeasibility_is_reported_as_the_fold() -> None:
+    """IPOPT started at a real 6 m/s orbit but asked for a TOF below the fold."""
+    from ljump.gait import running
+
+    settings = GaitSettings()
+    good = solve_gait(6.0, settings, PARAMS)
+    sym = running._symbolic(PARAMS, settings.p_hip(), settings.intervals, settings.substeps)
+    low = replace(settings, tof_height=0.90)
+    q = np.array([good.tof_velocity[1], good.tof_position[1], good.theta, good.phi])
+    w0 = running._initial_w(sym, q, 6.0, low)
+    assert w0 is not None
+    par = np.array([0.90, 6.0, settings.l_td, settings.k_s, -settings.step_width / 2])
+    with pytest.raises(InfeasibleError, match=r"fold.*IPOPT: Infeasible_Problem_Detected"):
+        running._solve_nlp(sym, w0, par, 6.0, low)
