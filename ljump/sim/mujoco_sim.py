@@ -93,7 +93,9 @@ class SimResult:
         tick_ms: controller wall time per tick (state + build + solve) [ms], (N,).
         fell, fall_time: fall detection (pelvis too low or trunk tilted > 60 deg) and its time.
         completed: ran the full duration without falling.
-        sim_time, wall_time: simulated and elapsed seconds; realtime_factor = sim / wall.
+        sim_time, wall_time: simulated and elapsed seconds (physics + controller, without the
+            ``on_step`` hook, e.g. rendering, whose time is in ``extras["hook_time"]``);
+            realtime_factor = sim / wall.
         qp_failures: number of failed QP solves (fallback torques used).
         non_foot_contacts: number of contacts seen that involve a geom other than a sole sphere.
     """
@@ -226,6 +228,7 @@ def simulate(
     rec_touch: dict[str, list] = {s: [] for s in foot_geoms}
     fell, fall_time, non_foot = False, None, 0
     started = False
+    hook_time = 0.0
     wall0 = time.perf_counter()
     step = 0
     for step in range(n_steps):
@@ -273,8 +276,11 @@ def simulate(
                 mj_data.xfrc_applied[push_ids[p.body], :3] += np.asarray(p.force)
         mujoco.mj_step(mj_model, mj_data)
         if on_step is not None:
+            hook0 = time.perf_counter()
             on_step(mj_model, mj_data)
-    wall = time.perf_counter() - wall0
+            hook_time += time.perf_counter() - hook0
+    # The real-time factor is that of physics + controller; rendering is reported apart.
+    wall = time.perf_counter() - wall0 - hook_time
     sim_time = (step + 1) * dt
 
     def arr(key: str) -> np.ndarray:
@@ -301,4 +307,5 @@ def simulate(
         wall_time=wall,
         qp_failures=controller.qp_failures,
         non_foot_contacts=non_foot,
+        extras={"hook_time": hook_time},
     )
