@@ -22,7 +22,7 @@ gait:                       # steady-state 3D-SLIP running gait (DESIGN 4); see 
   intervals: 30             # RK4 shooting intervals over the gait stance
   substeps: 4               # RK4 substeps per interval
   periodicity_tol: 1.0e-9   # max |mirrored next TOF - TOF| after the adaptive re-simulation [m, m/s]
-  polish: true              # Newton-polish the NLP gait on the adaptive (Radau) step map
+  polish: true              # Newton-polish the NLP gait on the adaptive (DOP853) step map
 
 thrust:                     # Table III
   bounds:
@@ -80,12 +80,13 @@ landing:                    # Section III-B: same variables and bounds as the th
 
 transcription:              # DESIGN 6
   method: collocation       # collocation | multiple_shooting
-  intervals: 30             # stance intervals
+  intervals: 34             # stance intervals
   degree: 3                 # collocation degree
   scheme: radau             # radau | legendre
   substeps: 4               # RK4 substeps per shooting interval (4: landing TOF error < 1e-7)
-  graded_fraction: 0.06     # share of stance time meshed finely at touchdown (stiff damper) [-]
-  graded_intervals: 10      # intervals inside that share (0: uniform mesh)
+  graded_fraction: 0.12     # share of stance time meshed finely after touchdown [-]: the stiff damper
+                            # transient and the passive GRF peak (~5-10 ms after TD, 4-5 ms wide)
+  graded_intervals: 14      # intervals inside that share, ~1 ms each (0: uniform mesh)
 
 solver:                     # IPOPT
   tol: 1.0e-8

@@ -147,13 +147,13 @@ class TranscriptionConfig:
     """How each stance phase becomes NLP variables (DESIGN section 6)."""
 
     method: str = _param("collocation", choices=("collocation", "multiple_shooting"))
-    intervals: int = _param(30, "", min=4, max=1000)
+    intervals: int = _param(34, "", min=4, max=1000)
     degree: int = _param(3, "", min=1, max=9, doc="collocation polynomial degree")
     scheme: str = _param("radau", choices=("radau", "legendre"))
     substeps: int = _param(4, "", min=1, max=50, doc="RK4 substeps per shooting interval")
-    graded_fraction: float = _param(0.06, "", min=0.0, max=0.9,
+    graded_fraction: float = _param(0.12, "", min=0.0, max=0.9,
                                     doc="fraction of the stance time covered by the fine mesh")
-    graded_intervals: int = _param(10, "", min=0, max=500,
+    graded_intervals: int = _param(14, "", min=0, max=500,
                                    doc="intervals in the fine start-of-stance mesh (0: uniform)")
 
 

@@ -160,41 +160,30 @@ def _rel(a: float, b: float, floor: float) -> float:
 
 
 def step_accuracy(sol: StepSolution, sim: SimulatedStep, grf_limit: str) -> Accuracy:
-    """Discretization error of each reported quantity: NLP vs re-simulation (relative; for
-    quantities whose target is zero, absolute error over a typical scale)."""
-    t = sol.trajectory
-    nlp_grf = np.asarray(t["spring_grf_z"] if grf_limit == "spring" else np.asarray(t["grf"])[:, 2])
-    entries = {
-        "stance_time": (sol.stance_time, sim.stance_time, _rel(sol.stance_time, sim.stance_time, 1e-3)),
-        "liftoff_position_x": (float(sol.values["liftoff_position"][0]),
-                               float(sim.liftoff_position[0]),
-                               _rel(sol.values["liftoff_position"][0], sim.liftoff_position[0], 1.0)),
-        "liftoff_velocity_x": (float(sol.values["liftoff_velocity"][0]),
-                               float(sim.liftoff_velocity[0]),
-                               _rel(sol.values["liftoff_velocity"][0], sim.liftoff_velocity[0], 1.0)),
-        "liftoff_velocity_z": (float(sol.values["liftoff_velocity"][2]),
-                               float(sim.liftoff_velocity[2]),
-                               _rel(sol.values["liftoff_velocity"][2], sim.liftoff_velocity[2], 1.0)),
-        "liftoff_lateral_velocity": (float(sol.values["liftoff_velocity"][1]),
-                                     float(sim.liftoff_velocity[1]),
-                                     abs(sol.values["liftoff_velocity"][1] - sim.liftoff_velocity[1])
-                                     / 1.0),
-        "max_vertical_grf": (float(np.max(nlp_grf)),
-                             sim.peak_vertical_grf_spring if grf_limit == "spring"
-                             else sim.peak_vertical_grf_total,
-                             _rel(float(np.max(nlp_grf)),
-                                  sim.peak_vertical_grf_spring if grf_limit == "spring"
-                                  else sim.peak_vertical_grf_total, 1.0)),
-        # stance outputs are foot-relative and the foot is on the ground (z = 0)
-        "min_com_height": (float(np.min(np.asarray(t["com_position"])[:, 2])), sim.min_com_height,
-                           _rel(float(np.min(np.asarray(t["com_position"])[:, 2])),
-                                sim.min_com_height, 1.0)),
-        "liftoff_leg_length": (float(np.asarray(t["leg_length"])[-1]), sim.liftoff_leg_length,
-                               _rel(float(np.asarray(t["leg_length"])[-1]), sim.liftoff_leg_length, 1.0)),
-        "touchdown_leg_length": (float(np.asarray(t["leg_length"])[0]), sim.touchdown_leg_length,
-                                 _rel(float(np.asarray(t["leg_length"])[0]), sim.touchdown_leg_length, 1.0)),
+    """Discretization error of each reported quantity: the value the NLP saw (its constraint
+    points, its liftoff node) against the adaptive re-simulation.
+
+    Errors are relative to max(|resimulated|, scale), where the scale is 1 m, 1 m/s or the
+    force bound, so quantities whose target is zero (lateral velocity) get an absolute error.
+    """
+    terms = sol.terms
+    v_lo = sol.values["liftoff_velocity"]
+    p_lo = sol.values["liftoff_position"]
+    pairs: dict[str, tuple[float, float, float]] = {
+        "stance_time": (sol.stance_time, sim.stance_time, 1e-3),
+        "liftoff_position_x": (float(p_lo[0]), float(sim.liftoff_position[0]), 1.0),
+        "liftoff_velocity_x": (float(v_lo[0]), float(sim.liftoff_velocity[0]), 1.0),
+        "liftoff_velocity_z": (float(v_lo[2]), float(sim.liftoff_velocity[2]), 1.0),
+        "liftoff_lateral_velocity": (float(v_lo[1]), float(sim.liftoff_velocity[1]), 1.0),
     }
-    return Accuracy(entries)
+    bounded = sim.peak_vertical_grf_spring if grf_limit == "spring" else sim.peak_vertical_grf_total
+    checks = {"max_vertical_grf": (bounded, 1e3), "min_com_height": (sim.min_com_height, 1.0),
+              "liftoff_leg_length": (sim.liftoff_leg_length, 1.0),
+              "touchdown_leg_length": (sim.touchdown_leg_length, 1.0)}
+    for name, (resim, scale) in checks.items():
+        if name in terms:
+            pairs[name] = (float(terms[name].value), float(resim), scale)
+    return Accuracy({name: (a, b, _rel(a, b, scale)) for name, (a, b, scale) in pairs.items()})
 
 
 def apex_after(sim: SimulatedStep, g: float) -> tuple[np.ndarray, np.ndarray]:

@@ -51,6 +51,9 @@ def add_thrust_terms(problem: StepProblem, thrust: Any, touchdown_span: float) -
                      grf_limit=thrust.grf_limit, min_com_height=thrust.min_com_height)
     problem.add_constraint("liftoff_leg_length", lambda q: q.leg_length, at="liftoff",
                            upper=thrust.max_liftoff_leg_length)
+    # Not in Table III, but a "jump" whose CoM falls at takeoff has no flight apex: with a
+    # very low force bound the NLP would otherwise return such a stumble as its optimum.
+    add_rising_liftoff(problem)
     problem.add_constraint("liftoff_lateral_velocity", lambda q: q.com_velocity[1], at="liftoff",
                            lower=thrust.liftoff_lateral_velocity,
                            upper=thrust.liftoff_lateral_velocity)
@@ -64,6 +67,12 @@ def add_thrust_terms(problem: StepProblem, thrust: Any, touchdown_span: float) -
         return
     problem.add_objective("span", lambda q: thrust_span(q, problem, touchdown_span),
                           at="liftoff", sense="max")
+
+
+def add_rising_liftoff(problem: StepProblem) -> None:
+    """The CoM rises at liftoff (v_z >= 0), so the flight has a top after the step."""
+    problem.add_constraint("liftoff_vertical_velocity", lambda q: q.com_velocity[2],
+                           at="liftoff", lower=0.0)
 
 
 def takeoff_angle(q: Quantities) -> Any:
@@ -103,8 +112,7 @@ def add_landing_terms(problem: StepProblem, landing: Any, grf_limit: str,
     problem.add_constraint("touchdown_leg_length", lambda q: q.leg_length, at="touchdown",
                            lower=landing.min_touchdown_leg_length)
     # The next TOF must come after liftoff (rising CoM), or "apex" would be in the past.
-    problem.add_constraint("liftoff_vertical_velocity", lambda q: q.com_velocity[2],
-                           at="liftoff", lower=0.0)
+    add_rising_liftoff(problem)
     target_v = ca.DM([float(target_velocity[0]), float(target_velocity[1])])
 
     def tof_error(q: Quantities) -> Any:

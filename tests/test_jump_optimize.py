@@ -1,0 +1,153 @@
+"""The thrust and landing NLPs at 6 m/s (paper Section III): physics, accuracy, agreement.
+
+One optimize per transcription is shared by the module (each takes a few seconds).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from ljump.config import load_config
+from ljump.jump.pipeline import JumpResult, build_thrust, make_transcription, optimize_jump
+from ljump.jump.report import result_dict
+
+
+@pytest.fixture(scope="module")
+def config():  # type: ignore[no-untyped-def]
+    return load_config()
+
+
+@pytest.fixture(scope="module")
+def gait(config):  # type: ignore[no-untyped-def]
+    from ljump.gait.running import solve_gait
+
+    return solve_gait(6.0, config.gait, config.model)
+
+
+@pytest.fixture(scope="module")
+def result(config, gait) -> JumpResult:  # type: ignore[no-untyped-def]
+    return optimize_jump(6.0, config, gait=gait)
+
+
+def test_landing_returns_to_the_gait_tof(result: JumpResult) -> None:
+    assert result.landing.success
+    assert result.tof_error <= 1e-6
+
+
+def test_thrust_constraints_active_as_in_the_paper(result: JumpResult) -> None:
+    active = set(result.thrust.active)
+    assert {"max_vertical_grf", "min_com_height", "liftoff_leg_length",
+            "liftoff_lateral_velocity"} <= active
+    # ... and their multipliers are not degenerate: each bound really limits the span
+    for name in ("max_vertical_grf", "min_com_height", "liftoff_leg_length"):
+        assert abs(result.sensitivities[name]) > 1e-5
+
+
+def test_takeoff_angle_and_velocity_exchange(result: JumpResult) -> None:
+    v_tof = np.asarray(result.gait.tof_velocity)
+    v_lo = result.thrust_sim.liftoff_velocity
+    angle = math.degrees(math.atan2(v_lo[2], math.hypot(v_lo[0], v_lo[1])))
+    assert 20.0 <= angle <= 35.0
+    # Fig. 6: forward speed is lost, vertical speed gained (the "pivot")
+    assert v_lo[0] < v_tof[0] - 0.2
+    assert v_lo[2] > 1.5
+    assert abs(v_lo[1]) < 1e-6
+
+
+def test_span_is_near_the_paper(result: JumpResult) -> None:
+    """4.12 m in the paper; the TOF state differs (unpublished), so only 15% is asked."""
+    assert abs(result.span["thrust_estimate"] - 4.12) / 4.12 < 0.15
+    assert abs(result.span["total"] - 4.12) / 4.12 < 0.15
+    parts = result.span["takeoff"] + result.span["flight"] + result.span["touchdown"]
+    assert result.span["total"] == pytest.approx(parts)
+
+
+def test_optimum_matches_adaptive_resimulation(result: JumpResult) -> None:
+    """Defaults give a span error <= 0.1% and every constraint error <= 0.5%."""
+    thrust = result.accuracy["thrust"].entries
+    assert thrust["span_estimate"][2] <= 1e-3
+    for step in ("thrust", "landing"):
+        for name, (_, _, err) in result.accuracy[step].entries.items():
+            assert err <= 5e-3, f"{step}.{name}: discretization error {err:.2e}"
+
+
+def test_both_grf_peaks_reported_and_passive_peak_present(result: JumpResult) -> None:
+    sim = result.thrust_sim
+    assert sim.peak_vertical_grf_spring == pytest.approx(4000.0, rel=5e-3)
+    # the passive foot-plant peak of Fig. 2 sits in the first ~20 ms, well above 4 kN
+    early = sim.t < 0.02
+    assert sim.grf[early, 2].max() > 1.3 * sim.grf[~early, 2].max()
+
+
+def test_transcriptions_agree(config, gait, result: JumpResult) -> None:  # type: ignore[no-untyped-def]
+    problem = build_thrust(gait, config, make_transcription(config.transcription,
+                                                           "multiple_shooting"))
+    ms = problem.solve()
+    assert ms.success, ms.status
+    col = result.thrust
+    assert ms.terms["span"].value == pytest.approx(col.terms["span"].value, rel=2e-3)
+    a, b = ms.parameters.as_array(), col.parameters.as_array()
+    scale = np.array([1.0, 1.0, 1.0, 1e4, 0.1])  # rad, rad, m, N/m, m/rad: 1% of a typical size
+    assert np.all(np.abs(a - b) / np.maximum(np.abs(b), 0.01 * scale) <= 0.01), (a, b)
+
+
+@pytest.mark.parametrize(("name", "step"), [("liftoff_leg_length", 2e-3),
+                                            ("min_com_height", 2e-3),
+                                            ("max_vertical_grf", 10.0)])
+def test_sensitivities_match_finite_difference_resolves(config, gait, result: JumpResult,
+                                                        name: str, step: float) -> None:  # type: ignore[no-untyped-def]
+    problem = build_thrust(gait, config, make_transcription(config.transcription))
+    base = problem.solve(warm_start=result.thrust)
+    term = base.terms[name]
+    spans = []
+    for sign in (1.0, -1.0):
+        if math.isfinite(term.upper):
+            problem.set_bounds(name, upper=term.upper + sign * step)
+        else:
+            problem.set_bounds(name, lower=term.lower + sign * step)
+        sol = problem.solve(warm_start=base)
+        assert sol.success
+        spans.append(sol.terms["span"].value)
+    fd = (spans[0] - spans[1]) / (2 * step)
+    assert result.sensitivities[name] == pytest.approx(fd, rel=0.05)
+
+
+def test_result_json_has_the_contract_keys(result: JumpResult) -> None:
+    doc = result_dict(result)
+    assert set(doc) >= {"speed", "model", "gait", "thrust", "landing", "span", "sensitivities",
+                        "conventions"}
+    assert set(doc["model"]) >= {"m1", "m2", "r2", "k2", "d2", "c2", "g"}
+    assert set(doc["gait"]) >= {"tof_position", "tof_velocity", "theta", "phi", "l_td", "k_s",
+                                "p_hip", "touchdown_height", "touchdown_span", "stance_time",
+                                "flight_time"}
+    step_keys = {"theta", "phi", "l_td", "k_s", "b_a", "p_hip", "tof_position", "tof_velocity",
+                 "foot_position", "stance_time", "liftoff_position", "liftoff_velocity",
+                 "takeoff_angle", "max_vertical_grf", "min_com_height", "liftoff_leg_length",
+                 "touchdown_leg_length", "liftoff_lateral_velocity", "peak_vertical_grf_total",
+                 "peak_vertical_grf_spring", "solver"}
+    for step in ("thrust", "landing"):
+        assert set(doc[step]) >= step_keys
+        assert set(doc[step]["solver"]) >= {"status", "success", "iterations", "solve_time",
+                                            "transcription"}
+    assert set(doc["landing"]) >= {"final_tof_position", "final_tof_velocity", "tof_error"}
+    assert set(doc["span"]) >= {"takeoff", "flight", "touchdown", "total", "thrust_estimate"}
+    assert set(doc["conventions"]) >= {"grf_limit", "m2_touchdown_velocity", "leg_twist"}
+
+
+def test_total_grf_reading_bounds_the_passive_peak(config, gait) -> None:  # type: ignore[no-untyped-def]
+    """DESIGN section 5: bounding the total vertical GRF by 4 kN forces a steep leg and a much
+    shorter jump than the spring reading."""
+    from dataclasses import replace
+
+    from ljump.jump.pipeline import resimulate
+
+    cfg = replace(config, thrust=replace(config.thrust, grf_limit="total"))
+    problem = build_thrust(gait, cfg, make_transcription(cfg.transcription))
+    sol = problem.solve()
+    assert sol.success, sol.status
+    sim = resimulate(sol, problem.spec, cfg)
+    assert sim.peak_vertical_grf_total <= 4000.0 * 1.005
+    assert sol.terms["span"].value < 3.5
