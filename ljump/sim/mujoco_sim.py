@@ -29,7 +29,7 @@ from ljump.sim.model import FOOT_CONTACT_GEOMS
 
 _LOG = logging.getLogger(__name__)
 
-#: contact name -> MuJoCo foot body
+#: contact name -> MuJoCo sole site (same name as the foot body)
 FOOT_BODIES: dict[str, str] = {"right": "right_foot", "left": "left_foot"}
 CONTACT_FORCE_THRESHOLD = 20.0  # [N] a foot with more normal force than this counts as touching
 
@@ -88,6 +88,7 @@ class SimResult:
         torque_limits: per actuator [N m], (nu,).
         stance: per foot, planned stance flag, (N,).
         touching: per foot, measured contact flag, (N,).
+        feet: per foot, sole-site position [m], (N, 3).
         pelvis_height: pelvis z [m], (N,).
         qp_ok: QP success flag per tick, (N,).
         tick_ms: controller wall time per tick (state + build + solve) [ms], (N,).
@@ -110,6 +111,7 @@ class SimResult:
     torque_limits: np.ndarray
     stance: Mapping[str, np.ndarray]
     touching: Mapping[str, np.ndarray]
+    feet: Mapping[str, np.ndarray]
     pelvis_height: np.ndarray
     qp_ok: np.ndarray
     tick_ms: np.ndarray
@@ -226,6 +228,8 @@ def simulate(
     rec_grf: dict[str, list] = {s: [] for s in foot_geoms}
     rec_stance: dict[str, list] = {s: [] for s in foot_geoms}
     rec_touch: dict[str, list] = {s: [] for s in foot_geoms}
+    rec_feet: dict[str, list] = {s: [] for s in foot_geoms}
+    sole_sites = {s: int(mj_model.site(FOOT_BODIES[s]).id) for s in foot_geoms}
     fell, fall_time, non_foot = False, None, 0
     started = False
     hook_time = 0.0
@@ -260,6 +264,7 @@ def simulate(
                 rec_grf[s].append(grf[s])
                 rec_stance[s].append(s in ref.stance)
                 rec_touch[s].append(touching[s])
+                rec_feet[s].append(mj_data.site_xpos[sole_sites[s]].copy())
             if mj_data.xpos[pelvis_id, 2] < fall_height or _tilt(mj_data, torso_id) > np.pi / 3:
                 if not fell:
                     fell, fall_time = True, t
@@ -297,6 +302,7 @@ def simulate(
         torque_limits=limits,
         stance={s: np.array(v, dtype=bool) for s, v in rec_stance.items()},
         touching={s: np.array(v, dtype=bool) for s, v in rec_touch.items()},
+        feet={s: np.array(v).reshape(-1, 3) for s, v in rec_feet.items()},
         pelvis_height=arr("pelvis"),
         qp_ok=np.array(rec["ok"], dtype=bool),
         tick_ms=arr("tick"),
