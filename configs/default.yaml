@@ -42,8 +42,11 @@ thrust:                     # Table III
   objective: span           # span (the paper) | takeoff_speed (maximal |v_LO|, for Fig. 9)
   terms:                    # built-in optional terms (ljump/jump/builtin_terms.py); null = off
     friction_cone:
-      mu: null              # ||F_xy|| <= mu F_z of the total GRF over the stance [-]
-    max_horizontal_grf: null  # upper bound on ||F_xy|| of the total GRF over the stance [N]
+      mu: null              # ||F_xy|| <= mu F_z over the stance [-]
+      force: spring         # spring: leg-spring force f_s r_hat | total: total GRF (its passive impact alone needs mu > ~2.4)
+    max_horizontal_grf:
+      limit: null           # upper bound on ||F_xy|| over the stance [N]
+      force: spring         # spring | total, as for friction_cone (total: the passive impact alone reaches ~11 kN)
     board:                  # stance-foot board: the takeoff board (thrust foot x)
       x: null               # world x of the board centre [m]
       half_width: 0.0       # allowed |foot x - x| [m]; 0 fixes the foot at x
@@ -68,8 +71,11 @@ landing:                    # Section III-B: same variables and bounds as the th
   return_mode: exact        # exact: next TOF = gait TOF as constraints, step closest to a gait step | least_squares: paper's objective only
   terms:                    # built-in optional terms (ljump/jump/builtin_terms.py); null = off
     friction_cone:
-      mu: null              # ||F_xy|| <= mu F_z of the total GRF over the stance [-]
-    max_horizontal_grf: null  # upper bound on ||F_xy|| of the total GRF over the stance [N]
+      mu: null              # ||F_xy|| <= mu F_z over the stance [-]
+      force: spring         # spring: leg-spring force f_s r_hat | total: total GRF
+    max_horizontal_grf:
+      limit: null           # upper bound on ||F_xy|| over the stance [N]
+      force: spring         # spring | total, as for friction_cone
     board:                  # stance-foot board (landing foot x)
       x: null               # world x of the board centre [m]
       half_width: 0.0       # allowed |foot x - x| [m]; 0 fixes the foot at x

@@ -60,6 +60,21 @@ class FrictionConeTerm:
 
     mu: float | None = _param(None, "", min=1e-3, max=10.0,
                               doc="friction coefficient [-]; null switches the term off")
+    force: str = _param("spring", choices=("spring", "total"),
+                        doc="spring: the leg-spring force f_s r_hat; total: the total GRF, whose "
+                            "passive foot-plant impact (m2 stopped at the CoM velocity) has "
+                            "||F_xy||/F_z of about 2.4 at 6 m/s whatever the step parameters")
+
+
+@dataclass(frozen=True)
+class HorizontalGrfTerm:
+    """Upper bound on the horizontal force over the stance: ||F_xy|| <= limit."""
+
+    limit: float | None = _param(None, "N", min=0.0, max=1e6,
+                                 doc="bound on ||F_xy|| [N]; null switches the term off")
+    force: str = _param("spring", choices=("spring", "total"),
+                        doc="spring: the leg-spring force f_s r_hat; total: the total GRF "
+                            "(its passive impact reaches ~11 kN horizontally at 6 m/s)")
 
 
 @dataclass(frozen=True)
@@ -95,8 +110,7 @@ class StepTermsConfig:
     """Built-in optional terms of a step (:mod:`ljump.jump.builtin_terms`); null = off."""
 
     friction_cone: FrictionConeTerm = field(default_factory=FrictionConeTerm)
-    max_horizontal_grf: float | None = _param(None, "N", min=0.0, max=1e6,
-                                              doc="bound on ||F_xy|| of the total GRF [N]")
+    max_horizontal_grf: HorizontalGrfTerm = field(default_factory=HorizontalGrfTerm)
     board: BoardTerm = field(default_factory=BoardTerm)
     obstacle: ObstacleTerm = field(default_factory=ObstacleTerm)
 

@@ -15,6 +15,7 @@ pytest.importorskip("proxsuite")
 
 from ljump.control.controller import WholeBodyController  # noqa: E402
 from ljump.control.robot import load_pinocchio  # noqa: E402
+from ljump.sim import metrics  # noqa: E402
 from ljump.sim.bridge import controller_robot  # noqa: E402
 from ljump.sim.model import load_mujoco  # noqa: E402
 from ljump.sim.mujoco_sim import Push, SimResult, simulate  # noqa: E402
@@ -94,6 +95,10 @@ def test_bounces_with_flight_phases(bounce) -> None:
     stand_z = sc.com_stand[2]
     apexes = [r.com[s:e, 2].max() - stand_z for s, e in flights]
     assert min(apexes) >= 0.05
+    # ljump.sim.metrics finds the same flights and apexes (the CLI reports those)
+    measured = metrics.flights(r)
+    assert len(measured) == len(flights)
+    np.testing.assert_allclose([f.apex - stand_z for f in measured], apexes, atol=1e-9)
     # lands and stands again at the end
     assert r.touching["left"][-1] and r.touching["right"][-1]
     assert abs(r.com[-1, 2] - stand_z) < 0.02

@@ -63,6 +63,8 @@ def run(args: argparse.Namespace, config: Any) -> int:
 
     result, scenario = run_scenario(args.scenario, duration=args.duration, video=args.video)
     settle = getattr(scenario, "settle_time", 0.0)
+    if settle >= result.sim_time:  # a very short run: measure from the start
+        settle = 0.0
     standing = float(scenario.com_stand[2])
     doc = summary(result, tracking_from=settle, standing_height=standing)
     ticks = doc["controller_tick_ms"]

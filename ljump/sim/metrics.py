@@ -81,8 +81,9 @@ def tracking_errors(result: SimResult, t_from: float = 0.0) -> dict[str, float]:
     """CoM tracking errors after ``t_from`` [m]: RMS (3-D norm and per axis) and maximum."""
     sel = result.t >= t_from
     err = result.com[sel] - result.com_ref[sel]
-    if len(err) == 0:
-        return {"com_rms": float("nan"), "com_max": float("nan")}
+    if len(err) == 0:  # nothing after t_from: report NaN (null in JSON), same keys
+        nan = float("nan")
+        return {"from_time": float(t_from), "com_rms": nan, "com_max": nan, "com_rms_x": nan, "com_rms_y": nan, "com_rms_z": nan}
     out = {
         "from_time": float(t_from),
         "com_rms": float(np.sqrt(np.mean(np.sum(err**2, axis=1)))),
