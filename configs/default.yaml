@@ -66,6 +66,8 @@ landing:                    # Section III-B: same variables and bounds as the th
   max_vertical_grf: 4000.0  # [N], same signal as thrust.grf_limit
   min_com_height: 0.72      # [m]
   min_touchdown_leg_length: 0.85  # |p_c - p_f| at touchdown [m], lower bound
+  max_liftoff_leg_length: null    # optional |p_c - p_f| bound at liftoff [m]; not in the paper's landing step.
+                                  # 1.0 makes the exact return infeasible at 6 m/s (use return_mode: least_squares)
   position_weight: 1.0      # weight of the TOF height error [1/m^2]
   velocity_weight: 1.0      # weight of the TOF velocity error [s^2/m^2]
   return_mode: exact        # exact: next TOF = gait TOF as constraints, step closest to a gait step | least_squares: paper's objective only

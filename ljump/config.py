@@ -145,6 +145,11 @@ class LandingConfig:
     max_vertical_grf: float = _param(4000.0, "N", min=0.0, max=1e6)
     min_com_height: float = _param(0.72, "m", min=0.0, max=2.0)
     min_touchdown_leg_length: float = _param(0.85, "m", min=0.1, max=2.0)
+    max_liftoff_leg_length: float | None = _param(
+        None, "m", min=0.1, max=2.0,
+        doc="optional; not in the paper's landing step. Without it the 6 m/s landing lifts "
+            "off with a ~1.12 m leg; with 1.0 m no exact return to the gait exists (use "
+            "return_mode least_squares)")
     position_weight: float = _param(1.0, "1/m^2", min=0.0, max=1e6,
                                     doc="weight of the TOF height error in the objective")
     velocity_weight: float = _param(1.0, "s^2/m^2", min=0.0, max=1e6,

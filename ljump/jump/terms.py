@@ -111,6 +111,9 @@ def add_landing_terms(problem: StepProblem, landing: Any, grf_limit: str,
                      min_com_height=landing.min_com_height)
     problem.add_constraint("touchdown_leg_length", lambda q: q.leg_length, at="touchdown",
                            lower=landing.min_touchdown_leg_length)
+    if landing.max_liftoff_leg_length is not None:
+        problem.add_constraint("liftoff_leg_length", lambda q: q.leg_length, at="liftoff",
+                               upper=landing.max_liftoff_leg_length)
     # The next TOF must come after liftoff (rising CoM), or "apex" would be in the past.
     add_rising_liftoff(problem)
     target_v = ca.DM([float(target_velocity[0]), float(target_velocity[1])])
