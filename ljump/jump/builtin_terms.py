@@ -7,8 +7,13 @@ every term a :class:`ljump.config.StepTermsConfig` switches on. The pipeline
 Table III terms, so ``--set thrust.terms.friction_cone.mu=0.8`` works from the CLI, sweeps and
 Python alike.
 
-Forces are the total ground reaction force ``q.grf`` = m1 (a1 - g) + m2 (a2 - g) [N], the
-force the ground must supply (including the passive foot-plant peak).
+Force terms take ``force="spring"`` (default: the leg-spring force f_s r_hat, ``q.spring_grf``,
+the actuated part the controller shapes) or ``force="total"`` (``q.grf`` = m1 (a1 - g) +
+m2 (a2 - g), including the passive foot-plant impact of m2). At touchdown the damper stops m2
+from the CoM velocity, so that impact points along the approach velocity: at 6 m/s its
+||F_xy|| / F_z peaks near 2.4 (11 kN horizontal) whatever the step parameters, and a
+total-force friction cone with mu below that has no feasible point. This mirrors the choice
+``thrust.grf_limit`` makes for the vertical bound (DESIGN section 5).
 """
 
 from __future__ import annotations
@@ -26,19 +31,34 @@ from ljump.jump.step import Quantities, StepProblem
 #: zero force (touchdown, liftoff) and differs from ||F_xy|| by less than eps.
 FORCE_SMOOTHING = 1.0
 
+#: the force each force term can bound: name -> f(q) giving a 3-vector [N].
+FORCES: dict[str, Callable[[Quantities], Any]] = {
+    "spring": lambda q: q.spring_grf,
+    "total": lambda q: q.grf,
+}
+
 #: names of the terms :func:`add_builtin_terms` can add.
 BUILTIN_NAMES = ("friction_cone", "max_horizontal_grf", "board", "obstacle_clearance",
-                 "obstacle_after_liftoff", "takeoff_angle")
+                 "obstacle_clearance_after_liftoff", "takeoff_angle")
 
 
-def horizontal_force(q: Quantities, smoothing: float = FORCE_SMOOTHING) -> Any:
-    """Smooth ||F_xy|| of the total GRF [N] (never above the exact norm, within ``smoothing``)."""
-    f = q.grf
+def _force(name: str, force: str) -> Callable[[Quantities], Any]:
+    if force not in FORCES:
+        raise ConfigError(f"term {name!r}: force={force!r} is not allowed: one of "
+                          f"{', '.join(map(repr, FORCES))}")
+    return FORCES[force]
+
+
+def horizontal_norm(f: Any, smoothing: float = FORCE_SMOOTHING) -> Any:
+    """Smooth ||f_xy|| of a force 3-vector [N] (below the exact norm by less than
+    ``smoothing``, and differentiable at zero force)."""
     return ca.sqrt(f[0] ** 2 + f[1] ** 2 + smoothing ** 2) - smoothing
 
 
-def add_friction_cone(problem: StepProblem, mu: float, *, name: str = "friction_cone") -> None:
-    """Coulomb cone over the stance: mu F_z - ||F_xy|| >= 0 [N] at every interior point.
+def add_friction_cone(problem: StepProblem, mu: float, *, force: str = "spring",
+                      name: str = "friction_cone") -> None:
+    """Coulomb cone over the stance: mu F_z - ||F_xy|| >= 0 [N] at every interior point,
+    for the ``force`` "spring" (f_s r_hat) or "total" (the GRF).
 
     Written as a margin in newtons rather than the ratio ||F_xy|| / F_z, which is 0/0 at
     touchdown and liftoff; the margin also excludes F_z < 0 (a pulling foot). The end points
@@ -47,17 +67,24 @@ def add_friction_cone(problem: StepProblem, mu: float, *, name: str = "friction_
     """
     if not (isinstance(mu, (int, float)) and 0.0 < mu < math.inf):
         raise ConfigError(f"term {name!r}: mu={mu!r} is not allowed: expected a positive number")
-    problem.add_constraint(name, lambda q: mu * q.grf[2] - horizontal_force(q), at="path",
-                           lower=0.0, scale=1e3, interior_only=True)
+    signal = _force(name, force)
+
+    def margin(q: Quantities) -> Any:
+        f = signal(q)
+        return mu * f[2] - horizontal_norm(f)
+
+    problem.add_constraint(name, margin, at="path", lower=0.0, scale=1e3, interior_only=True)
 
 
-def add_max_horizontal_grf(problem: StepProblem, limit: float, *,
+def add_max_horizontal_grf(problem: StepProblem, limit: float, *, force: str = "spring",
                            name: str = "max_horizontal_grf") -> None:
-    """||F_xy|| <= ``limit`` [N] of the total GRF at every stance point."""
+    """||F_xy|| <= ``limit`` [N] at every stance point, for ``force`` "spring" or "total"."""
     if not (isinstance(limit, (int, float)) and 0.0 <= limit < math.inf):
         raise ConfigError(f"term {name!r}: limit={limit!r} is not allowed: expected a "
                           "non-negative number [N]")
-    problem.add_constraint(name, horizontal_force, at="path", upper=float(limit), scale=1e3)
+    signal = _force(name, force)
+    problem.add_constraint(name, lambda q: horizontal_norm(signal(q)), at="path",
+                           upper=float(limit), scale=1e3)
 
 
 def add_takeoff_angle_range(problem: StepProblem, lower: float | None = None,
@@ -122,10 +149,11 @@ def add_builtin_terms(problem: StepProblem, terms: Any) -> list[str]:
     """Add every term a :class:`ljump.config.StepTermsConfig` switches on; return their names."""
     added: list[str] = []
     if terms.friction_cone.mu is not None:
-        add_friction_cone(problem, terms.friction_cone.mu)
+        add_friction_cone(problem, terms.friction_cone.mu, force=terms.friction_cone.force)
         added.append("friction_cone")
-    if terms.max_horizontal_grf is not None:
-        add_max_horizontal_grf(problem, terms.max_horizontal_grf)
+    if terms.max_horizontal_grf.limit is not None:
+        add_max_horizontal_grf(problem, terms.max_horizontal_grf.limit,
+                               force=terms.max_horizontal_grf.force)
         added.append("max_horizontal_grf")
     if terms.board.x is not None:
         add_board(problem, terms.board.x, terms.board.half_width)
@@ -133,7 +161,7 @@ def add_builtin_terms(problem: StepProblem, terms: Any) -> list[str]:
     ob = terms.obstacle
     if ob.x_start is not None:
         add_obstacle_clearance(problem, ob.x_start, ob.x_end, ob.min_com_height)
-        added += ["obstacle_clearance", "obstacle_after_liftoff"]
+        added += ["obstacle_clearance", "obstacle_clearance_after_liftoff"]
     return added
 
 

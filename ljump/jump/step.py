@@ -42,6 +42,8 @@ QUANTITIES: dict[str, str] = {
     "grf": "total ground reaction force m1(a1-g)+m2(a2-g) [N] (3); zero in flight",
     "spring_force": "leg spring force f_s, eq (5) [N]; zero in flight",
     "spring_grf_z": "vertical component of the spring force f_s r_z [N]",
+    "spring_grf": "leg-spring force on the ground f_s r_hat [N] (3), no passive m2 impact; "
+                  "zero in flight",
     "leg_length": "|p_c - p_f| [m] (flight: to the last footprint)",
     "foot_position": "stance foot (anchor) position, world [m] (3)",
     "time": "time since touchdown [s] (flight: since liftoff)",
@@ -273,6 +275,8 @@ class StepProblem:
             "grf": grf, "spring_force": out["spring_force"],
             "spring_grf_z": out["spring_grf_z"], "leg_length": out["leg_length"],
             "foot_position": foot,
+            # r_hat points from the foot to m1 (Table II: p1 = r1 r_hat, r1 > 0 in stance)
+            "spring_grf": out["spring_force"] * out["p1"] / ca.norm_2(out["p1"]),
         }
         names = list(values)
         return ca.Function("step_point", [x, ps, foot, dec], [values[n] for n in names],
@@ -334,6 +338,7 @@ class StepProblem:
             "grf": ca.DM.zeros(3, FLIGHT_SAMPLES),
             "spring_force": ca.DM.zeros(1, FLIGHT_SAMPLES),
             "spring_grf_z": ca.DM.zeros(1, FLIGHT_SAMPLES),
+            "spring_grf": ca.DM.zeros(3, FLIGHT_SAMPLES),
             "leg_length": ca.sqrt(ca.sum1((com - foot) ** 2)),
         }
         return values
