@@ -17,6 +17,7 @@ import numpy as np
 from ljump.errors import InfeasibleError, SolverError
 from ljump.jump.simulate import SimulatedStep, StepParameters, simulate_step
 from ljump.jump.step import StepProblem, StepSolution, StepSpec
+from ljump.jump.builtin_terms import add_builtin_terms
 from ljump.jump.terms import add_landing_terms, add_thrust_terms
 
 #: Table IV of the paper (6 m/s, right thrust leg): the initial guesses of both steps.
@@ -119,6 +120,7 @@ def build_thrust(gait: Any, config: Any, transcription: Any,
     problem = StepProblem(thrust_spec(gait, config), config.model, transcription,
                           ipopt_options(config.solver))
     add_thrust_terms(problem, config.thrust, float(gait.touchdown_span))
+    add_builtin_terms(problem, config.thrust.terms)  # the YAML-switched thrust.terms
     for hook in hooks:
         hook(problem)
     return problem
@@ -133,6 +135,7 @@ def build_landing(apex_position: np.ndarray, apex_velocity: np.ndarray, gait: An
     gait_step = StepParameters(gait.theta, -gait.phi, gait.l_td, gait.k_s, 0.0)
     add_landing_terms(problem, config.landing, config.thrust.grf_limit,
                       float(gait.tof_position[2]), gait.tof_velocity, gait_step)
+    add_builtin_terms(problem, config.landing.terms)  # the YAML-switched landing.terms
     for hook in hooks:
         hook(problem)
     return problem
