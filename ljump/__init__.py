@@ -19,3 +19,29 @@ __all__ = [
     "SolverError",
     "__version__",
 ]
+
+#: the public Python API (ljump/api.py), resolved on first use so that ``import ljump`` does
+#: not import YAML, NumPy or CasADi.
+_API_NAMES = (
+    "Config", "load_config", "update_config", "config_value",
+    "solve_gait", "make_transcription", "build_thrust", "build_landing", "apex_after",
+    "optimize",
+    "constraint", "objective", "friction_cone", "max_horizontal_force", "takeoff_angle_range",
+    "board", "obstacle_clearance",
+    "QUANTITIES", "LOCATIONS", "StepProblem", "StepSolution", "TermReport", "Quantities",
+    "JumpResult",
+    "build_plan", "save_figures", "format_report", "result_dict", "format_terms",
+)
+__all__ += list(_API_NAMES)
+
+
+def __getattr__(name: str) -> object:
+    if name in _API_NAMES:
+        from ljump import api
+
+        return getattr(api, name)
+    raise AttributeError(f"module 'ljump' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_API_NAMES))
