@@ -140,8 +140,9 @@ class Collocation:
         colloc = problem.variable(c_name, (nx, n_int * d), scale=scale)
         params = ca.repmat(ca.MX(phase.params), 1, n_int)
         lengths = phase.duration * ca.DM(fractions).T
-        mapped = interval_fn.map(n_int, self.parallelization)
-        defects, ends = mapped(nodes[:, :-1], colloc, params, lengths)
+        defects, ends = problem.map_block(
+            interval_fn, n_int, [nodes[:, :-1], colloc, params, lengths], self.parallelization
+        )
         problem.constraint(
             f"{phase.name}.initial", nodes[:, 0] - ca.MX(phase.x0), lower=0.0, upper=0.0,
             scale=scale, kind="defect",
@@ -209,6 +210,7 @@ class Collocation:
             interval_function=interval_fn,
             state_variables=(x_name, c_name),
             guess_setter=guess_setter,
+            problem=problem,
         )
         discrete.set_state_guess(problem)
         return discrete

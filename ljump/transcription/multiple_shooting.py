@@ -94,8 +94,9 @@ class MultipleShooting:
         states = problem.variable(x_name, (nx, n_int + 1), scale=scale)
         params = ca.repmat(ca.MX(phase.params), 1, n_int)
         lengths = phase.duration * ca.DM(fractions).T
-        mapped = interval_fn.map(n_int, self.parallelization)
-        ends = mapped(states[:, :-1], params, lengths)
+        (ends,) = problem.map_block(
+            interval_fn, n_int, [states[:, :-1], params, lengths], self.parallelization
+        )
         problem.constraint(
             f"{phase.name}.initial", states[:, 0] - ca.MX(phase.x0), lower=0.0, upper=0.0,
             scale=scale, kind="defect",
@@ -143,6 +144,7 @@ class MultipleShooting:
             interval_function=interval_fn,
             state_variables=(x_name,),
             guess_setter=guess_setter,
+            problem=problem,
         )
         discrete.set_state_guess(problem)
         return discrete

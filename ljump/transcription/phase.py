@@ -108,6 +108,18 @@ def sx_dynamics(dynamics: ca.Function) -> ca.Function:
         return dynamics
 
 
+def single_output(fn: ca.Function, index: int) -> ca.Function:
+    """``fn`` restricted to output ``index`` (SX when possible), so mapped evaluations and their
+    derivatives do not carry the other outputs."""
+    dyn = sx_dynamics(fn)
+    sym = ca.SX if dyn.is_a("SXFunction") else ca.MX
+    ins = [sym.sym(dyn.name_in(i), dyn.sparsity_in(i)) for i in range(dyn.n_in())]
+    out = dyn.call(ins)[index]
+    return ca.Function(
+        f"{fn.name()}_{fn.name_out(index)}", ins, [out], dyn.name_in(), [fn.name_out(index)]
+    )
+
+
 def output_index(fn: ca.Function, name: str) -> int:
     """Index of a named output of ``fn`` ('xdot' is also accepted for output 0)."""
     names = fn.name_out()
@@ -152,8 +164,10 @@ class DiscretePhase:
         interval_function: ca.Function,
         state_variables: tuple[str, ...],
         guess_setter: Callable[[NlpProblem, Callable[[FloatArray], FloatArray]], None],
+        problem: NlpProblem | None = None,
     ) -> None:
         self.phase = phase
+        self._problem = problem
         self.fractions = np.asarray(fractions, dtype=float)
         breaks = np.concatenate([[0.0], np.cumsum(self.fractions)])
         breaks[-1] = 1.0
@@ -226,14 +240,18 @@ class DiscretePhase:
         if key in self._output_cache:
             return self._output_cache[key]
         if isinstance(name, str):
-            fn, index = self.phase.dynamics, output_index(self.phase.dynamics, name)
+            fn = single_output(self.phase.dynamics, output_index(self.phase.dynamics, name))
         else:
-            fn, index = name, 0
+            fn = name
         states = self.point_states(points, start=start, end=end)
         m = states.size2()
-        mapped = fn.map(m)
-        params = ca.repmat(ca.MX(self.phase.params), 1, m)
-        result = call_dynamics(mapped, states, params)[index]
+        inputs = [states]
+        if fn.n_in() > 1:
+            inputs.append(ca.repmat(ca.MX(self.phase.params), 1, m))
+        if self._problem is not None:
+            result = self._problem.map_block(fn, m, inputs)[0]
+        else:
+            result = fn.map(m).call(inputs)[0]
         self._output_cache[key] = result
         return result
 

@@ -31,12 +31,20 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ljump.errors import ConfigError, InfeasibleError, LjumpError, SolverError
+from ljump.transcription.structured import (
+    MappedBlock,
+    structured_hessian,
+    structured_jacobian,
+)
 
 FloatArray = NDArray[np.float64]
 Shape = tuple[int, int]
 
 CONSTRAINT_KINDS = ("point", "path", "defect")
 """Allowed ``kind`` values of :meth:`NlpProblem.constraint` (reporting only; all are IPOPT rows)."""
+
+DERIVATIVE_MODES = ("structured", "casadi")
+"""Allowed ``derivatives`` values of :class:`NlpProblem` (exact derivative assembly)."""
 
 SUCCESS_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 INFEASIBLE_STATUSES = ("Infeasible_Problem_Detected",)
@@ -310,7 +318,12 @@ class NlpProblem:
     """
 
     def __init__(
-        self, name: str, *, show_eval_warnings: bool = False, expand: bool = False
+        self,
+        name: str,
+        *,
+        show_eval_warnings: bool = False,
+        expand: bool = False,
+        derivatives: str = "structured",
     ) -> None:
         """Args:
             name: problem name (messages, solver name).
@@ -320,7 +333,18 @@ class NlpProblem:
                 Slower to build and larger in memory, but derivative evaluations are much
                 faster (about 15x for the Hessian of a 40-interval Long Jump stance). Can be
                 changed between solves (``problem.expand = True``); each setting is cached.
+            derivatives: 'structured' (default) assembles the exact constraint Jacobian and
+                Hessian of the Lagrangian from per-call SX derivatives of the blocks registered
+                with :meth:`map_block` (see ``structured.py``), falling back to CasADi's when
+                the structure does not allow it; 'casadi' always uses CasADi's automatic MX
+                derivatives. Both are exact; 'structured' is ~3x faster for collocation.
         """
+        if derivatives not in DERIVATIVE_MODES:
+            raise ConfigError(
+                f"derivatives '{derivatives}' not allowed; use one of {DERIVATIVE_MODES}"
+            )
+        self.derivatives = derivatives
+        self._blocks: list[MappedBlock] = []
         self.name = name
         self.show_eval_warnings = show_eval_warnings
         self.expand = expand
@@ -454,6 +478,23 @@ class NlpProblem:
         self._check_new_name(name)
         self._objectives[name] = _Objective(name, expr, float(weight), sense)
 
+    def map_block(
+        self, fn: ca.Function, n: int, inputs: list[ca.MX], parallelization: str = "serial"
+    ) -> list[ca.MX]:
+        """Evaluate ``fn.map(n)(*inputs)`` and register it as a structured block.
+
+        ``inputs`` are horizontally concatenated per-call inputs (e.g. nx x n node states,
+        ``repmat(p, 1, n)``). Returns the mapped outputs. Registered blocks let the solver
+        assemble the exact Hessian from one small per-call Hessian (``hessian='structured'``);
+        using the outputs in nonlinear ways is allowed (the solver then falls back).
+        """
+        mapped = fn.map(n, parallelization)
+        ins = [ca.MX(v) for v in inputs]
+        outs = list(mapped.call(ins))
+        self._blocks.append(MappedBlock(fn, n, tuple(ins), tuple(outs)))
+        self._invalidate()
+        return outs
+
     # ------------------------------------------------------------------ mutation (no rebuild)
     def set_guess(self, name: str, value: ArrayLike) -> None:
         """Set the initial guess (user units) of a variable."""
@@ -561,23 +602,36 @@ class NlpProblem:
                 ) from None
 
     def _solver(self, options: dict[str, Any]) -> tuple[ca.Function, float]:
-        key = repr((self.expand, sorted(options.items())))
+        key = repr((self.expand, self.derivatives, sorted(options.items())))
         if key not in self._solvers:
             start = time.perf_counter()
             x, p, total, g = self._vectors()
+            nlp_options: dict[str, Any] = {
+                "ipopt": options,
+                "print_time": False,
+                "record_time": True,
+                "error_on_fail": False,
+                "show_eval_warnings": self.show_eval_warnings,
+                "expand": self.expand,
+            }
+            used = []
+            if self.derivatives == "structured" and not self.expand:
+                jac = structured_jacobian(x, p, g, self._blocks)
+                if jac is not None:
+                    nlp_options["jac_g"] = jac
+                    used.append("jacobian")
+                if options.get("hessian_approximation", "exact") == "exact":
+                    hess = structured_hessian(x, p, total, g, self._blocks)
+                    if hess is not None:
+                        nlp_options["hess_lag"] = hess
+                        used.append("hessian")
+            self._structured_used = tuple(used)
             try:
                 solver = ca.nlpsol(
                     f"{self.name}_ipopt",
                     "ipopt",
                     {"x": x, "p": p, "f": total, "g": g},
-                    {
-                        "ipopt": options,
-                        "print_time": False,
-                        "record_time": True,
-                        "error_on_fail": False,
-                        "show_eval_warnings": self.show_eval_warnings,
-                        "expand": self.expand,
-                    },
+                    nlp_options,
                 )
             except RuntimeError:
                 self._diagnose_free_symbols()
@@ -735,6 +789,7 @@ class NlpProblem:
         stats["linear_solver"] = options.get("linear_solver", "mumps")
         stats["hessian_approximation"] = options.get("hessian_approximation", "exact")
         stats["expand"] = self.expand
+        stats["structured"] = getattr(self, "_structured_used", ())
         stats["n_variables"] = int(x.size)
         stats["n_constraints"] = int(lam_g.size)
         status = str(raw_stats.get("return_status", "unknown"))
