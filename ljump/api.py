@@ -302,7 +302,7 @@ def result_dict(result: JumpResult) -> dict[str, Any]:
 def format_terms(solution: StepSolution, names: Iterable[str] | None = None) -> str:
     """A table of a step's named terms: value, bounds, active (*), multiplier, and
     d objective / d bound for active constraints."""
-    rows = [f"{'term':32s} {'at':9s} {'value':>12s} {'lower':>10s} {'upper':>10s} "
+    rows = [f"{'term':34s} {'at':9s} {'value':>12s} {'lower':>10s} {'upper':>10s} "
             f"{'multiplier':>11s} {'d obj/d bound':>13s}"]
     wanted = list(solution.terms) if names is None else list(names)
     for name in wanted:
@@ -311,7 +311,7 @@ def format_terms(solution: StepSolution, names: Iterable[str] | None = None) -> 
                               f"{', '.join(solution.terms)}")
         t = solution.terms[name]
         mark = "*" if t.active else " "
-        rows.append(f"{mark}{name:31s} {t.at:9s} {t.value:12.5g} {_b(t.lower):>10s} "
+        rows.append(f"{mark}{name:33s} {t.at:9s} {t.value:12.5g} {_b(t.lower):>10s} "
                     f"{_b(t.upper):>10s} {t.multiplier:11.4g} {t.sensitivity:13.4g}")
     return "\n".join(rows)
 
