@@ -39,7 +39,8 @@ class SimulatedStep:
     """A re-simulated step (world frame).
 
     t: stance time from touchdown [s]; com_position / com_velocity (n x 3); grf (n x 3) [N];
-    spring_force, spring_grf_z [N], leg_length [m] (n,); flight_time: start -> touchdown [s].
+    spring_force, spring_grf_z [N], leg_length [m] (n,); flight_time: start -> touchdown [s];
+    x: the template's stance states on ``t`` (n x nx, foot-relative).
     """
 
     model: str
@@ -61,6 +62,12 @@ class SimulatedStep:
     liftoff_position: FloatArray
     liftoff_velocity: FloatArray
     n_steps: int
+    x: FloatArray
+
+    def state_at(self, fraction: float) -> FloatArray:
+        """Stance state at ``fraction`` in [0, 1] of the stance time (linear interpolation)."""
+        tq = float(np.clip(fraction, 0.0, 1.0)) * self.stance_time
+        return np.array([np.interp(tq, self.t, self.x[:, i]) for i in range(self.x.shape[1])])
 
     @property
     def peak_vertical_grf_total(self) -> float:
@@ -142,4 +149,5 @@ def simulate_step(model: str, start_position: Any, start_velocity: Any, step: St
         spring_grf_z=np.asarray(out["spring_grf_z"], dtype=float).reshape(-1),
         leg_length=np.asarray(out["leg_length"], dtype=float).reshape(-1),
         stance_time=float(sim.t_liftoff), liftoff_position=np.asarray(p_lo, dtype=float),
-        liftoff_velocity=np.asarray(v_lo, dtype=float), n_steps=int(sim.n_steps))
+        liftoff_velocity=np.asarray(v_lo, dtype=float), n_steps=int(sim.n_steps),
+        x=np.asarray(sim.x, dtype=float))

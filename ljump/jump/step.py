@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import casadi as ca
@@ -240,22 +240,14 @@ class StepProblem:
         phase = Phase("stance", self.dynamics, x0, self.stance_params, v["stance_time"],
                       state_scale=self._state_scale())
         self.phase = transcription.discretize(self.nlp, phase)
-        self.phase.set_state_guess(self.nlp)
+        # the guess stance duration is the guess simulation's liftoff time, so its states
+        # interpolate directly onto the mesh (no second simulation)
+        self.phase.set_state_guess(self.nlp, self.guess_step.state_at)
 
     def _state_scale(self) -> np.ndarray:
-        """Typical magnitude of each stance state from the guess simulation (with floors)."""
-        from ljump.integrate import simulate_stance  # noqa: F401  (same integrator as guess)
-        from ljump.templates.touchdown import stance_parameters, touchdown_state
-
-        s = self.guess_step
-        x0, geom = touchdown_state("long_jump", s.touchdown_position, s.touchdown_velocity,
-                                   s.foot_position, self.params, leg_twist=self.spec.leg_twist,
-                                   m2_touchdown_velocity=self.spec.m2_touchdown_velocity)
-        p_st = np.asarray(stance_parameters("long_jump", geom, s.params.k_s, s.params.b_a))
-        from ljump.integrate import simulate_stance as sim_fn
-
-        sim = sim_fn(self.dynamics, np.asarray(x0, dtype=float), p_st, rtol=1e-7, atol=1e-9)
-        mag = np.max(np.abs(np.asarray(sim.x)), axis=0)
+        """Typical magnitude of each stance state, from the guess simulation (with floors that
+        keep near-zero states, e.g. m2's offsets p2', from being over-scaled)."""
+        mag = np.max(np.abs(self.guess_step.x), axis=0)
         floors = np.array([0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 1e-3, 1e-3, 1e-3,
                            1e-2, 1e-2, 1e-2])
         return np.maximum(mag, floors)
@@ -457,6 +449,15 @@ class StepProblem:
                    upper: float | None = None) -> None:
         """Change the bounds of a term or variable without rebuilding the solver."""
         self.nlp.set_bounds(name, lower=lower, upper=upper)
+        # keep what solve() reports (TermReport bounds, bound.* entries) in step with the NLP
+        if name in self._terms:
+            t = self._terms[name]
+            self._terms[name] = replace(t, lower=_reported(lower, t.lower, np.min),
+                                        upper=_reported(upper, t.upper, np.max))
+        elif name in STEP_VARIABLES:
+            lo, hi = getattr(self.spec.bounds, name)
+            new = (_reported(lower, lo, np.min), _reported(upper, hi, np.max))
+            self.spec = replace(self.spec, bounds=replace(self.spec.bounds, **{name: new}))
 
     def set_start(self, position: Any, velocity: Any) -> None:
         """Move the start flight state (NLP parameters: no rebuild)."""
@@ -516,6 +517,13 @@ class StepProblem:
     def _sensitivity(self, sol: NlpSolution, name: str, term: Term) -> float:
         """d objective / d (the active bound) of a constraint, summed over its points."""
         return float(np.sum(sol.bound_sensitivity(name)))
+
+
+def _reported(new: Any, old: float, reduce: Callable[[Any], Any]) -> float:
+    """A bound as reported: unchanged if None, the scalar, or the loosest of per-point bounds."""
+    if new is None:
+        return old
+    return float(reduce(np.asarray(new, dtype=float)))
 
 
 def _check_callable(name: str, fn: Any) -> None:
