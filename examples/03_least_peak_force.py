@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 
 import ljump
 
@@ -85,16 +84,14 @@ def main(argv: list[str] | None = None) -> int:
               f"{step:>9s} {sol.solve_time:8.2f}")
         if converged:
             break
-        start = time.perf_counter()
-        sol = solve(force, sol)
-        _ = time.perf_counter() - start
+        sol = solve(force, sol)  # warm start from the previous bound's optimum
     else:
         print("no convergence in 30 iterations", file=sys.stderr)
         return 1
 
     best = sol.terms[TERM].upper
     print(f"\nleast peak vertical force for a {target:g} m span: {best:.1f} N "
-          f"({best / (cfg.model.m * cfg.model.g):.2f} body weights; the paper's bound is "
+          f"({best / (cfg.model.m * cfg.model.g):.2f} body weights; the configured bound is "
           f"{cfg.thrust.max_vertical_grf:g} N)")
     p = sol.parameters
     print(f"step: theta {p.theta:.4f} rad, phi {p.phi:.4f} rad, l_td {p.l_td:.4f} m, "
