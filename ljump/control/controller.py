@@ -87,7 +87,7 @@ class ControllerGains:
     com_kd: float = 25.0  # CoM velocity gain [1/s]
     angular_kd: float = 10.0  # angular momentum regulation [1/s]
     weight_com: float = 10.0
-    weight_angular: float = 0.5
+    weight_angular: float = 2.0
     weight_flight_linear: float = 0.0  # no force is available in flight: don't ask for it
     swing_kp: float = 1600.0
     swing_kd: float = 80.0
@@ -95,7 +95,7 @@ class ControllerGains:
     torso_kp: float = 150.0
     torso_kd: float = 25.0
     weight_torso: float = 2.0
-    weight_pelvis: float = 1.0
+    weight_pelvis: float = 0.2
     flight_orientation_scale: float = 0.1  # torso/pelvis weights are multiplied by this in flight
     posture_kp: float = 60.0
     posture_kd: float = 15.0

@@ -90,6 +90,7 @@ class SimResult:
         touching: per foot, measured contact flag, (N,).
         feet: per foot, sole-site position [m], (N, 3).
         pelvis_height: pelvis z [m], (N,).
+        torso_tilt: angle of the torso's z axis from the vertical [rad], (N,).
         qp_ok: QP success flag per tick, (N,).
         tick_ms: controller wall time per tick (state + build + solve) [ms], (N,).
         fell, fall_time: fall detection (pelvis too low or trunk tilted > 60 deg) and its time.
@@ -113,6 +114,7 @@ class SimResult:
     touching: Mapping[str, np.ndarray]
     feet: Mapping[str, np.ndarray]
     pelvis_height: np.ndarray
+    torso_tilt: np.ndarray
     qp_ok: np.ndarray
     tick_ms: np.ndarray
     fell: bool
@@ -224,7 +226,9 @@ def simulate(
     push_ids = {p.body: int(mj_model.body(p.body).id) for p in pushes}
     limits = np.array(mj_model.actuator_ctrlrange[:, 1], dtype=float)
 
-    rec: dict[str, list] = {k: [] for k in ("t", "com", "com_ref", "com_vel", "tau", "pelvis", "ok", "tick")}
+    rec: dict[str, list] = {
+        k: [] for k in ("t", "com", "com_ref", "com_vel", "tau", "pelvis", "tilt", "ok", "tick")
+    }
     rec_grf: dict[str, list] = {s: [] for s in foot_geoms}
     rec_stance: dict[str, list] = {s: [] for s in foot_geoms}
     rec_touch: dict[str, list] = {s: [] for s in foot_geoms}
@@ -258,6 +262,8 @@ def simulate(
             rec["com_vel"].append(state.com_velocity)
             rec["tau"].append(mj_data.ctrl.copy())
             rec["pelvis"].append(float(mj_data.xpos[pelvis_id, 2]))
+            tilt = _tilt(mj_data, torso_id)
+            rec["tilt"].append(tilt)
             rec["ok"].append(out.qp_ok)
             rec["tick"].append(tick_ms)
             for s in foot_geoms:
@@ -265,7 +271,7 @@ def simulate(
                 rec_stance[s].append(s in ref.stance)
                 rec_touch[s].append(touching[s])
                 rec_feet[s].append(mj_data.site_xpos[sole_sites[s]].copy())
-            if mj_data.xpos[pelvis_id, 2] < fall_height or _tilt(mj_data, torso_id) > np.pi / 3:
+            if mj_data.xpos[pelvis_id, 2] < fall_height or tilt > np.pi / 3:
                 if not fell:
                     fell, fall_time = True, t
                     _LOG.warning("robot fell at t = %.3f s", t)
@@ -304,6 +310,7 @@ def simulate(
         touching={s: np.array(v, dtype=bool) for s, v in rec_touch.items()},
         feet={s: np.array(v).reshape(-1, 3) for s, v in rec_feet.items()},
         pelvis_height=arr("pelvis"),
+        torso_tilt=arr("tilt"),
         qp_ok=np.array(rec["ok"], dtype=bool),
         tick_ms=arr("tick"),
         fell=fell,

@@ -50,6 +50,22 @@ def min_jerk(t: float, duration: float, start: np.ndarray, end: np.ndarray) -> t
     return pos, vel, acc
 
 
+def soft_landing_clearance(c: float, dc: float, ddc: float, d: float) -> tuple[float, float, float]:
+    """Foot clearance for a CoM ``c`` [m] above touchdown height: ``h = c² / (c + d)``.
+
+    ``h ≈ c - d`` high in the flight and ``h → 0`` with ``dh/dc → 0`` as ``c → 0``: the foot
+    arrives when the CoM reaches touchdown height but with almost no speed, which cuts the
+    passive impact. Returns ``(h, ḣ, ḧ)`` from ``(c, ċ, c̈)``; ``h = 0`` for ``c <= 0``.
+    """
+    if c <= 0.0 or d <= 0.0:
+        return max(c, 0.0), (dc if c > 0.0 else 0.0), (ddc if c > 0.0 else 0.0)
+    s = c + d
+    h = c * c / s
+    dh_dc = (c * c + 2.0 * c * d) / (s * s)
+    d2h_dc2 = 2.0 * d * d / s**3
+    return h, dh_dc * dc, dh_dc * ddc + d2h_dc2 * dc * dc
+
+
 class _Standing:
     """Shared start: settle the CoM from where it is to above the middle of the soles."""
 
@@ -207,6 +223,7 @@ class Bounce(_Standing):
         td_above_stand: float = 0.02,
         flight_height: float = 0.04,
         omega: float = 20.0,
+        landing_softening: float = 0.02,
         duration: float | None = None,
     ) -> None:
         super().__init__()
@@ -216,6 +233,7 @@ class Bounce(_Standing):
         self.td_above_stand = td_above_stand
         self.flight_height = flight_height
         self.omega = omega
+        self.landing_softening = landing_softening  # d of soft_landing_clearance [m]
         self.orbit = VerticalSlip(1.0, flight_height, omega)  # re-anchored in start()
         cycle = self.orbit.stance_time + self.orbit.flight_time
         self.duration = (
@@ -278,13 +296,16 @@ class Bounce(_Standing):
             else:
                 z, vz, az = orbit.flight(tau)
                 # Soles follow the CoM so that they reach the ground when the CoM is back at
-                # the touchdown height: the legs land in the liftoff posture.
-                lift = orbit.z_td
+                # the touchdown height (the legs land in the liftoff posture), slowing down in
+                # the last centimetre so the foot does not strike the ground at CoM speed.
+                h, dh, ddh = soft_landing_clearance(
+                    state.com[2] - orbit.z_td, state.com_velocity[2], -GRAVITY, self.landing_softening
+                )
                 feet = {
                     side: FootTarget(
-                        np.array([p0[0], p0[1], p0[2] + max(state.com[2] - lift, 0.0)]),
-                        velocity=np.r_[0.0, 0.0, state.com_velocity[2], np.zeros(3)],
-                        acceleration=np.r_[0.0, 0.0, -GRAVITY, np.zeros(3)],
+                        np.array([p0[0], p0[1], p0[2] + h]),
+                        velocity=np.r_[0.0, 0.0, dh, np.zeros(3)],
+                        acceleration=np.r_[0.0, 0.0, ddh, np.zeros(3)],
                     )
                     for side, p0 in self.foot0.items()
                 }
