@@ -85,3 +85,22 @@ def test_structured_and_casadi_solves_agree() -> None:
     assert sols[1].stats["structured"] == ()
     assert sols[0].iterations == sols[1].iterations
     assert sols[0].objective == pytest.approx(sols[1].objective, rel=1e-10)
+
+
+def test_branching_use_of_block_outputs_is_evaluated_at_the_actual_outputs() -> None:
+    """if_else on a path output: d lag/d y depends on the branch (not structurally on y), so
+    the multipliers of the block must be evaluated at the real outputs, not at zero."""
+    pr, dp = slip_problem(MultipleShooting(intervals=10, substeps=2))
+    grf = dp.outputs("grf_z")
+    pr.constraint("piecewise", ca.if_else(grf > 1500.0, grf, 2 * grf - 1500.0), upper=5000.0,
+                  scale=1e3)
+    x, p, f, g = pr._vectors()
+    hess = structured_hessian(x, p, f, g, pr._blocks)
+    assert hess is not None
+    lam_f = ca.MX.sym("lam_f")
+    lam_g = ca.MX.sym("lam_g", g.numel())
+    ref = ca.Function("ref", [x, p, lam_f, lam_g],
+                      [ca.triu(ca.hessian(lam_f * f + ca.dot(lam_g, g), x)[0])])
+    xv, pv, lf, lg = random_point(pr, g.numel(), 3)
+    np.testing.assert_allclose(np.array(ca.densify(hess(xv, pv, lf, lg))),
+                               np.array(ca.densify(ref(xv, pv, lf, lg))), atol=1e-9)

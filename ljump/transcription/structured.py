@@ -86,20 +86,23 @@ def structured_hessian(
     y_all = ca.vertcat(*[ca.vec(v) for v in free])
     x_y = ca.vertcat(x, y_all)
     mu_all = ca.gradient(lag, y_all)
-    # Exactness needs d lag / d y to be independent of x and y (lag linear in y, no x*y).
+    # Exactness needs d lag / d y to be (structurally) independent of x and y: lag linear in
+    # y, no x*y products.
     if ca.depends_on(mu_all, x_y):
         return None
     # Block outputs used in ways graph_substitute does not catch stay in the graph and are
     # differentiated by CasADi in part 1, so the result is exact either way.
 
+    # Expressions may still contain x and y structurally (e.g. if_else branch conditions,
+    # whose derivative is zero): evaluate them at the actual block outputs.
+    actual = [ca.MX(o) for o in block_outputs]
+
     # Part 1: everything outside the blocks (block outputs held fixed).
     hess_rest = ca.hessian(lag, x)[0]
-    rest_fn = ca.Function("rest", [x, p, lam_f, lam_g, *free], [hess_rest])
-    zeros = [ca.DM.zeros(v.sparsity()) for v in free]
-    total = rest_fn(x, p, lam_f, lam_g, *zeros)
+    rest_fn = ca.Function("rest", [x, p, lam_f, lam_g, *free], [hess_rest, mu_all])
+    total, mu_all = rest_fn.call([x, p, lam_f, lam_g, *actual])
 
     # Part 2: each block through the chain rule.
-    # mu_all depends on the multipliers only (checked above), so it can be used directly.
     offset = 0
     for block in blocks:
         local = _local_hessian(block)
