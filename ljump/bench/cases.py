@@ -1,0 +1,297 @@
+"""What each row of ``ljump bench`` measures.
+
+Every function returns :class:`Row` objects. Times are wall-clock [s] measured in this process
+(except the rows that time a child process on purpose: import cost, ``ljump optimize`` as a
+whole, sweep workers). "Cold" means from the problem's own initial guess (the forward
+simulation of Table IV's parameters) with the IPOPT solver object already built; building it
+is reported separately as a one-time cost.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ljump.bench.timing import Stats, repeat, timed
+
+#: the issue's goals on this 2-core machine: row key -> (bound, 'max' | 'min', unit).
+GOALS: dict[str, tuple[float, str, str]] = {
+    "thrust_cold.collocation": (0.150, "max", "s"),
+    "thrust_warm": (0.030, "max", "s"),
+    "full_optimize_solving.collocation": (0.5, "max", "s"),
+    "optimize_process": (5.0, "max", "s"),
+    "baseline_ratio": (30.0, "min", "x"),
+    "controller_tick_median": (1.0, "max", "ms"),
+    "sim_realtime_factor": (1.0, "min", "x"),
+}
+
+
+@dataclass(frozen=True)
+class Row:
+    """One line of the bench table.
+
+    key: stable identifier (``bench.json``); label: table text; stats: the measurement
+    (None when skipped); detail: extra numbers (iterations, spans, IPOPT-only times ...);
+    note: one line of context, e.g. why a row was skipped.
+    """
+
+    key: str
+    label: str
+    stats: Stats | None
+    detail: dict[str, Any] = field(default_factory=dict)
+    note: str = ""
+
+    @property
+    def goal(self) -> tuple[float, str, str] | None:
+        return GOALS.get(self.key)
+
+    @property
+    def goal_met(self) -> bool | None:
+        """Whether the median meets the issue's goal (None: no goal or no measurement)."""
+        if self.goal is None or self.stats is None or not math.isfinite(self.stats.median):
+            return None
+        bound, sense, _unit = self.goal
+        return self.stats.median <= bound if sense == "max" else self.stats.median >= bound
+
+
+def skipped(key: str, label: str, why: str) -> Row:
+    """A row that was not measured, with the reason."""
+    return Row(key, label, None, note=f"skipped: {why}")
+
+
+# -- NLP solves -------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class StepTimings:
+    """Rows of one transcription plus the objects later rows reuse."""
+
+    rows: tuple[Row, ...]
+    thrust_solution: Any
+    thrust_problem: Any
+
+
+def _solve_rows(step: str, method: str, problem: Any, build: float, repeats: int
+                ) -> tuple[list[Row], Any]:
+    """Build, first solve (creates the IPOPT solver) and ``repeats`` cold solves of a step."""
+    first, first_wall = timed(problem.solve)
+    solver_build = float(first.nlp.stats.get("build_time", math.nan))
+    sample = repeat(problem.solve, repeats)
+    sols = sample.values
+    ipopt = Stats.of([s.solve_time for s in sols])
+    detail = {"iterations": [int(s.iterations) for s in sols],
+              "status": sols[-1].status,
+              "objective": float(sols[-1].objective),
+              "ipopt_time": ipopt.__dict__,
+              "n_variables": int(first.nlp.stats.get("n_variables", 0)),
+              "n_constraints": int(first.nlp.stats.get("n_constraints", 0)),
+              "hessian": first.nlp.stats.get("hessian", "")}
+    rows = [
+        Row(f"{step}_build.{method}", f"{step} problem build [{method}]",
+            Stats.of([build]), {"what": "StepProblem(...) incl. guess simulation and terms"}),
+        Row(f"{step}_solver_build.{method}", f"{step} IPOPT solver creation [{method}]",
+            Stats.of([solver_build]), {"first_solve_wall": first_wall}),
+        Row(f"{step}_cold.{method}", f"{step} NLP cold solve [{method}]", sample.stats, detail,
+            note=f"{sols[-1].iterations} it, IPOPT {ipopt.median * 1e3:.0f} ms"),
+    ]
+    return rows, sols[-1]
+
+
+def step_solves(config: Any, gait: Any, method: str, repeats: int) -> StepTimings:
+    """Thrust and landing cold solves for one transcription (the landing starts at the apex
+    after the re-simulated thrust optimum, as in :func:`ljump.jump.pipeline.optimize_jump`)."""
+    from ljump.jump.pipeline import (apex_after, build_landing, build_thrust, check_solution,
+                                     make_transcription, resimulate)
+
+    tr = make_transcription(config.transcription, method)
+    thrust_problem, t_build = timed(lambda: build_thrust(gait, config, tr))
+    rows, thrust = _solve_rows("thrust", method, thrust_problem, t_build, repeats)
+    check_solution(thrust)
+    sim = resimulate(thrust, thrust_problem.spec, config)
+    apex_p, apex_v = apex_after(sim, config.model.g)
+    landing_problem, l_build = timed(lambda: build_landing(apex_p, apex_v, gait, config, tr))
+    landing_rows, _ = _solve_rows("landing", method, landing_problem, l_build, repeats)
+    return StepTimings(tuple(rows + landing_rows), thrust, thrust_problem)
+
+
+def full_optimize(config: Any, speed: float, method: str, repeats: int) -> tuple[list[Row], Any]:
+    """``optimize_jump`` end to end (gait, thrust, landing, both re-simulations), repeated."""
+    from ljump.jump.pipeline import optimize_jump
+
+    sample = repeat(lambda: optimize_jump(speed, config, transcription=method), repeats)
+    results = sample.values
+    solving = [r.thrust.solve_time + r.landing.solve_time for r in results]
+    last = results[-1]
+    detail = {"span_total": float(last.span["total"]),
+              "span_thrust_estimate": float(last.span["thrust_estimate"]),
+              "tof_error": float(last.tof_error),
+              "stage_times": {k: float(v) for k, v in last.timings.items()}}
+    rows = [Row(f"full_optimize.{method}", f"full optimize: gait+thrust+landing [{method}]",
+                sample.stats, detail, note=f"span {last.span['total']:.4f} m"),
+            Row(f"full_optimize_solving.{method}", f"  of which IPOPT solving [{method}]",
+                Stats.of(solving), {"what": "thrust + landing t_wall_total"})]
+    return rows, last
+
+
+def warm_resolve(config: Any, method: str, speed_from: float, speed_to: float,
+                 warm_from: Any, repeats: int) -> list[Row]:
+    """Thrust re-solve at ``speed_to`` [m/s] started from the ``speed_from`` solution.
+
+    A new thrust problem is built at ``speed_to`` (its gait, TOF state, touchdown span and
+    height) and solved with IPOPT's warm start from ``warm_from`` (a StepSolution of the
+    same transcription); one cold solve at ``speed_to`` is reported beside it.
+    """
+    from ljump.gait.running import solve_gait
+    from ljump.jump.pipeline import build_thrust, make_transcription
+
+    gait = solve_gait(speed_to, config.gait, config.model)
+    problem = build_thrust(gait, config, make_transcription(config.transcription, method))
+    problem.solve(warm_start=warm_from)  # builds the warm-start solver (a one-time cost)
+    sample = repeat(lambda: problem.solve(warm_start=warm_from), repeats)
+    sols = sample.values
+    cold = problem.solve()
+    detail = {"iterations": [int(s.iterations) for s in sols], "status": sols[-1].status,
+              "ipopt_time": Stats.of([s.solve_time for s in sols]).__dict__,
+              "span_warm": float(sols[-1].objective), "span_cold": float(cold.objective),
+              "cold_iterations": int(cold.iterations), "cold_ipopt_time": float(cold.solve_time)}
+    return [Row("thrust_warm", f"thrust warm re-solve {speed_from:g} -> {speed_to:g} m/s "
+                f"[{method}]", sample.stats, detail,
+                note=f"{sols[-1].iterations} it (cold at {speed_to:g}: {cold.iterations} it)")]
+
+
+# -- the paper's method -----------------------------------------------------------------------
+def baseline(config: Any, gait: Any, reference_span: float, ljump_cold: Stats | None,
+             repeats: int, max_iter: int = 100) -> list[Row]:
+    """Single shooting + SLSQP (:mod:`ljump.bench.baseline`) on the thrust step, and the ratio
+    of its time to ljump's thrust cold solve (same problem, same guess)."""
+    from ljump.bench.baseline import solve_thrust_single_shooting
+    from ljump.jump.pipeline import thrust_spec
+
+    spec = thrust_spec(gait, config)
+    sample = repeat(lambda: solve_thrust_single_shooting(
+        spec, config, float(gait.touchdown_span), reference_span=reference_span,
+        max_iter=max_iter), repeats)
+    res = sample.values[-1]
+    to_acc = Stats.of([r.time_to_accuracy for r in sample.values])
+    rel = abs(res.span - reference_span) / abs(reference_span)
+    detail = {"iterations": res.iterations, "simulations": res.simulations,
+              "success": res.success, "message": res.message, "span": res.span,
+              "reference_span": reference_span, "span_rel_diff": rel,
+              "max_violation": res.max_violation,
+              "time_to_accuracy": to_acc.__dict__,
+              "parameters": [float(v) for v in res.parameters]}
+    truncated = max_iter < 100
+    rows = [Row("baseline", "paper method: single shooting + SLSQP (FD)", sample.stats, detail,
+                note=(f"{res.iterations} it, {res.simulations} sims, span diff {rel:.1e}"
+                      + ("; truncated (--quick)" if truncated else "")))]
+    if truncated or ljump_cold is None or not math.isfinite(ljump_cold.median):
+        rows.append(skipped("baseline_ratio", "baseline / ljump thrust cold",
+                            "needs the converged baseline (not in --quick)"))
+        return rows
+    ratio = sample.stats.median / ljump_cold.median
+    ratio_acc = to_acc.median / ljump_cold.median if to_acc.n else math.nan
+    rows.append(Row("baseline_ratio", "baseline / ljump thrust cold (medians)",
+                    Stats(ratio, ratio, ratio, 1, "x"),
+                    {"to_accuracy_ratio": ratio_acc},
+                    note=f"to equal accuracy: {ratio_acc:.1f}x"))
+    return rows
+
+
+# -- one-time costs ---------------------------------------------------------------------------
+def import_cost(repeats: int) -> list[Row]:
+    """Time to import the optimizer stack in a fresh interpreter (child processes)."""
+    code = ("import time; t = time.perf_counter(); import ljump.jump.pipeline, "
+            "ljump.transcription.collocation, casadi; print(time.perf_counter() - t)")
+    times = []
+    for _ in range(repeats):
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                             check=True, cwd=_repo_root(),
+                             env=child_env())
+        times.append(float(out.stdout.strip().splitlines()[-1]))
+    return [Row("import", "import ljump + casadi (fresh process)", Stats.of(times))]
+
+
+def codegen_status() -> list[Row]:
+    """Code generation / JIT: what is used and whether it is cached."""
+    info = {"used": False, "cached": False, "compile_time": 0.0,
+            "summary": "none: CasADi evaluates the SX per-point/interval Functions in its "
+                       "virtual machine"}
+    return [Row("codegen", "code generation / JIT", None, info, note=info["summary"])]
+
+
+def gait_solve(config: Any, speed: float, repeats: int) -> tuple[list[Row], Any]:
+    """The steady gait (NLP + adaptive polish) at ``speed``."""
+    from ljump.gait.running import solve_gait
+
+    sample = repeat(lambda: solve_gait(speed, config.gait, config.model), repeats)
+    return [Row("gait", f"gait solve at {speed:g} m/s", sample.stats)], sample.last
+
+
+def optimize_process(speed: float, repeats: int) -> list[Row]:
+    """``ljump optimize --speed S --out TMP`` as a whole child process (imports, figures)."""
+    times = []
+    for _ in range(repeats):
+        with tempfile.TemporaryDirectory() as tmp:
+            start = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "ljump.cli", "optimize", "--speed", str(speed),
+                            "--out", tmp], capture_output=True, check=True, cwd=_repo_root(),
+                           env=child_env())
+            times.append(time.perf_counter() - start)
+    return [Row("optimize_process", f"'ljump optimize --speed {speed:g} --out DIR' process",
+                Stats.of(times), {"includes": "interpreter start, imports, gait, both NLPs, "
+                                              "re-simulation, plan, 3 figures, JSON"})]
+
+
+# -- sweeps -----------------------------------------------------------------------------------
+def sweep_throughput(speeds: list[float], workers: int, stages: str = "full") -> Row:
+    """Cases per minute of ``ljump.studies.run_sweep`` over ``speeds`` with ``workers``
+    local worker processes (cold cases; worker start-up included, as a user sees it)."""
+    from ljump.studies.runner import run_sweep
+    from ljump.studies.sweep import parse_sweep
+
+    spec = parse_sweep({"name": "bench", "sweep": {"mode": "zip", "values": {"speed": speeds}},
+                        "stages": stages, "chain": 1})
+    with tempfile.TemporaryDirectory() as tmp:
+        report = run_sweep(spec, Path(tmp) / "sweep", workers=workers, progress=False)
+    rate = 60.0 * report.ran / report.elapsed if report.elapsed > 0 else math.nan
+    return Row(f"sweep.{workers}", f"sweep throughput, {workers} worker(s), stages={stages}",
+               Stats(rate, rate, rate, 1, "cases/min"),
+               {"cases": report.ran, "failed": report.failed, "elapsed": report.elapsed},
+               note=f"{report.ran} cases in {report.elapsed:.1f} s ({report.failed} failed)")
+
+
+# -- controller and simulation ----------------------------------------------------------------
+def controller(duration: float, scenario: str = "stand") -> list[Row]:
+    """Controller tick (median, p95) and simulation real-time factor of one scenario run."""
+    from ljump.sim.runner import run_scenario
+
+    result, _ = run_scenario(scenario, duration=duration)
+    ticks = [float(t) for t in result.tick_ms]
+    stats = result.tick_stats_ms()
+    tick = Stats.of(ticks, "ms")
+    detail = {"ticks": len(ticks), "p95": stats["p95"], "scenario": scenario,
+              "sim_time": result.sim_time, "fell": bool(result.fell)}
+    rtf = float(result.realtime_factor)
+    return [Row("controller_tick_median", f"controller tick [{scenario}, {duration:g} s]",
+                tick, detail, note=f"p95 {stats['p95']:.2f} ms"),
+            Row("controller_tick_p95", "controller tick p95",
+                Stats(stats["p95"], stats["p95"], stats["p95"], len(ticks), "ms")),
+            Row("sim_realtime_factor", "simulation real-time factor (physics + controller)",
+                Stats(rtf, rtf, rtf, 1, "x"), {"wall_time": result.wall_time})]
+
+
+def _repo_root() -> str:
+    """Directory that holds the ``ljump`` package (child processes import it from there)."""
+    return str(Path(__file__).resolve().parents[2])
+
+
+def child_env() -> dict[str, str]:
+    """Environment for child processes: this interpreter's, with the package on the path."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [_repo_root(), env.get("PYTHONPATH")]))
+    return env
