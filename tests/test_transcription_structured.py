@@ -87,13 +87,16 @@ def test_structured_and_casadi_solves_agree() -> None:
     assert sols[0].objective == pytest.approx(sols[1].objective, rel=1e-10)
 
 
-def test_branching_use_of_block_outputs_is_evaluated_at_the_actual_outputs() -> None:
-    """if_else on a path output: d lag/d y depends on the branch (not structurally on y), so
-    the multipliers of the block must be evaluated at the real outputs, not at zero."""
+def test_block_outputs_passed_through_a_function_call_are_evaluated_at_the_actual_outputs() -> None:
+    """Path outputs fed to a Function call (as a term library does): the reverse derivative of
+    the call references every input, so d lag/d y contains y without depending on it; the
+    structured Hessian must evaluate those expressions at the real outputs."""
     pr, dp = slip_problem(MultipleShooting(intervals=10, substeps=2))
-    grf = dp.outputs("grf_z")
-    pr.constraint("piecewise", ca.if_else(grf > 1500.0, grf, 2 * grf - 1500.0), upper=5000.0,
-                  scale=1e3)
+    grf, force = dp.outputs("grf_z"), dp.outputs("spring_force")
+    a = ca.MX.sym("a", grf.sparsity())
+    b = ca.MX.sym("b", force.sparsity())
+    pick = ca.Function("pick", [a, b], [3 * a - 2.0])  # ignores b
+    pr.constraint("picked", pick(grf, force), upper=1e5, scale=1e3)
     x, p, f, g = pr._vectors()
     hess = structured_hessian(x, p, f, g, pr._blocks)
     assert hess is not None
@@ -102,5 +105,6 @@ def test_branching_use_of_block_outputs_is_evaluated_at_the_actual_outputs() -> 
     ref = ca.Function("ref", [x, p, lam_f, lam_g],
                       [ca.triu(ca.hessian(lam_f * f + ca.dot(lam_g, g), x)[0])])
     xv, pv, lf, lg = random_point(pr, g.numel(), 3)
-    np.testing.assert_allclose(np.array(ca.densify(hess(xv, pv, lf, lg))),
-                               np.array(ca.densify(ref(xv, pv, lf, lg))), atol=1e-9)
+    h_ref = np.array(ca.densify(ref(xv, pv, lf, lg)))
+    np.testing.assert_allclose(np.array(ca.densify(hess(xv, pv, lf, lg))), h_ref,
+                               atol=1e-10 * np.abs(h_ref).max())
