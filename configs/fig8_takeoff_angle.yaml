@@ -14,5 +14,5 @@ sweep:
       takeoff_angle_deg: [null]
 stages: full                          # thrust and landing: both span measures
 timeout: 600                          # per case [s]
-chain: 1                              # warm starts do not pay here (docs/studies.md)
+chain: 9                              # 2 warm-start chains of neighbouring angles (docs/studies.md)
 plot: fig8

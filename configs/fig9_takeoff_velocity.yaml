@@ -17,5 +17,5 @@ sweep:
       takeoff_angle_deg: [null]
 stages: thrust                        # the takeoff state is all this figure needs
 timeout: 600
-chain: 1
+chain: 9                              # one warm-start chain per approach speed
 plot: fig9

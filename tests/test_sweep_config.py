@@ -127,17 +127,20 @@ def test_base_path_is_relative_to_the_sweep_file_and_set_reaches_the_config(
     assert cfg.solver.max_iter == 77  # --set
 
 
-def test_chains_group_same_speed_neighbours_and_resume_starts_cold() -> None:
-    s = spec(set={}, chain=2, sweep=grid(speed=[4.0, 6.0], takeoff_angle_deg=[10, 20, 30]))
+def test_chains_cut_blocks_into_runs_and_resume_starts_cold() -> None:
+    s = spec(set={}, chain=2, sweep=[grid(speed=[4.0, 6.0], takeoff_angle_deg=[10, 20, 30]),
+                                     grid(speed=[5.0])])
     cases = expand_cases(s)
-    assert [c.chain for c in cases] == [0, 0, 1, 2, 2, 3]
+    assert [c.chain for c in cases] == [0, 0, 1, 1, 2, 2, 3]  # a new block, a new chain
     chains = make_tasks(s, cases, done=set())
-    assert [[t["index"] for t in ch] for ch in chains] == [[0, 1], [2], [3, 4], [5]]
+    assert [[t["index"] for t in ch] for ch in chains] == [[0, 1], [2, 3], [4, 5], [6]]
     assert [t["warm_from"] for t in chains[0]] == [None, cases[0].id]
     # case 0 done: case 1 has nothing to start from in a resumed run
     resumed = make_tasks(s, cases, done={cases[0].id, cases[3].id})
-    assert [[t["index"] for t in ch] for ch in resumed] == [[1], [2], [4], [5]]
-    assert all(t["warm_from"] is None for ch in resumed for t in ch)
+    assert [[t["index"] for t in ch] for ch in resumed] == [[1], [2], [4, 5], [6]]
+    assert [t["warm_from"] for ch in resumed for t in ch] == [None, None, None, cases[4].id,
+                                                              None]
+    assert [c.chain for c in expand_cases(spec(set={}, sweep=grid(speed=[4.0, 6.0])))] == [0, 1]
 
 
 def test_every_study_config_in_configs_validates() -> None:

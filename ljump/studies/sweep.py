@@ -284,23 +284,20 @@ def case_hash(speed: float, overrides: Mapping[str, Any], stages: str) -> str:
 def expand_cases(spec: SweepSpec) -> tuple[Case, ...]:
     """All cases of a sweep, in order (blocks concatenated; grid: first key slowest).
 
-    Chains: consecutive cases of one block with the same speed (so the same gait), cut into
-    runs of at most ``spec.chain`` cases.
+    Chains: consecutive cases of one block cut into runs of at most ``spec.chain`` cases (a
+    block's neighbours differ in one swept value, so each is a good start for the next).
     """
     cases: list[Case] = []
     chain_id = -1
     for b, block in enumerate(spec.blocks):
-        run_len = 0
-        last_speed: float | None = None
+        run_len = spec.chain  # a new block starts a new chain
         for row in _block_rows(block):
             values = {**spec.fixed, **row}
             speed, overrides = expand_overrides(values)
-            where = f"speed (case {len(cases)})"
-            speed_f = check_speed(speed, where)
-            if speed_f != last_speed or run_len >= spec.chain:
+            speed_f = check_speed(speed, f"speed (case {len(cases)})")
+            if run_len >= spec.chain:
                 chain_id += 1
                 run_len = 0
-            last_speed = speed_f
             run_len += 1
             index = len(cases)
             cid = f"{index:04d}-{case_hash(speed_f, overrides, spec.stages)}"
