@@ -274,3 +274,24 @@ def test_outputs_can_drop_the_start_and_end_nodes() -> None:
     assert times[0] == 0.0 and times[-1] < 1.0
     dp.path_constraint(pr, "inner", "height", lower=0.0, points="nodes", start=False, end=False)
     assert pr.solve().constraints["inner"].value.size == 3
+
+
+def test_map_points_with_extra_inputs_registers_a_block() -> None:
+    pr = NlpProblem("map_points")
+    duration = pr.variable("T", lower=0.1, upper=2.0, guess=1.0)
+    offset = pr.variable("offset", 3, guess=[1.0, 2.0, 3.0])
+    phase = Phase("flight", ballistic(), ca.DM([0, 0, 1, 5]), ca.MX(0, 1), duration)
+    dp = Collocation(intervals=4, degree=3).discretize(pr, phase)
+    x = ca.SX.sym("x", 4)
+    p = ca.SX.sym("p", 0)
+    off = ca.SX.sym("off", 3)
+    fn = ca.Function("shifted", [x, p, off], [ca.vertcat(x[0], 0, x[1]) + off])
+    n_blocks = len(pr._blocks)
+    (shifted,) = dp.map_points(fn, offset)
+    assert len(pr._blocks) == n_blocks + 1
+    values = pr.guess_value(shifted)
+    heights = pr.guess_value(dp.outputs("height")).reshape(-1)
+    np.testing.assert_allclose(values[2], heights + 3.0)
+    np.testing.assert_allclose(values[1], 2.0)
+    with pytest.raises(ConfigError, match="takes 3 inputs"):
+        dp.map_points(fn)

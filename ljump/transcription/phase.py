@@ -255,6 +255,35 @@ class DiscretePhase:
         self._output_cache[key] = result
         return result
 
+    def map_points(
+        self,
+        fn: ca.Function,
+        *extra: ca.MX,
+        points: str = "all",
+        start: bool = True,
+        end: bool = True,
+    ) -> list[ca.MX]:
+        """Evaluate ``fn(x, p, *extra)`` at every selected point; returns its outputs (k x M).
+
+        ``extra`` are column expressions repeated at every point (e.g. the foot position, the
+        decision vector). The evaluation is registered with the problem as a mapped block,
+        so the structured derivatives cover it (cheaper than ``fn.map(M)`` by hand).
+        """
+        states = self.point_states(points, start=start, end=end)
+        m = states.size2()
+        inputs = [states]
+        if fn.n_in() > 1:
+            inputs.append(ca.repmat(ca.MX(self.phase.params), 1, m))
+        inputs += [ca.repmat(ca.MX(e), 1, m) for e in extra]
+        if len(inputs) != fn.n_in():
+            raise ConfigError(
+                f"map_points: '{fn.name()}' takes {fn.n_in()} inputs, got x, p and "
+                f"{len(extra)} extra"
+            )
+        if self._problem is not None:
+            return self._problem.map_block(fn, m, inputs)
+        return list(fn.map(m).call(inputs))
+
     def path_constraint(
         self,
         problem: NlpProblem,

@@ -356,7 +356,6 @@ class NlpProblem:
         self._build_time: dict[str, float] = {}
         self._eval_cache: ca.Function | None = None
         self._lam_p_fn: ca.Function | None = None
-        self._frozen_structure: bool = False
 
     # ------------------------------------------------------------------ declaration
     def _check_new_name(self, name: str) -> None:
