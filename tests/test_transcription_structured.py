@@ -108,3 +108,18 @@ def test_block_outputs_passed_through_a_function_call_are_evaluated_at_the_actua
     h_ref = np.array(ca.densify(ref(xv, pv, lf, lg)))
     np.testing.assert_allclose(np.array(ca.densify(hess(xv, pv, lf, lg))), h_ref,
                                atol=1e-10 * np.abs(h_ref).max())
+
+
+def test_derivative_hook_sees_every_local_derivative_function() -> None:
+    pr, _ = slip_problem(Collocation(intervals=6, degree=3))
+    seen: list[str] = []
+
+    def hook(fn: ca.Function) -> ca.Function:
+        seen.append(fn.name())
+        return fn
+
+    pr.derivative_hook = hook
+    sol = pr.solve()
+    assert sol.success and sol.stats["structured"] == ("jacobian", "hessian")
+    assert any(name.endswith("_local_hess") for name in seen)
+    assert any(name.endswith("_local_jac") for name in seen)

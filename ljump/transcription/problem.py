@@ -32,6 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ljump.errors import ConfigError, InfeasibleError, LjumpError, SolverError
 from ljump.transcription.structured import (
+    FunctionHook,
     MappedBlock,
     structured_hessian,
     structured_jacobian,
@@ -344,6 +345,9 @@ class NlpProblem:
                 f"derivatives '{derivatives}' not allowed; use one of {DERIVATIVE_MODES}"
             )
         self.derivatives = derivatives
+        self.derivative_hook: FunctionHook | None = None
+        """Optional replacement of each per-call derivative Function (local Jacobian/Hessian
+        of a mapped block) before it is mapped, e.g. a code-generated, compiled equivalent."""
         self._blocks: list[MappedBlock] = []
         self.name = name
         self.show_eval_warnings = show_eval_warnings
@@ -601,7 +605,8 @@ class NlpProblem:
                 ) from None
 
     def _solver(self, options: dict[str, Any]) -> tuple[ca.Function, float]:
-        key = repr((self.expand, self.derivatives, sorted(options.items())))
+        key = repr((self.expand, self.derivatives, id(self.derivative_hook),
+                    sorted(options.items())))
         if key not in self._solvers:
             start = time.perf_counter()
             x, p, total, g = self._vectors()
@@ -615,12 +620,13 @@ class NlpProblem:
             }
             used = []
             if self.derivatives == "structured" and not self.expand:
-                jac = structured_jacobian(x, p, g, self._blocks)
+                jac = structured_jacobian(x, p, g, self._blocks, self.derivative_hook)
                 if jac is not None:
                     nlp_options["jac_g"] = jac
                     used.append("jacobian")
                 if options.get("hessian_approximation", "exact") == "exact":
-                    hess = structured_hessian(x, p, total, g, self._blocks)
+                    hess = structured_hessian(x, p, total, g, self._blocks,
+                                              self.derivative_hook)
                     if hess is not None:
                         nlp_options["hess_lag"] = hess
                         used.append("hessian")

@@ -20,9 +20,13 @@ falls back to CasADi's Hessian.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import casadi as ca
+
+FunctionHook = Callable[[ca.Function], ca.Function]
+"""Replaces a per-call derivative Function before it is mapped (e.g. by a compiled one)."""
 
 
 @dataclass(frozen=True)
@@ -71,12 +75,35 @@ def _stacked_inputs(block: MappedBlock) -> ca.MX:
 
 
 def structured_hessian(
-    x: ca.MX, p: ca.MX, f: ca.MX, g: ca.MX, blocks: list[MappedBlock]
+    x: ca.MX,
+    p: ca.MX,
+    f: ca.MX,
+    g: ca.MX,
+    blocks: list[MappedBlock],
+    hook: FunctionHook | None = None,
 ) -> ca.Function | None:
     """Upper-triangular Hessian of ``lam_f f + lam_g^T g`` as an IPOPT ``hess_lag`` Function,
-    or None when the structure does not allow it (then use CasADi's own Hessian)."""
+    or None when the structure does not allow it (then use CasADi's own Hessian).
+
+    ``hook`` may replace each per-call Hessian Function (same signature) before mapping.
+    """
     if not blocks:
         return None
+    try:
+        return _structured_hessian(x, p, f, g, blocks, hook)
+    except RuntimeError:
+        # e.g. a block function without symbolic derivatives (external code): fall back.
+        return None
+
+
+def _structured_hessian(
+    x: ca.MX,
+    p: ca.MX,
+    f: ca.MX,
+    g: ca.MX,
+    blocks: list[MappedBlock],
+    hook: FunctionHook | None,
+) -> ca.Function | None:
     lam_f = ca.MX.sym("lam_f")
     lam_g = ca.MX.sym("lam_g", g.numel())
     block_outputs = [out for b in blocks for out in b.outputs]
@@ -108,6 +135,8 @@ def structured_hessian(
         local = _local_hessian(block)
         if local is None:
             return None
+        if hook is not None:
+            local = hook(local)
         mus = []
         for out in block.outputs:
             size = out.numel()
@@ -152,18 +181,34 @@ def _local_jacobian(block: MappedBlock) -> ca.Function:
 
 
 def structured_jacobian(
-    x: ca.MX, p: ca.MX, g: ca.MX, blocks: list[MappedBlock]
+    x: ca.MX,
+    p: ca.MX,
+    g: ca.MX,
+    blocks: list[MappedBlock],
+    hook: FunctionHook | None = None,
 ) -> ca.Function | None:
     """``(x, p) -> (g, dg/dx)`` as an IPOPT ``jac_g`` Function using per-call Jacobians of the
     mapped blocks (chain rule ``dg/dy * blockdiag(dy_k/dw_k) * dW/dx``), or None if no block
-    output enters ``g``."""
+    output enters ``g`` or the blocks cannot be differentiated symbolically."""
     if not blocks or g.numel() == 0:
         return None
+    try:
+        return _structured_jacobian(x, p, g, blocks, hook)
+    except RuntimeError:
+        return None
+
+
+def _structured_jacobian(
+    x: ca.MX,
+    p: ca.MX,
+    g: ca.MX,
+    blocks: list[MappedBlock],
+    hook: FunctionHook | None,
+) -> ca.Function | None:
     block_outputs = [out for b in blocks for out in b.outputs]
     free = [ca.MX.sym(f"y{i}", out.sparsity()) for i, out in enumerate(block_outputs)]
     (g_sub,) = ca.graph_substitute([g], block_outputs, free)
     jac_x = ca.jacobian(g_sub, x)
-    total = None
     offset = 0
     used = False
     parts = []
@@ -176,6 +221,8 @@ def structured_jacobian(
             continue
         used = True
         local = _local_jacobian(block)
+        if hook is not None:
+            local = hook(local)
         mapped = local.map(block.n)
         jacs = mapped.call([ca.MX(v) for v in block.inputs])
         jac_w = ca.jacobian(_stacked_inputs(block), x)
