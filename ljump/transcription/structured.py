@@ -1,21 +1,26 @@
-"""Exact Hessian of the Lagrangian that exploits mapped per-interval blocks.
+"""Exact constraint Jacobian and Hessian of the Lagrangian that exploit mapped blocks.
 
-CasADi's automatic Hessian of an MX NLP pushes every colour of the global sparsity pattern
-through every mapped interval function, computing mostly zeros: for a 40-interval Long Jump
-stance this costs ~65 ms per evaluation. Here the Hessian is assembled from
+CasADi's automatic derivatives of an MX NLP push every colour of the global sparsity pattern
+through every mapped per-interval function, computing mostly zeros. Here they are assembled
+from per-call derivatives instead:
 
-* one symbolic (SX) Hessian per interval function, with respect to its own inputs, mapped over
-  the intervals: ``blockdiag(H_k)``;
-* the chain rule through the (mostly linear) expressions that feed the blocks
-  (node states, repeated stance parameters, interval lengths): ``J_W^T blockdiag(H_k) J_W +
-  sum_j nu_j hess(W_j)``;
-* CasADi's MX Hessian for everything else (objective, point constraints), with the block
-  outputs replaced by free symbols.
+* one symbolic (SX) Jacobian / Hessian per block function, with respect to its own inputs,
+  mapped over the calls: ``blockdiag(J_k)``, ``blockdiag(H_k)``;
+* the chain rule through the (mostly linear) expressions that feed the blocks (node states,
+  repeated stance parameters, interval lengths W(x)): ``dg/dy blockdiag(J_k) dW/dx`` and
+  ``dW/dx^T blockdiag(H_k) dW/dx + sum_j nu_j hess(W_j)``;
+* CasADi's MX derivatives for everything else (objective, point constraints, unregistered
+  maps), with the block outputs y replaced by free symbols.
 
-This is exact provided the Lagrangian is linear in the block outputs with no products between
-block outputs and decision variables (true for defects, scaled path constraints and component
-selections). :func:`structured_hessian` checks that and returns None otherwise, so the caller
-falls back to CasADi's Hessian.
+The Hessian is exact when the Lagrangian is (structurally) linear in the block outputs, with
+no products of block outputs and decision variables -- true for defects, scaled path
+constraints and component selections. :func:`structured_hessian` checks this and returns None
+otherwise, so the caller falls back to CasADi's Hessian. The Jacobian needs no condition.
+
+Measured on a 34-40 interval Long Jump stance (Radau 3, ~2000 variables): Hessian 3x and
+Jacobian 2-3x faster per evaluation than CasADi's, identical iterates. Multiple shooting gains
+little: the symbolic Hessian of an RK4 step (~1e5 instructions per substep for the 14-state
+Long Jump model) is inherently expensive.
 """
 
 from __future__ import annotations
