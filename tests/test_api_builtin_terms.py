@@ -79,7 +79,8 @@ def test_friction_cone_binds_and_holds_between_nodes(cfg: ljump.Config, gait: An
     fs, fz = np.asarray(sim.spring_force), np.asarray(sim.spring_grf_z)
     fxy = np.sqrt(np.maximum(fs ** 2 - fz ** 2, 0.0))
     assert (mu * fz - fxy).min() >= -10.0
-    assert (fxy / fz)[fz > 1000.0].max() <= mu * 1.01
+    loaded = fz > 1000.0
+    assert (fxy[loaded] / fz[loaded]).max() <= mu * 1.01
 
 
 def test_max_horizontal_force_holds(cfg: ljump.Config, gait: Any,
