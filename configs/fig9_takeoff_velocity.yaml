@@ -9,7 +9,7 @@ sweep:
     values:
       thrust.objective: [takeoff_speed]
       speed: [4.0, 6.0]
-      takeoff_angle_deg: [8, 12, 16, 20, 24, 28, 32, 36, 40]
+      takeoff_angle_deg: [8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30, 32, 34, 36, 38, 40]
   - mode: grid                        # the span optimum (gamma_LO free) of each speed
     values:
       thrust.objective: [span]
@@ -17,5 +17,5 @@ sweep:
       takeoff_angle_deg: [null]
 stages: thrust                        # the takeoff state is all this figure needs
 timeout: 600
-chain: 9                              # one warm-start chain per approach speed
+chain: 17                             # one warm-start chain per approach speed
 plot: fig9

@@ -165,6 +165,8 @@ def plot_fig9(records: Sequence[dict[str, Any]]) -> Any:
     if angles:
         ax.set_xlim(a_lo, a_hi)
         ax.set_ylim(v_lo, v_hi)
+    if any(e["optimum"] is not None for e in s["speeds"].values()):
+        ax.plot([], [], ":", color="0.2", lw=1.2, label="contour through each span optimum")
     title = "Fig. 9: maximal takeoff speed vs takeoff-velocity angle"
     if s["failed"]:
         title += f" ({s['failed']} case(s) failed)"

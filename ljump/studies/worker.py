@@ -110,6 +110,7 @@ def _thrust_only(speed: float, config: Any, gait: Any, warm: Any) -> tuple[Any, 
     """Gait and thrust step only (``stages: thrust``): returns (StepSolution, summary, doc)."""
     from ljump.jump.pipeline import (build_thrust, check_solution, make_transcription,
                                      resimulate)
+    from ljump.errors import InfeasibleError
     from ljump.jump.report import step_dict
     from ljump.templates.flight import time_to_height
 
@@ -121,9 +122,15 @@ def _thrust_only(speed: float, config: Any, gait: Any, warm: Any) -> tuple[Any, 
     sim = resimulate(sol, problem.spec, config)
     lo_p, lo_v = sim.liftoff_position, sim.liftoff_velocity
     takeoff = float(lo_p[0] - sim.foot_position[0])
-    t_fl = float(time_to_height(lo_p[2], lo_v[2], float(gait.touchdown_height), config.model.g))
-    span = {"takeoff": takeoff, "thrust_estimate": takeoff + float(lo_v[0]) * t_fl
-            + float(gait.touchdown_span)}
+    span: dict[str, Any] = {"takeoff": takeoff, "thrust_estimate": None}
+    try:
+        t_fl = float(time_to_height(lo_p[2], lo_v[2], float(gait.touchdown_height),
+                                    config.model.g))
+        span["thrust_estimate"] = takeoff + float(lo_v[0]) * t_fl + float(gait.touchdown_span)
+    except InfeasibleError:
+        # the takeoff-speed objective has no span term, so its optimum may not rise to the
+        # gait's touchdown height: the takeoff state is still valid, its span is undefined
+        pass
     sens = {n: t.sensitivity for n, t in sol.terms.items()
             if t.active and t.kind == "constraint" and n not in _STRUCTURAL}
     doc = {"speed": speed, "gait": gait.to_dict(),
