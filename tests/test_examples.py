@@ -1,0 +1,66 @@
+"""Each script in examples/ runs with --fast, exits 0 and prints (and writes) its results."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLES = ROOT / "examples"
+
+
+def run(script: str, *args: str) -> str:
+    res = subprocess.run([sys.executable, str(EXAMPLES / script), "--fast", *args], cwd=ROOT,
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, f"{script} failed:\n{res.stdout[-2000:]}\n{res.stderr[-2000:]}"
+    return res.stdout
+
+
+def test_every_example_has_a_docstring_and_fast_flag() -> None:
+    scripts = sorted(EXAMPLES.glob("[0-9][0-9]_*.py"))
+    assert len(scripts) == 4
+    for path in scripts:
+        text = path.read_text()
+        assert text.startswith('"""Example '), path.name
+        assert "--fast" in text and "Run:" in text, path.name
+
+
+def test_example1_span_vs_mu(tmp_path: Path) -> None:
+    out = run("01_friction_cone.py", "--out", str(tmp_path))
+    rows = re.findall(r"^\s*([01]\.\d+)\s+(\d\.\d+)\s+(-?\d+\.\d+)\s+(active|-)", out, re.M)
+    table = {float(mu): (float(span), state) for mu, span, _, state in rows}
+    assert set(table) == {1.2, 0.6, 0.5, 0.45, 0.4}
+    spans = [table[mu][0] for mu in sorted(table, reverse=True)]
+    assert all(b <= a + 1e-6 for a, b in zip(spans, spans[1:]))  # less friction, less span
+    assert table[0.4][1] == "active" and table[1.2][1] == "-"
+    assert table[1.2][0] - table[0.4][0] > 0.1
+    assert "built-in thrust.terms.friction_cone.mu=0.4" in out
+    png = tmp_path / "span_vs_mu.png"
+    assert png.exists() and png.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_example2_board_and_bar() -> None:
+    out = run("02_takeoff_board.py")
+    assert re.search(r"foot 0\.\d\d mm from the board: OK", out)
+    assert "*board" in out and "*obstacle_clearance" in out
+    free, constrained = map(float, re.search(r"total span \[m\]\s+(\S+)\s+(\S+)", out).groups())
+    assert constrained < free
+
+
+def test_example3_least_force() -> None:
+    out = run("03_least_peak_force.py", "--span", "3.7")
+    force = float(re.search(r"least peak vertical force for a 3.7 m span: (\S+) N", out)[1])
+    assert 2000.0 < force < 4000.0
+    assert "OK" in out.splitlines()[-1]
+
+
+def test_example4_full_pipeline(tmp_path: Path) -> None:
+    out = run("04_full_pipeline.py", "--out", str(tmp_path))
+    assert "*liftoff_leg_lean" in out
+    assert re.search(r"ljump\.optimize: total span \d\.\d+ m", out)
+    for name in ("trajectory.npz", "fig5_sagittal.png", "fig6_velocity.png",
+                 "fig7_constraints.png"):
+        assert (tmp_path / name).stat().st_size > 1000, name
