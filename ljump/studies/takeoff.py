@@ -103,7 +103,8 @@ def fig9_summary(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
     """Numbers of the takeoff-velocity study, per approach speed [m/s]:
 
     frontier: [(gamma_LO [deg], max |v_LO| [m/s], (2/g) v_x v_z [m])] of the takeoff-speed
-    cases; falling: whether max |v_LO| decreases monotonically with gamma_LO; best_estimate: the
+    cases; falling: whether max |v_LO| decreases monotonically with gamma_LO; peak: the frontier
+    point of highest speed, falling_above_peak: whether it decreases beyond; best_estimate: the
     frontier point with the largest (2/g) v_x v_z (the graphical optimum of the contours);
     optimum: the span-optimal case's (gamma_LO, |v_LO|, (2/g) v_x v_z, span estimate).
     """
@@ -122,6 +123,10 @@ def fig9_summary(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
         entry["frontier"].sort()
         speeds = [p[1] for p in entry["frontier"]]
         entry["falling"] = all(b < a for a, b in zip(speeds, speeds[1:]))
+        peak = max(range(len(speeds)), key=speeds.__getitem__, default=None)
+        entry["peak"] = None if peak is None else entry["frontier"][peak]
+        entry["falling_above_peak"] = peak is not None and all(
+            b < a for a, b in zip(speeds[peak:], speeds[peak + 1:]))
         entry["best_estimate"] = max(entry["frontier"], key=lambda p: p[2], default=None)
     return {"speeds": out, "failed": sum(r.get("status") != "ok" for r in records)}
 
