@@ -82,7 +82,7 @@ def main(argv: list[str] | None = None) -> int:
         cone = sol.terms["my_friction_cone"]
         span = sol.terms["span"].value
         spans.append(span)
-        print(f"{mu:5.2f} {span:9.4f} {100 * (span_free - span):9.2f} "
+        print(f"{mu:5.3f} {span:9.4f} {round(100 * (span_free - span), 2) + 0.0:9.2f} "
               f"{'active' if cone.active else '-':>7s} "
               f"{math.degrees(sol.parameters.theta):11.2f} {sol.iterations:5d} "
               f"{time.perf_counter() - start:8.2f}")
