@@ -151,3 +151,47 @@ def test_total_grf_reading_bounds_the_passive_peak(config, gait) -> None:  # typ
     sim = resimulate(sol, problem.spec, cfg)
     assert sim.peak_vertical_grf_total <= 4000.0 * 1.005
     assert sol.terms["span"].value < 3.5
+
+
+@pytest.fixture(scope="module")
+def plan(result: JumpResult):  # type: ignore[no-untyped-def]
+    from ljump.jump.plan import build_plan
+
+    return build_plan(result, steps_before=2, steps_after=2)
+
+
+def test_plan_is_one_continuous_trajectory(plan) -> None:  # type: ignore[no-untyped-def]
+    dt = np.diff(plan.t)
+    assert np.all(dt > 0)
+    # position: no jumps beyond what the velocity explains; velocity: continuous at every
+    # flight/stance switch (the touchdown map keeps the CoM velocity)
+    step = np.linalg.norm(np.diff(plan.com_position, axis=0), axis=1)
+    assert np.all(step <= 7.0 * dt + 1e-9)
+    dv = np.linalg.norm(np.diff(plan.com_velocity, axis=0), axis=1)
+    acc_bound = (np.linalg.norm(plan.com_acceleration, axis=1)[1:] + 1e3) * dt
+    assert np.all(dv <= acc_bound)
+    kinds = [s.kind for s in plan.segments]
+    assert kinds[:2] == ["flight", "stance"] and kinds.count("stance") == 6
+
+
+def test_plan_contacts_and_span(plan, result: JumpResult) -> None:  # type: ignore[no-untyped-def]
+    feet = [c.foot for c in plan.contacts]
+    assert all(a != b for a, b in zip(feet, feet[1:]))  # legs alternate
+    steps = [c.step for c in plan.contacts]
+    assert steps == ["run", "run", "thrust", "landing", "run", "run"]
+    thrust, landing = plan.contacts[2], plan.contacts[3]
+    assert landing.position[0] - thrust.position[0] == pytest.approx(result.span["total"], abs=1e-9)
+    for c in plan.contacts:
+        assert c.liftoff_time > c.touchdown_time
+        ref = plan.at(0.5 * (c.touchdown_time + c.liftoff_time))
+        assert ref["segment"].kind == "stance"
+        assert np.allclose(ref["foot_position"], c.position)
+
+
+def test_plan_npz_round_trip(plan, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from ljump.jump.plan import JumpPlan
+
+    plan.to_npz(tmp_path / "trajectory.npz")
+    back = JumpPlan.from_npz(tmp_path / "trajectory.npz")
+    assert np.array_equal(back.com_position, plan.com_position)
+    assert back.contacts == plan.contacts and back.segments == plan.segments

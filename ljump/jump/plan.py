@@ -252,28 +252,24 @@ def build_plan(result: Any, *, steps_before: int = 2, steps_after: int = 2) -> J
     p = p_tof - np.array([period_dx * steps_before / 2, 0.0, 0.0])
     v = v_tof.copy()
     builder = _PlanBuilder(g, params.m)
-    for k in range(steps_before):
-        sim, p_next, v_next = gait_step(p, v, k)
-        _append_step(builder, sim, legs[k % 2], "run", p, v)
-        builder.flight(sim.liftoff_position, sim.liftoff_velocity,
-                       float(sim.liftoff_velocity[2] / g), "run")
-        p, v = p_next, v_next
+
+    def run_steps(p: FloatArray, v: FloatArray, count: int) -> tuple[FloatArray, FloatArray]:
+        """``count`` gait steps from the TOF (p, v), each TOF -> stance -> next TOF."""
+        for k in range(count):
+            sim, p_next, v_next = gait_step(p, v, k)
+            _append_step(builder, sim, legs[k % 2], "run", p, v)
+            p, v = p_next, v_next
+        return p, v
+
+    p, v = run_steps(p, v, steps_before)
     t_thrust_tof = builder.clock
     thrust_offset = p - p_tof  # the thrust was optimized from the gait TOF: shift the world
     for name, sim, leg in (("thrust", result.thrust_sim, legs[0]),
                            ("landing", result.landing_sim, legs[1])):
         shifted = _shift(sim, thrust_offset)
         _append_step(builder, shifted, leg, name, shifted.start_position, shifted.start_velocity)
-        builder.flight(shifted.liftoff_position, shifted.liftoff_velocity,
-                       float(shifted.liftoff_velocity[2] / g), name)
-    p = np.asarray(result.final_tof_position, dtype=float) + thrust_offset
-    v = np.asarray(result.final_tof_velocity, dtype=float)
-    for k in range(steps_after):
-        sim, p_next, v_next = gait_step(p, v, k)
-        _append_step(builder, sim, legs[k % 2], "run", p, v)
-        builder.flight(sim.liftoff_position, sim.liftoff_velocity,
-                       float(sim.liftoff_velocity[2] / g), "run")
-        p, v = p_next, v_next
+    p, v = run_steps(np.asarray(result.final_tof_position, dtype=float) + thrust_offset,
+                     np.asarray(result.final_tof_velocity, dtype=float), steps_after)
     meta = {"t_thrust_tof": t_thrust_tof, "span": float(result.span["total"]),
             "world_offset": thrust_offset.tolist()}
     return builder.finish(p, v, float(result.speed), meta)
@@ -281,9 +277,12 @@ def build_plan(result: Any, *, steps_before: int = 2, steps_after: int = 2) -> J
 
 def _append_step(builder: _PlanBuilder, sim: Any, leg: str, step: str, p_start: FloatArray,
                  v_start: FloatArray) -> None:
+    """TOF -> touchdown flight, the stance, then liftoff -> next TOF flight."""
     builder.flight(np.asarray(p_start, dtype=float), np.asarray(v_start, dtype=float),
                    float(sim.flight_time), step)
     builder.stance(sim, leg, step)
+    builder.flight(sim.liftoff_position, sim.liftoff_velocity,
+                   float(sim.liftoff_velocity[2] / builder.g), step)
 
 
 def _shift(sim: Any, offset: FloatArray) -> Any:
