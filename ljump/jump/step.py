@@ -281,9 +281,12 @@ class StepProblem:
         self._path_states = disc.point_states("all")
         self._path_times = disc.point_times("all")
         m = self._path_states.size2()
-        mapped = self._point_fn.map(m)
-        res = mapped(self._path_states, ca.repmat(self.stance_params, 1, m),
-                     ca.repmat(self.foot, 1, m), ca.repmat(self._decision, 1, m))
+        # A registered map block: the structured Hessian then differentiates one SX point
+        # function instead of pushing the whole MX graph through CasADi's Hessian (~3x
+        # cheaper Hessian evaluations, ~1.8x faster thrust solve).
+        res = self.nlp.map_block(self._point_fn, m, [
+            self._path_states, ca.repmat(self.stance_params, 1, m),
+            ca.repmat(self.foot, 1, m), ca.repmat(self._decision, 1, m)])
         self._path_values = dict(zip(self._point_fn.name_out(), res))
         self._path_values["time"] = self._path_times.T
         x_lo = disc.final_state
