@@ -7,20 +7,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from ljump.errors import ConfigError
-
 TRANSCRIPTIONS = ("collocation", "multiple_shooting")
-MAX_SPEED = 12.0  # [m/s] beyond any running humanoid; the gait solver has its own limits
-
-
-def check_speed(value: float) -> float:
-    """Validate an approach speed [m/s] (ConfigError naming the key otherwise)."""
-    import math
-
-    if not (math.isfinite(value) and 0.0 < value <= MAX_SPEED):
-        raise ConfigError(f"speed={value!r} is not allowed: expected a number in "
-                          f"(0, {MAX_SPEED:g}] m/s")
-    return value
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -38,13 +25,13 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace, config: Any) -> int:
     """Solve, report, and (with --out) write the outputs; nothing is written on failure."""
-    check_speed(args.speed)
+    from ljump.gait.running import validate_speed
     from ljump.io import to_jsonable, write_json
     from ljump.jump.pipeline import optimize_jump
     from ljump.jump.plan import build_plan
     from ljump.jump.report import format_report, result_dict
 
-    result = optimize_jump(args.speed, config, transcription=args.transcription)
+    result = optimize_jump(validate_speed(args.speed), config, transcription=args.transcription)
     doc = result_dict(result)
     if args.json:
         import json
