@@ -189,3 +189,18 @@ def test_matrix_variables_and_per_element_bounds() -> None:
         [True, False, True],
     ]
     assert sol.stats["build_time"] > 0 and sol.stats["t_wall_total"] > 0
+
+
+def test_solutions_pickle_without_the_evaluator_and_still_warm_start() -> None:
+    import pickle
+
+    pr = circle_problem()
+    sol = pr.solve()
+    copy = pickle.loads(pickle.dumps(sol))
+    np.testing.assert_array_equal(copy.x, sol.x)
+    assert copy.constraints["budget"].active.tolist() == [True]
+    np.testing.assert_allclose(copy.bound_sensitivity("budget"), sol.bound_sensitivity("budget"))
+    with pytest.raises(LjumpError):
+        copy.value(pr.variable_expr("x"))
+    again = pr.solve(warm_start=copy)
+    assert again.success and again.iterations <= 2

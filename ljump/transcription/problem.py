@@ -242,6 +242,17 @@ class NlpSolution:
     _lam_p: FloatArray | None = field(default=None, repr=False, compare=False)
     _param_slices: dict[str, slice] = field(default_factory=dict, repr=False, compare=False)
 
+    def __getstate__(self) -> dict[str, Any]:
+        # The evaluator closes over the CasADi problem: drop it so solutions can be pickled
+        # (e.g. sent between sweep workers); value() is then unavailable, warm starts work.
+        state = dict(self.__dict__)
+        state["_evaluate"] = None
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        for key, val in state.items():
+            object.__setattr__(self, key, val)
+
     def value(self, expr: ca.MX | float) -> FloatArray:
         """Evaluate any expression of the problem's variables/parameters at the solution.
 
