@@ -295,3 +295,16 @@ def test_map_points_with_extra_inputs_registers_a_block() -> None:
     np.testing.assert_allclose(values[1], 2.0)
     with pytest.raises(ConfigError, match="takes 3 inputs"):
         dp.map_points(fn)
+
+
+def test_reporting_outputs_between_solves_does_not_rebuild_the_solver() -> None:
+    pr, dp = projectile(Collocation(intervals=6, degree=3))
+    first = pr.solve()
+    solvers = dict(pr._solvers)
+    speed = dp.outputs("xdot", points="nodes")  # reporting only
+    assert first.value(speed).shape == (4, 7)
+    second = pr.solve()
+    assert pr._solvers == solvers
+    assert second.objective == pytest.approx(first.objective, rel=1e-12)
+    pr.constraint("slow_end", speed[2, -1], upper=5.0)  # now the NLP changes
+    assert pr._solvers == {}

@@ -506,7 +506,9 @@ class NlpProblem:
         ins = [ca.MX(v) for v in inputs]
         outs = list(mapped.call(ins))
         self._blocks.append(MappedBlock(fn, n, tuple(ins), tuple(outs)))
-        self._invalidate()
+        # No cache invalidation: the outputs only change the NLP once a constraint or objective
+        # uses them, and those calls invalidate. Evaluating outputs for reporting between
+        # solves therefore does not rebuild the solver.
         return outs
 
     # ------------------------------------------------------------------ mutation (no rebuild)
