@@ -81,3 +81,16 @@ def test_squat_reference_rates_are_consistent() -> None:
 def test_unknown_scenario_lists_choices() -> None:
     with pytest.raises(ConfigError, match="bounce"):
         make_scenario("moonwalk")
+
+
+def test_quintic_decay_boundary_conditions() -> None:
+    from ljump.sim.scenarios import quintic_decay
+
+    e, de, dde = quintic_decay(0.0, 0.1, 0.007, 0.09)
+    assert (e, de, dde) == pytest.approx((0.007, 0.09, 0.0))
+    assert quintic_decay(0.1 - 1e-12, 0.1, 0.007, 0.09) == pytest.approx((0.0, 0.0, 0.0), abs=1e-9)
+    assert quintic_decay(0.2, 0.1, 0.007, 0.09) == (0.0, 0.0, 0.0)
+    h = 1e-6
+    mid = [quintic_decay(0.04 + s, 0.1, 0.007, 0.09) for s in (-h, 0.0, h)]
+    assert (mid[2][0] - mid[0][0]) / (2 * h) == pytest.approx(mid[1][1], rel=1e-6)
+    assert (mid[2][1] - mid[0][1]) / (2 * h) == pytest.approx(mid[1][2], rel=1e-5)

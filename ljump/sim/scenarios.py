@@ -50,6 +50,24 @@ def min_jerk(t: float, duration: float, start: np.ndarray, end: np.ndarray) -> t
     return pos, vel, acc
 
 
+def quintic_decay(tau: float, duration: float, e0: float, de0: float) -> tuple[float, float, float]:
+    """Quintic from ``(e0, ė0, 0)`` at ``tau = 0`` to ``(0, 0, 0)`` at ``duration``: (e, ė, ë).
+
+    Used to fold the touchdown state error (impact losses the template does not model) back
+    into the reference orbit smoothly instead of asking the PD to jump.
+    """
+    if tau >= duration:
+        return 0.0, 0.0, 0.0
+    T = duration
+    a3 = -(10.0 * e0 + 6.0 * de0 * T) / T**3
+    a4 = (15.0 * e0 + 8.0 * de0 * T) / T**4
+    a5 = -(6.0 * e0 + 3.0 * de0 * T) / T**5
+    e = e0 + de0 * tau + a3 * tau**3 + a4 * tau**4 + a5 * tau**5
+    de = de0 + 3 * a3 * tau**2 + 4 * a4 * tau**3 + 5 * a5 * tau**4
+    dde = 6 * a3 * tau + 12 * a4 * tau**2 + 20 * a5 * tau**3
+    return e, de, dde
+
+
 def soft_landing_clearance(c: float, dc: float, ddc: float, d: float) -> tuple[float, float, float]:
     """Foot clearance for a CoM ``c`` [m] above touchdown height: ``h = c² / (c + d)``.
 
@@ -208,7 +226,9 @@ class Bounce(_Standing):
 
     The reference clock is re-synchronised at every measured touchdown (a contact-triggered
     state machine, as on a real robot): the flight reference continues ballistically until the
-    feet report contact, and the stance reference starts at the orbit's touchdown phase then.
+    feet report contact, and the stance reference starts at the orbit's touchdown phase then,
+    plus a quintic (:func:`quintic_decay`) that absorbs the measured touchdown error — the
+    impact takes ~0.08 m/s off the CoM, which the template does not model — over half a stance.
     In flight the soles stay under the hips (at their standing x, y) and rise with the CoM so that
     they reach the ground when the CoM is back at the touchdown height.
     """
@@ -246,6 +266,8 @@ class Bounce(_Standing):
         self._flights = 0
         self._bottom = np.zeros(3)
         self.events: list[tuple[str, float]] = []
+        self._td_error = (0.0, 0.0)
+        self.touchdown_errors: list[tuple[float, float]] = []  # (dz [m], dż [m/s]) per landing
 
     def start(self, state: RobotState) -> None:
         super().start(state)
@@ -255,6 +277,18 @@ class Bounce(_Standing):
     def _xy(self, z: float, vz: float, az: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         c = self.com_stand
         return np.array([c[0], c[1], z]), np.array([0.0, 0.0, vz]), np.array([0.0, 0.0, az])
+
+    def _landing_error(self, state: RobotState) -> None:
+        """Measured minus orbit CoM height and speed at touchdown (after the impact)."""
+        z, dz, _ = self.orbit.stance(self.orbit.phi_td)
+        self._td_error = (float(state.com[2] - z), float(state.com_velocity[2] - dz))
+        self.touchdown_errors.append(self._td_error)
+
+    def _stance_ref(self, phi: float, tau: float) -> tuple[float, float, float]:
+        """Orbit + a quintic that removes the touchdown error over half the stance."""
+        z, dz, ddz = self.orbit.stance(phi)
+        e, de, dde = quintic_decay(tau, 0.5 * self.orbit.stance_time, *self._td_error)
+        return z + e, dz + de, ddz + dde
 
     def _enter(self, phase: str, t: float) -> None:
         self.phase = phase
@@ -273,6 +307,7 @@ class Bounce(_Standing):
             if t - self._t0 >= self.crouch_time:
                 self._enter("stance", t)
                 self._phi0 = np.pi  # start the orbit at its bottom, at rest
+                self._td_error = (0.0, 0.0)
             else:
                 p, v, a = min_jerk(t - self._t0, self.crouch_time, self.com_stand, self._bottom)
                 return ControlReference(p, v, a, BOTH)
@@ -282,17 +317,18 @@ class Bounce(_Standing):
                 self._flights += 1
                 self._enter("flight", t)
             else:
-                return ControlReference(*self._xy(*orbit.stance(phi)), BOTH)
+                return ControlReference(*self._xy(*self._stance_ref(phi, t - self._t0)), BOTH)
         if self.phase == "flight":
             tau = t - self._t0
             landed = any(touching.values()) and tau > 0.5 * orbit.flight_time
             if landed or tau > orbit.flight_time + 0.15:
+                self._landing_error(state)
                 if self._flights >= self.bounces:
                     self._enter("recover", t)
                 else:
                     self._enter("stance", t)
                     self._phi0 = orbit.phi_td
-                    return ControlReference(*self._xy(*orbit.stance(self._phi0)), BOTH)
+                    return ControlReference(*self._xy(*self._stance_ref(self._phi0, 0.0)), BOTH)
             else:
                 z, vz, az = orbit.flight(tau)
                 # Soles follow the CoM so that they reach the ground when the CoM is back at
@@ -313,8 +349,8 @@ class Bounce(_Standing):
         # recover: finish the landing stance down to the bottom, then stand up
         tau = t - self._t0
         t_bottom = (np.pi - orbit.phi_td) / orbit.omega
-        if tau < t_bottom:
-            return ControlReference(*self._xy(*orbit.stance(orbit.phi_td + orbit.omega * tau)), BOTH)
+        if tau < t_bottom:  # the correction has vanished by the bottom (same half stance)
+            return ControlReference(*self._xy(*self._stance_ref(orbit.phi_td + orbit.omega * tau, tau)), BOTH)
         p, v, a = min_jerk(tau - t_bottom, 1.0, self._bottom, self.com_stand)
         return ControlReference(p, v, a, BOTH)
 
