@@ -264,7 +264,9 @@ def _compatible(previous: JumpResult | None, step: str,
     if previous is None:
         return None
     sol: StepSolution = getattr(previous, step)
-    if sol.nlp.x.size != problem.nlp.n_variables:
+    # user or YAML terms switched on/off between cases change the constraint count
+    if sol.nlp.x.size != problem.nlp.n_variables \
+            or sol.nlp.lam_g.size != problem.nlp.n_constraints:
         return None
     return sol
 
