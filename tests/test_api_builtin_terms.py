@@ -133,3 +133,17 @@ def test_obstacle_sensitivity_matches_finite_difference(cfg: ljump.Config, gait:
     assert reported < 0
     assert reported == pytest.approx(fd, rel=0.05)
     assert up.terms["obstacle_clearance"].lower == pytest.approx(h + dh)
+
+
+def test_warm_start_across_a_term_switch_is_skipped(cfg: ljump.Config, gait: Any,
+                                                    free: ljump.StepSolution) -> None:
+    """A sweep case with an extra term must not be warm-started from one without it."""
+    from types import SimpleNamespace
+
+    from ljump.jump.pipeline import _compatible
+
+    with_cone = ljump.build_thrust(cfg, gait, hooks=[ljump.friction_cone(0.8)])
+    same = ljump.build_thrust(cfg, gait)
+    previous = SimpleNamespace(thrust=free)
+    assert _compatible(previous, "thrust", with_cone) is None  # type: ignore[arg-type]
+    assert _compatible(previous, "thrust", same) is free  # type: ignore[arg-type]
