@@ -154,3 +154,17 @@ def test_joint_limit_rows_keep_joints_inside(model, state) -> None:
     # rows whose bounds did not cross must be honoured exactly
     crossed = 2 * (lo - qa - state.v[N_BASE:] * h) > 2 * (hi - qa - state.v[N_BASE:] * h)
     assert np.all((q_next >= lo - 1e-6) | crossed) and np.all((q_next <= hi + 1e-6) | crossed)
+
+
+def test_solver_keeps_one_qp_object_for_fixed_dimensions(model, state) -> None:
+    solver = QpSolver()
+    solver.solve(_problem(model, state, 2))
+    first = solver._qp
+    bad = dataclasses.replace(_problem(model, state, 2), l=_problem(model, state, 2).u + 1.0)
+    assert not QpSolver(max_iter=20).solve(bad).ok
+    assert not solver.solve(bad).ok
+    after = solver.solve(_problem(model, state, 2))
+    assert after.ok and after.reinitialized  # cold re-init after the failure ...
+    assert solver._qp is first  # ... of the same ProxQP object
+    solver.solve(_problem(model, state, 1))
+    assert solver._qp is not first  # a contact switch changes the dimensions

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -304,12 +304,14 @@ class WholeBodyController:
         }
         return ControlOutput(tau, sol.ok, out_status, forces, qdd, timing)
 
-    def step(self, q: np.ndarray, v: np.ndarray, reference_fn: object) -> tuple[RobotState, ControlOutput]:
+    def step(
+        self, q: np.ndarray, v: np.ndarray, reference_fn: Callable[[RobotState], ControlReference]
+    ) -> tuple[RobotState, ControlOutput]:
         """``measure`` + ``reference_fn(state) -> ControlReference`` + ``solve``, timed."""
         t0 = time.perf_counter()
         state = self.measure(q, v)
         state_ms = (time.perf_counter() - t0) * 1e3
-        reference = reference_fn(state)  # type: ignore[operator]
+        reference = reference_fn(state)
         return state, self.solve(state, reference, state_ms=state_ms)
 
     # -- failure handling -------------------------------------------------------------------

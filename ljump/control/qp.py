@@ -212,7 +212,8 @@ class QpSolution:
         status: ProxSuite status name (e.g. ``"PROXQP_SOLVED"``).
         x: primal solution (may be garbage when not ``ok``).
         iterations: solver iterations.
-        reinitialized: the QP object was (re)initialised for new dimensions this call.
+        reinitialized: the QP was (re-)``init``ed this call (new dimensions, first call, or
+            after a failure) instead of ``update``d and warm-started.
     """
 
     ok: bool
@@ -244,6 +245,7 @@ class QpSolver:
         self._max_iter_in = max_iter_in
         self._qp: object | None = None
         self._dims: tuple[int, int, int] | None = None
+        self._needs_init = True
         self.solves = 0
         self.failures = 0
 
@@ -260,19 +262,24 @@ class QpSolver:
     def solve(self, problem: QpProblem) -> QpSolution:
         """Solve ``problem``; never raises on solver failure (returns ``ok=False``)."""
         dims = problem.dims
-        reinit = dims != self._dims or self._qp is None
-        args = (problem.H, problem.g, problem.A, problem.b, problem.C, problem.l, problem.u)
+        # A dense ProxQP object has fixed dimensions: a contact switch needs a new one. With the
+        # same dimensions the object is kept; after a failure it is re-``init``ed (cold) since
+        # a failed iterate is a bad warm start.
+        new_object = self._qp is None or dims != self._dims
+        reinit = new_object or self._needs_init
         # ProxSuite wants finite bounds; a large number acts as infinity.
         big = 1e20
-        l_in = np.clip(problem.l, -big, big)
-        u_in = np.clip(problem.u, -big, big)
-        args = (*args[:5], l_in, u_in)
+        args = (problem.H, problem.g, problem.A, problem.b, problem.C,
+                np.clip(problem.l, -big, big), np.clip(problem.u, -big, big))
         self.solves += 1
         try:
-            if reinit:
+            if new_object:
                 self._qp = self._new_qp(dims)
-                self._qp.init(*args)  # type: ignore[attr-defined]
                 self._dims = dims
+            if reinit:
+                if not new_object:
+                    self._qp.cleanup()  # type: ignore[attr-defined]  # drop the failed iterate
+                self._qp.init(*args)  # type: ignore[attr-defined]
             else:
                 self._qp.update(*args)  # type: ignore[attr-defined]
             self._qp.solve()  # type: ignore[attr-defined]
@@ -282,12 +289,12 @@ class QpSolver:
             iterations = int(res.info.iter)
         except (RuntimeError, ValueError) as exc:  # ProxSuite raises these on malformed data
             _LOG.warning("QP solver raised: %s", exc)
-            self._dims = None  # force a clean re-init next time
+            self._needs_init = True
             self.failures += 1
             return QpSolution(False, f"exception: {exc}", np.full(problem.n, np.nan), 0, reinit)
         name = getattr(status, "name", str(status))
         ok = status == self._proxqp.QPSolverOutput.PROXQP_SOLVED and bool(np.all(np.isfinite(x)))
+        self._needs_init = not ok
         if not ok:
             self.failures += 1
-            self._dims = None  # a failed iterate is a bad warm start
         return QpSolution(ok, name, x, iterations, reinit)
