@@ -62,8 +62,9 @@ class FrictionConeTerm:
                               doc="friction coefficient [-]; null switches the term off")
     force: str = _param("spring", choices=("spring", "total"),
                         doc="spring: the leg-spring force f_s r_hat; total: the total GRF, whose "
-                            "passive foot-plant impact (m2 stopped at the CoM velocity) has "
-                            "||F_xy||/F_z of about 2.4 at 6 m/s whatever the step parameters")
+                            "passive foot-plant impact (m2 stopped from the CoM velocity) "
+                            "reaches ||F_xy||/F_z ~ 2.3 at the 6 m/s optimum; with mu = 1.2 on "
+                            "it IPOPT finds no solution")
 
 
 @dataclass(frozen=True)
@@ -74,7 +75,7 @@ class HorizontalGrfTerm:
                                  doc="bound on ||F_xy|| [N]; null switches the term off")
     force: str = _param("spring", choices=("spring", "total"),
                         doc="spring: the leg-spring force f_s r_hat; total: the total GRF "
-                            "(its passive impact reaches ~11 kN horizontally at 6 m/s)")
+                            "(its passive impact is several kN horizontally at 6 m/s)")
 
 
 @dataclass(frozen=True)
