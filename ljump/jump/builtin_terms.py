@@ -10,10 +10,11 @@ Python alike.
 Force terms take ``force="spring"`` (default: the leg-spring force f_s r_hat, ``q.spring_grf``,
 the actuated part the controller shapes) or ``force="total"`` (``q.grf`` = m1 (a1 - g) +
 m2 (a2 - g), including the passive foot-plant impact of m2). At touchdown the damper stops m2
-from the CoM velocity, so that impact points along the approach velocity: at 6 m/s its
-||F_xy|| / F_z peaks near 2.4 (11 kN horizontal) whatever the step parameters, and a
-total-force friction cone with mu below that has no feasible point. This mirrors the choice
-``thrust.grf_limit`` makes for the vertical bound (DESIGN section 5).
+from the CoM velocity, so that impact points along the touchdown velocity, which the step
+parameters barely change: at the 6 m/s optimum its ||F_xy|| / F_z peaks near 2.3 (several kN
+horizontally), and with a total-force cone of mu = 1.2 IPOPT finds no solution (mu = 3 is
+inactive). This mirrors the choice ``thrust.grf_limit`` makes for the vertical bound (DESIGN
+section 5).
 """
 
 from __future__ import annotations
