@@ -1,0 +1,1008 @@
+"""Running state machine: template references -> :class:`ControlReference` at every tick.
+
+A running humanoid alternates single-leg stance and flight. This module turns the 3D-SLIP
+template (and, for the jump, a :class:`~ljump.jump.plan.JumpPlan`) into what the whole-body
+controller tracks:
+
+- **stance**: the CoM follows a 3D-SLIP stance trajectory re-simulated from the *measured*
+  touchdown state about the *measured* foot (:func:`slip_stance`). The spring's rest length is
+  lengthened smoothly during stance by the amount that brings the liftoff energy back to the
+  gait's (:func:`energy_matched_stance`): the template conserves energy, the robot loses some at
+  every foot plant, and without the push-off the run would slow down step after step.
+- **flight**: the CoM is ballistic (no force is available); the controller regulates the
+  centroidal angular momentum and moves the feet.
+- **foot placement** (:class:`FootPlacement`): at every flight tick the apex (TOF) state is
+  predicted ballistically from the measured CoM, its error to the gait's TOF goes through the
+  dead-beat gain of the return-map Jacobian (:func:`ljump.gait.feedback.foot_placement_gain`),
+  and eq. (12) gives the touchdown point from the corrected angles.
+- **swing feet** (:class:`SwingTrajectory`): minimum-jerk in x/y from liftoff to the touchdown
+  point, a lift profile in z, ending slightly below the ground so contact is certain.
+- **arms**: shoulder pitch against the opposite leg.
+
+Pure NumPy: no MuJoCo, no CasADi (DESIGN §2 import rule). Units SI, world frame, x forward.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from ljump.control.controller import ControlReference, FootTarget
+from ljump.errors import ConfigError
+
+GRAVITY = 9.81  # [m/s²]
+LEGS: tuple[str, str] = ("right", "left")
+
+
+def other(leg: str) -> str:
+    """The other leg."""
+    return "left" if leg == "right" else "right"
+
+
+# -- gait description --------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class GaitSpec:
+    """The numbers of a periodic 3D-SLIP running gait the running controller needs.
+
+    The TOF state is that of the step whose stance leg is ``leg`` (the other leg's step is its
+    mirror image: y, vy and phi change sign).
+
+    Attributes:
+        speed: forward speed [m/s].
+        leg: stance leg of the step after this TOF.
+        tof_height: CoM height at TOF [m].
+        tof_vy: lateral CoM velocity at TOF [m/s] (for ``leg``).
+        theta, phi: touchdown angles of eq. (12) [rad] (for ``leg``).
+        l_td: touchdown leg length, hip to foot [m].
+        k_s: leg stiffness [N/m].
+        hip_offset: lateral |p_hip_y| [m] (p_hip = [0, -w, 0] for the right leg).
+        stance_time, flight_time: [s] per step.
+        step_length, step_width: [m] between successive footprints.
+        gain: dead-beat foot-placement gain K (2x3) for ``leg``: [dθ, dφ] = K [dz, dvx, dvy].
+        mass: total mass [kg].
+        g: gravity magnitude [m/s²].
+    """
+
+    speed: float
+    leg: str
+    tof_height: float
+    tof_vy: float
+    theta: float
+    phi: float
+    l_td: float
+    k_s: float
+    hip_offset: float
+    stance_time: float
+    flight_time: float
+    step_length: float
+    step_width: float
+    gain: np.ndarray
+    mass: float = 72.6
+    g: float = GRAVITY
+
+    @classmethod
+    def from_gait(cls, gait: object, gain: np.ndarray, mass: float, g: float = GRAVITY) -> GaitSpec:
+        """Take the fields of a :class:`ljump.gait.running.Gait` (duck-typed) and a gain."""
+        return cls(
+            speed=float(gait.speed),  # type: ignore[attr-defined]
+            leg=str(gait.leg),  # type: ignore[attr-defined]
+            tof_height=float(gait.tof_position[2]),  # type: ignore[attr-defined]
+            tof_vy=float(gait.tof_velocity[1]),  # type: ignore[attr-defined]
+            theta=float(gait.theta),  # type: ignore[attr-defined]
+            phi=float(gait.phi),  # type: ignore[attr-defined]
+            l_td=float(gait.l_td),  # type: ignore[attr-defined]
+            k_s=float(gait.k_s),  # type: ignore[attr-defined]
+            hip_offset=abs(float(gait.p_hip[1])),  # type: ignore[attr-defined]
+            stance_time=float(gait.stance_time),  # type: ignore[attr-defined]
+            flight_time=float(gait.flight_time),  # type: ignore[attr-defined]
+            step_length=float(gait.step_length),  # type: ignore[attr-defined]
+            step_width=float(gait.step_width),  # type: ignore[attr-defined]
+            gain=np.asarray(gain, dtype=float).reshape(2, 3),
+            mass=float(mass),
+            g=float(g),
+        )
+
+    def sign(self, leg: str) -> float:
+        """+1 for the gait's own leg, -1 for the mirrored one."""
+        if leg not in LEGS:
+            raise ConfigError(f"leg={leg!r} is not allowed: expected one of {LEGS}")
+        return 1.0 if leg == self.leg else -1.0
+
+    def tof_velocity(self, leg: str) -> np.ndarray:
+        """Nominal TOF CoM velocity before a ``leg`` stance [m/s]."""
+        return np.array([self.speed, self.sign(leg) * self.tof_vy, 0.0])
+
+    def angles(self, leg: str) -> tuple[float, float]:
+        """Nominal (theta, phi) of a ``leg`` touchdown [rad]."""
+        return self.theta, self.sign(leg) * self.phi
+
+    def leg_gain(self, leg: str) -> np.ndarray:
+        """Foot-placement gain of a ``leg`` step (mirrored: phi and vy flip sign)."""
+        s = self.sign(leg)
+        return np.diag([1.0, s]) @ self.gain @ np.diag([1.0, 1.0, s])
+
+    def p_hip(self, leg: str) -> np.ndarray:
+        """CoM-to-hip vector of eq. (12) [m]."""
+        return np.array([0.0, self.hip_offset if leg == "left" else -self.hip_offset, 0.0])
+
+    @property
+    def energy(self) -> float:
+        """Mechanical energy per mass at TOF [J/kg] (the SLIP conserves it)."""
+        return 0.5 * (self.speed**2 + self.tof_vy**2) + self.g * self.tof_height
+
+    @property
+    def step_time(self) -> float:
+        """Stance + flight [s]."""
+        return self.stance_time + self.flight_time
+
+
+# -- stance references -------------------------------------------------------------------------
+
+
+class StanceReference(Protocol):
+    """A CoM trajectory for one stance, on the clock of its touchdown (t = 0 at touchdown)."""
+
+    duration: float
+
+    def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """CoM position, velocity, acceleration [m, m/s, m/s²] at ``t`` after touchdown."""
+        ...
+
+
+@dataclass(frozen=True, eq=False)
+class SampledStance:
+    """A stance CoM trajectory sampled on ``t`` (from 0 at touchdown to ``duration``).
+
+    Attributes:
+        t: times [s], shape (n,), increasing from 0.
+        position, velocity, acceleration: CoM samples (n, 3) [m, m/s, m/s²].
+        foot: stance foot position [m].
+        label: what produced it (e.g. ``"slip"``, ``"thrust"``).
+    """
+
+    t: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    foot: np.ndarray
+    label: str = "slip"
+
+    @property
+    def duration(self) -> float:
+        return float(self.t[-1])
+
+    @property
+    def liftoff_position(self) -> np.ndarray:
+        return self.position[-1].copy()
+
+    @property
+    def liftoff_velocity(self) -> np.ndarray:
+        return self.velocity[-1].copy()
+
+    def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        tc = float(np.clip(t, 0.0, self.duration))
+        if t > self.duration:  # past liftoff: continue ballistically
+            dt = t - self.duration
+            p0, v0 = self.position[-1], self.velocity[-1]
+            grav = np.array([0.0, 0.0, -GRAVITY])
+            return p0 + v0 * dt + 0.5 * grav * dt * dt, v0 + grav * dt, grav
+        i = int(np.clip(np.searchsorted(self.t, tc) - 1, 0, len(self.t) - 2))
+        w = (tc - self.t[i]) / (self.t[i + 1] - self.t[i])
+
+        def lerp(a: np.ndarray) -> np.ndarray:
+            return (1.0 - w) * a[i] + w * a[i + 1]
+
+        return lerp(self.position), lerp(self.velocity), lerp(self.acceleration)
+
+
+def _smoothstep(s: float) -> tuple[float, float, float]:
+    """Cubic 3s²-2s³ on [0, 1] and its first two derivatives in s (clamped outside)."""
+    if s <= 0.0:
+        return 0.0, 0.0, 0.0
+    if s >= 1.0:
+        return 1.0, 0.0, 0.0
+    return 3 * s * s - 2 * s**3, 6 * s - 6 * s * s, 6 - 12 * s
+
+
+def slip_stance(
+    com: np.ndarray,
+    com_velocity: np.ndarray,
+    foot: np.ndarray,
+    k_s: float,
+    mass: float,
+    *,
+    rest_length: float | None = None,
+    extension: float = 0.0,
+    extension_time: float = 0.15,
+    t0: float = 0.0,
+    g: float = GRAVITY,
+    dt: float = 5e-4,
+    max_time: float = 0.6,
+) -> SampledStance:
+    """3D-SLIP stance from a touchdown state, integrated with RK4 until the spring is at rest.
+
+    Dynamics: ``m p̈ = k_s (r0(t) - |p - f|) (p - f)/|p - f| + m g``. The rest length is
+    ``r0(t) = rest_length + extension * smoothstep(t / extension_time)`` (a smooth leg push that
+    adds ``≈ k_s ∫ ext d(compression)`` of work; ``extension = 0`` is the plain SLIP).
+
+    Args:
+        com, com_velocity: CoM at touchdown [m, m/s].
+        foot: stance foot (anchor) [m].
+        k_s: leg stiffness [N/m]; mass: [kg].
+        rest_length: r0 at touchdown [m] (default: the touchdown distance |com - foot|).
+        extension, extension_time: rest-length push [m] and its ramp time [s].
+        t0: stance time at ``com`` [s] (> 0 when re-planning mid-stance: the rest-length
+            schedule keeps its touchdown clock; the returned samples are still on the stance
+            clock, starting at ``t0``).
+        dt: RK4 step [s]; max_time: give up after this long [s].
+
+    Returns:
+        The sampled stance up to liftoff (spring force back to zero while the leg lengthens).
+
+    Raises:
+        ConfigError: no liftoff within ``max_time`` (e.g. the CoM falls through the leg).
+    """
+    foot = np.asarray(foot, dtype=float)
+    p = np.asarray(com, dtype=float) - foot
+    v = np.asarray(com_velocity, dtype=float).copy()
+    r_td = float(np.linalg.norm(p))
+    r0 = r_td if rest_length is None else float(rest_length)
+    grav = np.array([0.0, 0.0, -g])
+
+    def acc(t: float, pos: np.ndarray) -> np.ndarray:
+        r = float(np.linalg.norm(pos))
+        rest = r0 + extension * _smoothstep(t / extension_time)[0]
+        f = max(k_s * (rest - r), 0.0)
+        return f / mass * pos / r + grav
+
+    t = float(t0)
+    ts, ps, vs, as_ = [t], [p.copy()], [v.copy()], [acc(t, p)]
+    n_max = int(max_time / dt)
+    for _ in range(n_max):
+        k1v, k1a = v, acc(t, p)
+        k2v, k2a = v + 0.5 * dt * k1a, acc(t + 0.5 * dt, p + 0.5 * dt * k1v)
+        k3v, k3a = v + 0.5 * dt * k2a, acc(t + 0.5 * dt, p + 0.5 * dt * k2v)
+        k4v, k4a = v + dt * k3a, acc(t + dt, p + dt * k3v)
+        p_new = p + dt / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
+        v_new = v + dt / 6.0 * (k1a + 2 * k2a + 2 * k3a + k4a)
+        t_new = t + dt
+        rest = r0 + extension * _smoothstep(t_new / extension_time)[0]
+        r_new = float(np.linalg.norm(p_new))
+        if t_new > 0.02 and r_new >= rest and float(p_new @ v_new) > 0.0 and r_new > 0.0:
+            # Liftoff between t and t_new: interpolate to the crossing of r = rest.
+            r_old = float(np.linalg.norm(p))
+            rest_old = r0 + extension * _smoothstep(t / extension_time)[0]
+            d_old, d_new = r_old - rest_old, r_new - rest
+            w = float(np.clip(-d_old / (d_new - d_old), 0.0, 1.0)) if d_new != d_old else 1.0
+            ts.append(t + w * dt)
+            ps.append((1 - w) * p + w * p_new)
+            vs.append((1 - w) * v + w * v_new)
+            as_.append(grav.copy())
+            break
+        if p_new[2] <= 0.0:
+            raise ConfigError("SLIP stance: the CoM fell to the foot height before liftoff")
+        p, v, t = p_new, v_new, t_new
+        ts.append(t)
+        ps.append(p.copy())
+        vs.append(v.copy())
+        as_.append(acc(t, p))
+    else:
+        raise ConfigError(f"SLIP stance: no liftoff within {max_time:g} s")
+    pos = np.array(ps) + foot[None, :]
+    return SampledStance(np.array(ts), pos, np.array(vs), np.array(as_), foot.copy(), "slip")
+
+
+def energy_matched_stance(
+    com: np.ndarray,
+    com_velocity: np.ndarray,
+    foot: np.ndarray,
+    k_s: float,
+    mass: float,
+    target_energy: float,
+    *,
+    max_extension: float = 0.06,
+    extension_time: float = 0.12,
+    rest_length: float | None = None,
+    t0: float = 0.0,
+    g: float = GRAVITY,
+    dt: float = 5e-4,
+) -> tuple[SampledStance, float]:
+    """A SLIP stance whose liftoff energy per mass is ``target_energy`` [J/kg] (if reachable),
+    and its rest-length push [m].
+
+    The rest-length push ``extension`` in [-max_extension, max_extension] [m] is found by the
+    secant method on the liftoff energy (monotone in the push). Clamped at the bounds when the
+    target is out of reach.
+    """
+
+    def run(ext: float) -> tuple[SampledStance, float]:
+        st = slip_stance(
+            com, com_velocity, foot, k_s, mass, rest_length=rest_length, extension=ext,
+            extension_time=extension_time, t0=t0, g=g, dt=dt,
+        )
+        v = st.liftoff_velocity
+        e = 0.5 * float(v @ v) + g * float(st.liftoff_position[2])
+        return st, e - target_energy
+
+    x0, (s0, f0) = 0.0, run(0.0)
+    if abs(f0) < 1e-3:
+        return s0, 0.0
+    x1 = float(np.clip(-f0 / (k_s / mass * 0.05), -max_extension, max_extension))
+    s1, f1 = run(x1)
+    best = min(((abs(f0), s0, x0), (abs(f1), s1, x1)), key=lambda a: a[0])
+    for _ in range(6):
+        if abs(f1) < 1e-3 or f1 == f0:
+            break
+        x2 = float(np.clip(x1 - f1 * (x1 - x0) / (f1 - f0), -max_extension, max_extension))
+        if x2 == x1:
+            break
+        x0, f0 = x1, f1
+        x1 = x2
+        s1, f1 = run(x1)
+        if abs(f1) < best[0]:
+            best = (abs(f1), s1, x1)
+    return best[1], best[2]
+
+
+@dataclass
+class SlipStanceReference:
+    """A 3D-SLIP stance reference that is re-planned from the measured state during stance.
+
+    At touchdown the SLIP is simulated from the measured CoM state about the measured foot,
+    with the rest-length push that matches ``target_energy``. The foot plant of a real leg is
+    an impact the point-mass template does not have: it changes the CoM velocity within a few
+    milliseconds, and a fixed reference would then ask for forces far off the leg axis (a
+    forward push with the foot ahead of the body) that the joints cannot produce. So every
+    ``replan_period`` the SLIP is re-simulated from the measured state on the same rest-length
+    schedule (the push is re-solved for the energy at the first re-plans, ``resolve_until``), and
+    the CoM task tracks that: it then mostly feeds forward the spring force along the leg.
+
+    Attributes:
+        foot: stance foot [m]; k_s: [N/m]; mass: [kg]; target_energy: [J/kg].
+        rest_length: spring rest length at touchdown [m]; extension: current push [m].
+        replan_period: [s]; resolve_until: re-solve the push up to this stance time [s].
+    """
+
+    foot: np.ndarray
+    k_s: float
+    mass: float
+    target_energy: float
+    rest_length: float
+    extension: float
+    trajectory: SampledStance
+    replan_period: float = 0.01
+    resolve_until: float = 0.03
+    extension_time: float = 0.12
+    g: float = GRAVITY
+    label: str = "slip"
+    _last_replan: float = 0.0
+
+    @classmethod
+    def at_touchdown(
+        cls, com: np.ndarray, com_velocity: np.ndarray, foot: np.ndarray, k_s: float, mass: float,
+        target_energy: float, *, g: float = GRAVITY, **kwargs: float,
+    ) -> SlipStanceReference:
+        """The reference of a stance that starts now (stance clock 0) from the measured state."""
+        foot = np.asarray(foot, float).copy()
+        r0 = float(np.linalg.norm(np.asarray(com, float) - foot))
+        traj, ext = energy_matched_stance(com, com_velocity, foot, k_s, mass, target_energy, rest_length=r0, g=g)
+        return cls(foot, k_s, mass, target_energy, r0, ext, traj, g=g, **kwargs)  # type: ignore[arg-type]
+
+    @property
+    def duration(self) -> float:
+        return self.trajectory.duration
+
+    def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return self.trajectory.at(t)
+
+    def update(self, t: float, com: np.ndarray, com_velocity: np.ndarray) -> None:
+        """Re-plan from the measured state at stance time ``t`` if a period has passed."""
+        if t - self._last_replan < self.replan_period or t >= self.duration:
+            return
+        self._last_replan = t
+        try:
+            if t <= self.resolve_until:
+                self.trajectory, self.extension = energy_matched_stance(
+                    com, com_velocity, self.foot, self.k_s, self.mass, self.target_energy,
+                    rest_length=self.rest_length, t0=t, g=self.g, extension_time=self.extension_time,
+                )
+            else:
+                self.trajectory = slip_stance(
+                    com, com_velocity, self.foot, self.k_s, self.mass, rest_length=self.rest_length,
+                    extension=self.extension, extension_time=self.extension_time, t0=t, g=self.g,
+                )
+        except ConfigError:
+            pass  # no liftoff from this state (e.g. the CoM sank): keep the previous plan
+
+
+# -- foot placement ----------------------------------------------------------------------------
+
+
+def ballistic(p: np.ndarray, v: np.ndarray, t: float, g: float = GRAVITY) -> tuple[np.ndarray, np.ndarray]:
+    """CoM position and velocity ``t`` seconds after (p, v) in flight."""
+    grav = np.array([0.0, 0.0, -g])
+    return p + v * t + 0.5 * grav * t * t, v + grav * t
+
+
+def predicted_apex(p: np.ndarray, v: np.ndarray, g: float = GRAVITY) -> tuple[float, np.ndarray, np.ndarray]:
+    """(time to apex [s], apex position, apex velocity) of a ballistic CoM; time may be < 0."""
+    t = float(v[2]) / g
+    pa, va = ballistic(p, v, t, g)
+    return t, pa, va
+
+
+def time_to_height(p: np.ndarray, v: np.ndarray, height: float, g: float = GRAVITY) -> float | None:
+    """Time [s] until a ballistic CoM descends through ``height`` (None if it never gets there)."""
+    z, vz = float(p[2]), float(v[2])
+    disc = vz * vz + 2.0 * g * (z - height)
+    if disc < 0.0:
+        return None
+    return (vz + math.sqrt(disc)) / g
+
+
+@dataclass(frozen=True)
+class Placement:
+    """A planned touchdown.
+
+    Attributes:
+        leg: landing leg.
+        theta, phi: touchdown angles [rad] (eq. 12).
+        foot: touchdown point on the ground [m].
+        touchdown_time: predicted touchdown time [s, run clock].
+        com: predicted CoM at touchdown [m].
+        tof_error: [dz, dvx, dvy] of the predicted apex to the gait's TOF (for ``leg``).
+    """
+
+    leg: str
+    theta: float
+    phi: float
+    foot: np.ndarray
+    touchdown_time: float
+    com: np.ndarray
+    tof_error: np.ndarray
+
+
+@dataclass
+class FootPlacement:
+    """Step-to-step SLIP foot placement with the dead-beat gain (see module docstring).
+
+    Attributes:
+        gait: the gait to return to.
+        max_correction: bound on |dθ|, |dφ| [rad] (the linearization's range).
+        lane_y: lateral line the runner keeps to [m]; a slow outer loop biases the target
+            lateral TOF velocity by ``-lane_gain (y_apex - lane_y)`` [1/s] (the SLIP placement
+            alone regulates vy, not y, so y would otherwise random-walk).
+        lane_gain: [1/s].
+        ground_height: z of the running surface [m].
+    """
+
+    gait: GaitSpec
+    max_correction: float = 0.15
+    lane_y: float = 0.0
+    lane_gain: float = 0.3
+    ground_height: float = 0.0
+    speed_target: float | None = None
+
+    def tof_error(self, leg: str, apex_position: np.ndarray, apex_velocity: np.ndarray) -> np.ndarray:
+        """[dz, dvx, dvy] of an apex state to the gait TOF before a ``leg`` stance."""
+        gs = self.gait
+        v_nom = gs.tof_velocity(leg)
+        if self.speed_target is not None:
+            v_nom[0] = self.speed_target
+        vy_target = v_nom[1] - self.lane_gain * (float(apex_position[1]) - self.lane_y)
+        return np.array(
+            [
+                float(apex_position[2]) - (gs.tof_height + self.ground_height),
+                float(apex_velocity[0]) - v_nom[0],
+                float(apex_velocity[1]) - vy_target,
+            ]
+        )
+
+    def angles(self, leg: str, error: np.ndarray) -> tuple[float, float]:
+        """Corrected (theta, phi) [rad] for a TOF error."""
+        th, ph = self.gait.angles(leg)
+        d = np.clip(self.gait.leg_gain(leg) @ error, -self.max_correction, self.max_correction)
+        return th + float(d[0]), ph + float(d[1])
+
+    def plan(self, leg: str, t: float, com: np.ndarray, com_velocity: np.ndarray) -> Placement:
+        """Touchdown of ``leg`` from a flight state measured at time ``t`` [s]."""
+        gs = self.gait
+        _, pa, va = predicted_apex(com, com_velocity, gs.g)
+        err = self.tof_error(leg, pa, va)
+        theta, phi = self.angles(leg, err)
+        leg_vec = gs.l_td * np.array([math.sin(theta) * math.cos(phi), -math.sin(theta) * math.sin(phi), -math.cos(theta)])
+        z_td = self.ground_height + gs.l_td * math.cos(theta)
+        dt = time_to_height(com, com_velocity, z_td, gs.g)
+        if dt is None:  # the CoM never gets that high: land as soon as possible (at the apex)
+            dt = max(float(com_velocity[2]) / gs.g, 0.0)
+        p_td, _ = ballistic(com, com_velocity, dt, gs.g)
+        foot = p_td + gs.p_hip(leg) + leg_vec
+        foot[2] = self.ground_height
+        return Placement(leg, theta, phi, foot, t + dt, p_td, err)
+
+
+# -- swing feet --------------------------------------------------------------------------------
+
+
+def _min_jerk_s(s: float) -> tuple[float, float, float]:
+    """Minimum-jerk profile 10s³-15s⁴+6s⁵ and its derivatives in s (clamped outside [0, 1])."""
+    if s <= 0.0:
+        return 0.0, 0.0, 0.0
+    if s >= 1.0:
+        return 1.0, 0.0, 0.0
+    return (
+        10 * s**3 - 15 * s**4 + 6 * s**5,
+        30 * s**2 - 60 * s**3 + 30 * s**4,
+        60 * s - 180 * s**2 + 120 * s**3,
+    )
+
+
+def _hermite(s: float, p0: np.ndarray, m0: np.ndarray, p1: np.ndarray, m1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Cubic Hermite curve in s in [0, 1] (tangents m0, m1 per unit s): value, d/ds, d²/ds²."""
+    s2, s3 = s * s, s * s * s
+    h = (2 * s3 - 3 * s2 + 1, s3 - 2 * s2 + s, -2 * s3 + 3 * s2, s3 - s2)
+    dh = (6 * s2 - 6 * s, 3 * s2 - 4 * s + 1, -6 * s2 + 6 * s, 3 * s2 - 2 * s)
+    ddh = (12 * s - 6, 6 * s - 4, -12 * s + 6, 6 * s - 2)
+    terms = (p0, m0, p1, m1)
+    return (
+        sum(c * x for c, x in zip(h, terms)),
+        sum(c * x for c, x in zip(dh, terms)),
+        sum(c * x for c, x in zip(ddh, terms)),
+    )
+
+
+@dataclass
+class SwingTrajectory:
+    """Swing-foot reference from liftoff to a (re-plannable) touchdown point.
+
+    Horizontal (x, y): the foot moves *relative to the CoM* along a cubic Hermite curve from
+    ``start_rel`` (relative velocity ``start_rel_velocity``, i.e. the foot at rest on the ground
+    while the body moves on) to ``end_rel`` with relative velocity ``end_rel_velocity``
+    (typically ``-retraction · v_com``: the leg swings back before touchdown, so the foot lands
+    with a reduced ground speed). Planning relative to the CoM keeps the foot within the leg's
+    reach: a world-frame minimum-jerk swing over 5 m at 6 m/s would put the foot a metre ahead
+    of the hip late in the swing. The world target is ``com(t) + rel(t)`` with the measured CoM.
+
+    Vertical (z, world): a quintic from the start height (at rest) to the ground at ``t_end``,
+    arriving with ``descent_speed`` downwards, plus a lift ``height · 64 s³(1-s)³`` (peak at
+    mid-swing). The foot so reaches the ground when planned, not before; after ``t_end`` it keeps
+    descending to ``end_depth`` below the ground so a late touchdown still comes.
+
+    Attributes:
+        start_rel: foot - CoM at ``t_start`` (x, y used) [m]; start_z: sole height then [m].
+        start_rel_velocity: foot - CoM velocity at ``t_start`` (x, y) [m/s].
+        end_rel: foot - CoM at touchdown (x, y) [m]; end_rel_velocity: (x, y) [m/s].
+        t_start, t_end: [s]; ground: touchdown height [m]; height: lift [m].
+        pitch_start: toe-down sole pitch at liftoff [rad], blended to flat by the swing
+            fraction ``pitch_until``: a flat foot far behind the hip would need more ankle
+            dorsiflexion than the joint has.
+    """
+
+    start_rel: np.ndarray
+    start_rel_velocity: np.ndarray
+    start_z: float
+    t_start: float
+    end_rel: np.ndarray
+    end_rel_velocity: np.ndarray
+    t_end: float
+    ground: float = 0.0
+    height: float = 0.2
+    end_depth: float = 0.03
+    descent_speed: float = 0.5
+    pitch_start: float = 0.0
+    pitch_until: float = 0.6
+
+    def retarget(self, end_rel: np.ndarray, t_end: float, end_rel_velocity: np.ndarray | None = None) -> None:
+        """Move the touchdown point (relative to the CoM then) and time, e.g. from a re-plan."""
+        self.end_rel = np.asarray(end_rel, dtype=float)[:2].copy()
+        self.t_end = float(max(t_end, self.t_start + 0.05))
+        if end_rel_velocity is not None:
+            self.end_rel_velocity = np.asarray(end_rel_velocity, dtype=float)[:2].copy()
+
+    def _vertical(self, t: float, s: float, dur: float) -> tuple[float, float, float]:
+        """Sole height, rate, acceleration: a quintic from (start_z, 0, 0) to (ground,
+        -descent_speed, 0) at ``t_end`` plus the lift bump; past ``t_end`` it keeps descending
+        at ``descent_speed`` to ``end_depth`` below the ground (a late touchdown still comes)."""
+        v1 = -self.descent_speed
+        if t >= self.t_end:
+            z = max(self.ground + v1 * (t - self.t_end), self.ground - self.end_depth)
+            return z, (v1 if z > self.ground - self.end_depth else 0.0), 0.0
+        # quintic in s: z(s) = z0 + c3 s³ + c4 s⁴ + c5 s⁵ with z'(0) = z''(0) = 0 and
+        # z(1) = ground, z'(1) = v1 dur, z''(1) = 0.
+        d, m1 = self.ground - self.start_z, v1 * dur
+        c3 = 10 * d - 4 * m1
+        c4 = -15 * d + 7 * m1
+        c5 = 6 * d - 3 * m1
+        z = self.start_z + c3 * s**3 + c4 * s**4 + c5 * s**5
+        dz = 3 * c3 * s**2 + 4 * c4 * s**3 + 5 * c5 * s**4
+        ddz = 6 * c3 * s + 12 * c4 * s**2 + 20 * c5 * s**3
+        inside = 0.0 < s < 1.0
+        lift = 64 * s**3 * (1 - s) ** 3
+        dlift = 64 * (3 * s**2 * (1 - s) ** 3 - 3 * s**3 * (1 - s) ** 2) if inside else 0.0
+        ddlift = 64 * (6 * s * (1 - s) ** 3 - 18 * s**2 * (1 - s) ** 2 + 6 * s**3 * (1 - s)) if inside else 0.0
+        return (
+            z + self.height * lift,
+            (dz + self.height * dlift) / dur,
+            (ddz + self.height * ddlift) / dur**2,
+        )
+
+    def at(self, t: float, com: np.ndarray, com_velocity: np.ndarray, com_acceleration: np.ndarray | None = None) -> FootTarget:
+        """Target sole pose/twist at ``t`` given the CoM state now (feet flat, facing +x)."""
+        dur = self.t_end - self.t_start
+        s = float(np.clip((t - self.t_start) / dur, 0.0, 1.0))
+        acc_c = np.zeros(3) if com_acceleration is None else np.asarray(com_acceleration, float)
+        p0, p1 = np.asarray(self.start_rel, float)[:2], np.asarray(self.end_rel, float)[:2]
+        m0 = np.asarray(self.start_rel_velocity, float)[:2] * dur
+        m1 = np.asarray(self.end_rel_velocity, float)[:2] * dur
+        if t >= self.t_end:
+            rel, drel, ddrel = p1, np.asarray(self.end_rel_velocity, float)[:2], np.zeros(2)
+        else:
+            r, dr, ddr = _hermite(s, p0, m0, p1, m1)
+            rel, drel, ddrel = r, dr / dur, ddr / dur**2
+        pos = np.empty(3)
+        vel = np.empty(3)
+        acc = np.empty(3)
+        pos[:2] = com[:2] + rel
+        vel[:2] = com_velocity[:2] + drel
+        acc[:2] = acc_c[:2] + ddrel
+        z, vz, az = self._vertical(t, s, dur)
+        pos[2], vel[2], acc[2] = z, vz, az
+        pm, dpm, ddpm = _min_jerk_s(s / self.pitch_until)
+        pitch = self.pitch_start * (1.0 - pm)
+        w_y = -self.pitch_start * dpm / (self.pitch_until * dur) if s < self.pitch_until else 0.0
+        a_y = -self.pitch_start * ddpm / (self.pitch_until * dur) ** 2 if s < self.pitch_until else 0.0
+        c, sn = math.cos(pitch), math.sin(pitch)
+        rot = np.array([[c, 0.0, sn], [0.0, 1.0, 0.0], [-sn, 0.0, c]])
+        return FootTarget(pos, rot, np.r_[vel, 0.0, w_y, 0.0], np.r_[acc, 0.0, a_y, 0.0])
+
+
+# -- the state machine -------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class StepRecord:
+    """One stance of the run as the state machine saw it.
+
+    Attributes:
+        leg: stance leg; label: ``run`` | ``thrust`` | ``landing``.
+        touchdown_time, liftoff_time: [s] (liftoff: end of the stance reference).
+        foot: measured foot position at touchdown [m]; planned: planned touchdown point [m].
+        touchdown_com, touchdown_velocity: measured CoM state at touchdown [m, m/s].
+        tof_error: apex error used for the placement (NaN if none).
+        liftoff_com, liftoff_velocity: measured CoM state at liftoff [m, m/s].
+        reference_liftoff_velocity: the stance reference's liftoff CoM velocity [m/s].
+    """
+
+    leg: str
+    label: str
+    touchdown_time: float
+    liftoff_time: float
+    foot: tuple[float, float, float]
+    planned: tuple[float, float, float]
+    touchdown_com: tuple[float, float, float]
+    touchdown_velocity: tuple[float, float, float]
+    tof_error: tuple[float, float, float]
+    liftoff_com: tuple[float, float, float] = (np.nan, np.nan, np.nan)
+    liftoff_velocity: tuple[float, float, float] = (np.nan, np.nan, np.nan)
+    reference_liftoff_velocity: tuple[float, float, float] = (np.nan, np.nan, np.nan)
+
+
+class StepPlanner(Protocol):
+    """Decides, step by step, how the next stance is referenced (SLIP running or a plan step).
+
+    ``next_label(index)`` names the step ``index`` (0-based count of stances so far);
+    ``stance(label, t, com, vel, foot)`` builds its stance reference; ``placement(label, leg, t,
+    com, vel)`` its touchdown point (``None``: use the SLIP foot placement).
+    """
+
+    def next_label(self, index: int) -> str: ...
+
+    def stance(self, label: str, t: float, com: np.ndarray, vel: np.ndarray, foot: np.ndarray) -> StanceReference: ...
+
+    def placement(self, label: str, leg: str, t: float, com: np.ndarray, vel: np.ndarray) -> Placement | None: ...
+
+
+@dataclass
+class SlipRunPlanner:
+    """Every step is a steady-running SLIP step, energy-matched to the gait (see module doc).
+
+    The robot does not track its stance reference perfectly (it lifts off a little slower than
+    the template), so the energy target carries an integral correction: at every touchdown the
+    measured energy deficit to the gait's, ``E* - (|v|²/2 + g z)`` per mass, is added to the
+    offset with gain ``energy_gain`` (bounded by ``max_energy_offset``).
+
+    Attributes:
+        gait: the gait.
+        energy_matching: lengthen the leg in stance to reach the target energy.
+        energy_gain: integral gain per step [-].
+        max_energy_offset: bound on the offset [J/kg].
+        energy_offset: the current offset [J/kg] (state).
+        replan_period: stance re-planning period [s] (:class:`SlipStanceReference`); inf: never.
+    """
+
+    gait: GaitSpec
+    energy_matching: bool = True
+    energy_gain: float = 0.5
+    max_energy_offset: float = 3.0
+    energy_offset: float = 0.0
+    replan_period: float = 0.01
+
+    def next_label(self, index: int) -> str:
+        return "run"
+
+    def stance(self, label: str, t: float, com: np.ndarray, vel: np.ndarray, foot: np.ndarray) -> StanceReference:
+        gs = self.gait
+        if not self.energy_matching:
+            return slip_stance(com, vel, foot, gs.k_s, gs.mass, g=gs.g)
+        ground = float(foot[2])
+        measured = 0.5 * float(vel @ vel) + gs.g * (float(com[2]) - ground)
+        self.energy_offset = float(
+            np.clip(self.energy_offset + self.energy_gain * (gs.energy - measured), -self.max_energy_offset, self.max_energy_offset)
+        )
+        target = gs.energy + self.energy_offset + gs.g * ground
+        return SlipStanceReference.at_touchdown(com, vel, foot, gs.k_s, gs.mass, target, g=gs.g, replan_period=self.replan_period)
+
+    def placement(self, label: str, leg: str, t: float, com: np.ndarray, vel: np.ndarray) -> Placement | None:
+        return None
+
+
+@dataclass(frozen=True)
+class RunnerSettings:
+    """Tunables of :class:`RunningStateMachine`.
+
+    Attributes:
+        swing_height: peak swing-foot lift above the straight line [m].
+        retraction: touchdown foot velocity relative to the CoM, as a fraction of -v_com
+            (1: the foot lands at rest on the ground; 0: it lands moving with the body) [-].
+        min_flight: a touchdown is accepted this long after liftoff at the earliest [s].
+        replan_until: stop re-planning the touchdown point this long before touchdown [s].
+        arm_gain: shoulder pitch per metre of opposite-foot lead [rad/m].
+        elbow: elbow flexion while running [rad] (negative = flexed).
+        max_arm: bound on the shoulder pitch swing [rad].
+        liftoff_pitch: toe-down pitch of the swing foot just after liftoff [rad].
+    """
+
+    swing_height: float = 0.22
+    retraction: float = 0.5
+    min_flight: float = 0.05
+    replan_until: float = 0.04
+    arm_gain: float = 1.2
+    elbow: float = -1.2
+    max_arm: float = 0.7
+    liftoff_pitch: float = 0.5
+
+
+@dataclass
+class RunningStateMachine:
+    """Flight/stance state machine of a run: the per-tick reference provider.
+
+    It starts in flight (the robot is released at a TOF state) with ``first_leg`` landing
+    next. Touchdown = the expected foot reports contact after ``min_flight``; liftoff = the end
+    of the stance reference. Swing feet follow :class:`SwingTrajectory`, re-targeted from the
+    foot placement while in flight.
+
+    Args:
+        gait: the gait (placement and nominal timing).
+        planner: stance references per step (SLIP running or a jump plan).
+        first_leg: the leg of the first touchdown.
+        settings: tunables.
+        placement: the foot placement (default: dead-beat SLIP placement of ``gait``).
+        arm_nominal: nominal arm joint targets (arm_joints order: right sp, sr, elbow, left ...).
+    """
+
+    gait: GaitSpec
+    planner: StepPlanner
+    first_leg: str = "right"
+    settings: RunnerSettings = field(default_factory=RunnerSettings)
+    placement: FootPlacement | None = None
+    arm_nominal: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.first_leg not in LEGS:
+            raise ConfigError(f"first_leg={self.first_leg!r} is not allowed: expected one of {LEGS}")
+        if self.placement is None:
+            self.placement = FootPlacement(self.gait)
+        self.phase = "flight"
+        self.next_leg = self.first_leg
+        self.stance_leg: str | None = None
+        self.stance_ref: StanceReference | None = None
+        self.t_phase = 0.0
+        self.steps: list[StepRecord] = []
+        self.swing: dict[str, SwingTrajectory] = {}
+        self.current_placement: Placement | None = None
+        self.events: list[tuple[str, float]] = []
+        self._td_record: dict[str, object] = {}
+        self._label = self.planner.next_label(0)
+
+    @property
+    def label(self) -> str:
+        """Label of the current / next stance (``run``, ``thrust``, ``landing``)."""
+        return self._label
+
+    # -- helpers -----------------------------------------------------------------------------
+
+    def nominal_touchdown_rel(self, leg: str) -> np.ndarray:
+        """Foot - CoM at a nominal ``leg`` touchdown (eq. 12 with the gait angles) [m]."""
+        gs = self.gait
+        th, ph = gs.angles(leg)
+        return gs.p_hip(leg) + gs.l_td * np.array([math.sin(th) * math.cos(ph), -math.sin(th) * math.sin(ph), -math.cos(th)])
+
+    def _end_velocity(self, com_velocity: np.ndarray) -> np.ndarray:
+        return -self.settings.retraction * np.asarray(com_velocity, float)[:2]
+
+    def start(self, t: float, com: np.ndarray, com_velocity: np.ndarray, feet: Mapping[str, np.ndarray]) -> None:
+        """Initialise at release (in flight): swing trajectories from the current foot positions.
+
+        The feet are taken as moving with the body (zero joint velocities at release).
+        """
+        gs = self.gait
+        s = self.settings
+        self.t_phase = t
+        self.phase = "flight"
+        pl = self._plan(t, com, com_velocity)
+        lead, trail = self.next_leg, other(self.next_leg)
+        zero = np.zeros(2)
+        f_lead = np.asarray(feet[lead], float)
+        f_trail = np.asarray(feet[trail], float)
+        self.swing[lead] = SwingTrajectory(
+            (f_lead - com)[:2], zero, float(f_lead[2]), t, (pl.foot - pl.com)[:2], self._end_velocity(com_velocity),
+            pl.touchdown_time, self.placement.ground_height, 0.0,  # type: ignore[union-attr]
+        )
+        self.swing[trail] = SwingTrajectory(
+            (f_trail - com)[:2], zero, float(f_trail[2]), t, self.nominal_touchdown_rel(trail)[:2],
+            self._end_velocity(com_velocity), pl.touchdown_time + gs.step_time,
+            self.placement.ground_height, 0.5 * s.swing_height,  # type: ignore[union-attr]
+            pitch_start=s.liftoff_pitch, pitch_until=0.3,
+        )
+        self.current_placement = pl
+
+    def _plan(self, t: float, com: np.ndarray, vel: np.ndarray) -> Placement:
+        custom = self.planner.placement(self._label, self.next_leg, t, com, vel)
+        return custom if custom is not None else self.placement.plan(self.next_leg, t, com, vel)  # type: ignore[union-attr]
+
+    def arm_targets(self, com: np.ndarray, feet: Mapping[str, np.ndarray]) -> np.ndarray:
+        """Shoulder pitch against the opposite foot's lead (positive pitch = arm back)."""
+        s = self.settings
+        base = np.zeros(6) if self.arm_nominal is None else np.asarray(self.arm_nominal, float).copy()
+        out = base.copy()
+        for k, side in enumerate(("right", "left")):
+            lead = float(feet[other(side)][0] - com[0])
+            out[3 * k + 0] = base[3 * k + 0] + float(np.clip(-s.arm_gain * lead, -s.max_arm, s.max_arm))
+            out[3 * k + 2] = s.elbow
+        return out
+
+    # -- per tick ----------------------------------------------------------------------------
+
+    def reference(
+        self,
+        t: float,
+        com: np.ndarray,
+        com_velocity: np.ndarray,
+        feet: Mapping[str, np.ndarray],
+        touching: Mapping[str, bool],
+    ) -> ControlReference:
+        """Advance the state machine with the measurements of this tick and give the reference.
+
+        Args:
+            t: time [s]; com, com_velocity: measured CoM [m, m/s];
+            feet: measured sole positions [m]; touching: measured foot contact flags.
+        """
+        s = self.settings
+        gs = self.gait
+        com = np.asarray(com, float)
+        com_velocity = np.asarray(com_velocity, float)
+        if self.phase == "flight":
+            leg = self.next_leg
+            if touching.get(leg, False) and t - self.t_phase >= s.min_flight:
+                self._touchdown(t, com, com_velocity, np.asarray(feet[leg], float))
+            else:
+                pl = self.current_placement
+                if pl is None or pl.touchdown_time - t > s.replan_until:
+                    pl = self._plan(t, com, com_velocity)
+                    self.current_placement = pl
+                    self.swing[leg].retarget(pl.foot - pl.com, pl.touchdown_time, self._end_velocity(com_velocity))
+                    trail = other(leg)
+                    if trail in self.swing:
+                        self.swing[trail].retarget(
+                            self.nominal_touchdown_rel(trail), pl.touchdown_time + gs.step_time
+                        )
+        if self.phase == "stance":
+            assert self.stance_ref is not None and self.stance_leg is not None
+            tau = t - self.t_phase
+            update = getattr(self.stance_ref, "update", None)
+            if update is not None:
+                update(tau, com, com_velocity)
+            if tau >= self.stance_ref.duration:
+                self._liftoff(t, com, com_velocity, feet)
+            else:
+                p, v, a = self.stance_ref.at(tau)
+                swing_leg = other(self.stance_leg)
+                targets = {swing_leg: self.swing[swing_leg].at(t, com, com_velocity, a)} if swing_leg in self.swing else {}
+                return ControlReference(
+                    p, v, a, frozenset({self.stance_leg}), targets, np.zeros(3), self.arm_targets(com, feet)
+                )
+        # flight: the CoM is ballistic whatever the controller does
+        grav = np.array([0.0, 0.0, -gs.g])
+        targets = {leg: traj.at(t, com, com_velocity, grav) for leg, traj in self.swing.items()}
+        return ControlReference(
+            com.copy(), com_velocity.copy(), grav, frozenset(), targets, np.zeros(3), self.arm_targets(com, feet)
+        )
+
+    def _touchdown(self, t: float, com: np.ndarray, vel: np.ndarray, foot: np.ndarray) -> None:
+        leg = self.next_leg
+        foot_ground = foot.copy()
+        foot_ground[2] = self.placement.ground_height  # type: ignore[union-attr]
+        self.stance_ref = self.planner.stance(self._label, t, com, vel, foot_ground)
+        self.phase = "stance"
+        self.stance_leg = leg
+        self.t_phase = t
+        pl = self.current_placement
+        self._td_record = {
+            "leg": leg,
+            "label": self._label,
+            "touchdown_time": t,
+            "foot": tuple(float(x) for x in foot_ground),
+            "planned": tuple(float(x) for x in (pl.foot if pl is not None else foot_ground)),
+            "touchdown_com": tuple(float(x) for x in com),
+            "touchdown_velocity": tuple(float(x) for x in vel),
+            "tof_error": tuple(float(x) for x in (pl.tof_error if pl is not None else np.full(3, np.nan))),
+        }
+        self.events.append((f"touchdown_{leg}", t))
+
+    def _liftoff(self, t: float, com: np.ndarray, vel: np.ndarray, feet: Mapping[str, np.ndarray]) -> None:
+        leg = self.stance_leg
+        assert leg is not None
+        gs = self.gait
+        assert self.stance_ref is not None
+        _, v_ref, _ = self.stance_ref.at(self.stance_ref.duration)
+        self.steps.append(
+            StepRecord(
+                liftoff_time=t,
+                liftoff_com=tuple(float(x) for x in com),  # type: ignore[arg-type]
+                liftoff_velocity=tuple(float(x) for x in vel),  # type: ignore[arg-type]
+                reference_liftoff_velocity=tuple(float(x) for x in v_ref),  # type: ignore[arg-type]
+                **self._td_record,  # type: ignore[arg-type]
+            )
+        )
+        self.events.append((f"liftoff_{leg}", t))
+        self.phase = "flight"
+        self.t_phase = t
+        self.next_leg = other(leg)
+        self._label = self.planner.next_label(len(self.steps))
+        pl = self._plan(t, com, vel)
+        self.current_placement = pl
+        lo = np.asarray(feet[leg], float)
+        self.swing[leg] = SwingTrajectory(
+            (lo - com)[:2], -vel[:2], float(lo[2]), t, self.nominal_touchdown_rel(leg)[:2], self._end_velocity(vel),
+            pl.touchdown_time + gs.step_time, self.placement.ground_height, self.settings.swing_height,  # type: ignore[union-attr]
+            pitch_start=self.settings.liftoff_pitch,
+        )
+        self.swing[self.next_leg].retarget(pl.foot - pl.com, pl.touchdown_time, self._end_velocity(vel))
+
+
+__all__ = [
+    "GaitSpec",
+    "FootPlacement",
+    "Placement",
+    "RunnerSettings",
+    "RunningStateMachine",
+    "SampledStance",
+    "SlipRunPlanner",
+    "SlipStanceReference",
+    "StanceReference",
+    "StepPlanner",
+    "StepRecord",
+    "SwingTrajectory",
+    "energy_matched_stance",
+    "slip_stance",
+    "ballistic",
+    "predicted_apex",
+    "time_to_height",
+    "other",
+]

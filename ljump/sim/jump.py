@@ -1,0 +1,323 @@
+"""Run (and jump) simulation: the humanoid released at a gait TOF state, running under the
+whole-body controller and the running state machine (:mod:`ljump.control.running`).
+
+The only initial condition is the release state: the robot is posed in flight (legs placed for
+the next touchdown by inverse kinematics, :func:`flight_posture`), its CoM at the gait's TOF
+height with the gait's TOF velocity (a pure base translation, so every body moves with the CoM
+velocity). After t = 0 only the actuator torques (within their limits) act; the ground is
+MuJoCo's contact (DESIGN §7). The loop here differs from :func:`ljump.sim.mujoco_sim.simulate`
+only in that it starts moving and records the run's step events; the recorded series are a
+:class:`~ljump.sim.mujoco_sim.SimResult` so the existing metrics and plots apply.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+
+from ljump.control.controller import ControllerGains, ControllerRobot, WholeBodyController
+from ljump.control.robot import JOINT_NAMES, mujoco_to_pinocchio, pinocchio_to_mujoco
+from ljump.control.running import (
+    GaitSpec,
+    RunnerSettings,
+    RunningStateMachine,
+    SlipRunPlanner,
+    StepPlanner,
+    StepRecord,
+    other,
+)
+from ljump.errors import ConfigError, SimulationError
+from ljump.sim.bridge import FEET, controller_robot
+from ljump.sim.model import FOOT_CONTACT_GEOMS
+from ljump.sim.mujoco_sim import CONTACT_FORCE_THRESHOLD, SimResult, foot_forces
+from ljump.sim.scenarios import nominal_qpos
+from ljump.sim.scenes import Gap, load_runway, pit_geom_ids
+
+_LOG = logging.getLogger(__name__)
+
+RUN_ELBOW = -1.2  # [rad] elbow flexion while running
+
+
+# -- initial posture ---------------------------------------------------------------------------
+
+#: leg joint angles at release [rad]: (hip pitch, knee, ankle pitch); positive hip pitch is
+#: extension, positive knee flexion, positive ankle pitch plantarflexion (models/README.md).
+LEAD_LEG = (-0.9, 1.0, -0.1)  # thigh forward, shank near vertical, sole flat ~11 cm up at TOF
+TRAIL_LEG = (0.3, 1.4, -0.5)  # thigh back, knee folded, toe down (the ankle can't flatten it)
+
+
+def release_state(
+    mj_model: mujoco.MjModel, pin_model: pin.Model, lead: str, com: np.ndarray, com_velocity: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """MuJoCo (qpos, qvel) of the robot in flight with its CoM at ``com`` moving at
+    ``com_velocity`` (a pure base translation, zero joint velocities).
+
+    The lead leg (next touchdown) reaches forward with the sole flat, the trailing leg is folded
+    behind; arms and waist at the nominal posture (elbows flexed).
+    """
+    qpos = nominal_qpos(mj_model)
+    for leg, angles in ((lead, LEAD_LEG), (other(lead), TRAIL_LEG)):
+        for joint, value in zip(("hip_pitch", "knee", "ankle_pitch"), angles):
+            qpos[mj_model.joint(f"{leg}_{joint}").qposadr[0]] = value
+    for side in ("right", "left"):
+        qpos[mj_model.joint(f"{side}_elbow").qposadr[0]] = RUN_ELBOW
+    q, _ = mujoco_to_pinocchio(qpos, np.zeros(mj_model.nv))
+    c = pin.centerOfMass(pin_model, pin_model.createData(), q)
+    q[:3] += np.asarray(com, float) - c
+    qpos, _ = pinocchio_to_mujoco(q, np.zeros(pin_model.nv))
+    qvel = np.zeros(mj_model.nv)
+    qvel[:3] = com_velocity  # pure translation: every body (and the CoM) moves with it
+    return qpos, qvel
+
+
+# -- the run -----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class RunResult:
+    """A run (or run-jump-run) simulation.
+
+    Attributes:
+        sim: the recorded series (:class:`SimResult`).
+        steps: stances as the state machine saw them (touchdown/liftoff times, feet, TOF errors).
+        events: (name, time) of touchdowns and liftoffs.
+        pit_contacts: number of controller ticks at which a foot touched the pit floor.
+        labels: per tick, the state machine's current step label.
+        phase: per tick, ``flight`` or ``stance``.
+    """
+
+    sim: SimResult
+    steps: tuple[StepRecord, ...]
+    events: tuple[tuple[str, float], ...]
+    pit_contacts: int = 0
+    labels: tuple[str, ...] = ()
+    phase: tuple[str, ...] = ()
+    extras: Mapping[str, Any] = field(default_factory=dict)
+
+
+def _running_robot(robot: ControllerRobot) -> ControllerRobot:
+    """The controller's robot with the ankle-pitch dorsiflexion bound left to the simulator.
+
+    At a 6 m/s liftoff the stance leg is ~27 deg behind the hip with the knee bent; a flat sole
+    then needs more dorsiflexion than the ankle has, so the heel must rise (toe-off). The QP
+    models the stance sole as fixed and flat: keeping its joint-limit bound on the ankle would
+    make it fight the toe-off with saturated torques (and become infeasible). Without the bound
+    MuJoCo's joint limit stops the ankle and the foot rolls onto its toes.
+    """
+    if robot.joint_limits is None:
+        return robot
+    lo, hi = (np.array(a, dtype=float) for a in robot.joint_limits)
+    for leg in ("right", "left"):
+        i = JOINT_NAMES.index(f"{leg}_ankle_pitch")
+        lo[i] = -np.inf
+    return replace(robot, joint_limits=(lo, hi))
+
+
+def running_gains() -> ControllerGains:
+    """Controller gains for running (stiffer CoM tracking: the stance lasts ~0.15 s)."""
+    return ControllerGains(
+        com_kp=400.0,
+        com_kd=40.0,
+        swing_kp=900.0,
+        swing_kd=60.0,
+        weight_swing=5.0,
+        angular_kd=5.0,
+        weight_angular=0.5,
+        weight_pelvis=1.0,
+        flight_orientation_scale=0.3,
+    )
+
+
+def run_simulation(
+    gait: GaitSpec,
+    *,
+    duration: float,
+    planner: StepPlanner | None = None,
+    gap: Gap | None = None,
+    first_leg: str | None = None,
+    release_velocity: np.ndarray | None = None,
+    gains: ControllerGains | None = None,
+    settings: RunnerSettings | None = None,
+    control_rate: float = 1000.0,
+    on_step: Callable[[mujoco.MjModel, mujoco.MjData], None] | None = None,
+    models: tuple[mujoco.MjModel, mujoco.MjData, pin.Model] | None = None,
+    controller_model: pin.Model | None = None,
+    fall_height: float = 0.5,
+    stop_after_steps: int | None = None,
+    lateral_impulse: tuple[float, float, float] | None = None,
+    swing_orientation_scale: float = 0.05,
+) -> RunResult:
+    """Release the humanoid at the gait's TOF and run for ``duration`` seconds.
+
+    Args:
+        gait: the gait to run (release state, placement, stance references).
+        duration: simulated time [s].
+        planner: stance references (default: SLIP running); a jump planner for the jump.
+        gap: an optional pit in the runway.
+        first_leg: leg of the first touchdown (default: the gait's leg).
+        release_velocity: CoM velocity at release [m/s] (default: the gait's TOF velocity).
+        gains: controller gains (default :func:`running_gains`).
+        settings: running state machine tunables.
+        control_rate: controller frequency [Hz].
+        on_step: hook after every physics step (video).
+        models: pre-built (MuJoCo model, data, Pinocchio model) for the scene.
+        controller_model: Pinocchio model the *controller* uses (e.g. with mass errors);
+            default: the true one.
+        fall_height: pelvis height below which the robot has fallen [m].
+        stop_after_steps: end the run after this many completed stances.
+        lateral_impulse: (time [s], impulse [N s], duration [s]) of a lateral push on the
+            pelvis (a robustness test disturbance through ``xfrc_applied``).
+        swing_orientation_scale: weight of the swing soles' orientation rows relative to
+            their position rows.
+    """
+    from ljump.control.robot import load_pinocchio
+
+    if duration <= 0 or not np.isfinite(duration):
+        raise ConfigError(f"duration={duration!r} is not allowed: expected a number > 0 s")
+    if models is None:
+        mj_model, mj_data = load_runway(gap)
+        pin_model, _ = load_pinocchio()
+    else:
+        mj_model, mj_data, pin_model = models
+    leg = gait.leg if first_leg is None else first_leg
+    qpos_nom = nominal_qpos(mj_model)
+    for side in ("right", "left"):
+        qpos_nom[mj_model.joint(f"{side}_elbow").qposadr[0]] = RUN_ELBOW
+    robot = _running_robot(controller_robot(mj_model, controller_model or pin_model, qpos_nom))
+    controller = WholeBodyController(robot, gains or running_gains())
+    for task in controller.swing.values():
+        # The swing sole's orientation is a wish, its position a must: a stiff flat-foot
+        # target behind the hip drives the ankle into its dorsiflexion limit.
+        task.weight[3:] *= swing_orientation_scale
+    arm_idx = controller.arms.idx_q
+    machine = RunningStateMachine(
+        gait,
+        planner or SlipRunPlanner(gait),
+        first_leg=leg,
+        settings=settings or RunnerSettings(),
+        arm_nominal=np.asarray(robot.q_nominal)[arm_idx],
+    )
+    v0 = gait.tof_velocity(leg) if release_velocity is None else np.asarray(release_velocity, float)
+    com0 = np.array([0.0, 0.0, gait.tof_height])
+    qpos, qvel = release_state(mj_model, pin_model, leg, com0, v0)
+
+    dt = float(mj_model.opt.timestep)
+    steps_per_tick = int(round(1.0 / (control_rate * dt)))
+    if steps_per_tick < 1 or abs(steps_per_tick * dt * control_rate - 1.0) > 1e-6:
+        raise ConfigError(f"control_rate {control_rate} Hz must divide the physics rate {1.0 / dt:g} Hz")
+    n_steps = int(round(duration / dt))
+    mujoco.mj_resetData(mj_model, mj_data)
+    mj_data.qpos[:] = qpos
+    mj_data.qvel[:] = qvel
+    mujoco.mj_forward(mj_model, mj_data)
+
+    foot_geoms = {s: frozenset(int(mj_model.geom(n).id) for n in names) for s, names in FOOT_CONTACT_GEOMS.items()}
+    pit_ids = pit_geom_ids(mj_model)
+    pelvis_id = int(mj_model.body("pelvis").id)
+    torso_id = int(mj_model.body("torso").id)
+    limits = np.array(mj_model.actuator_ctrlrange[:, 1], dtype=float)
+    rec: dict[str, list[Any]] = {k: [] for k in ("t", "com", "com_ref", "com_vel", "tau", "pelvis", "tilt", "ok", "tick", "label", "phase")}
+    rec_grf: dict[str, list[np.ndarray]] = {s: [] for s in foot_geoms}
+    rec_stance: dict[str, list[bool]] = {s: [] for s in foot_geoms}
+    rec_touch: dict[str, list[bool]] = {s: [] for s in foot_geoms}
+    rec_feet: dict[str, list[np.ndarray]] = {s: [] for s in foot_geoms}
+    fell, fall_time, non_foot, pit_hits = False, None, 0, 0
+    hook_time = 0.0
+    statuses: list[tuple[float, str]] = []
+    push_t, push_imp, push_dur = lateral_impulse if lateral_impulse is not None else (np.inf, 0.0, 0.0)
+    wall0 = time.perf_counter()
+    step = 0
+    for step in range(n_steps):
+        t = step * dt
+        if step % steps_per_tick == 0:
+            grf, others = foot_forces(mj_model, mj_data, foot_geoms)
+            non_foot += others
+            if pit_ids and any(int(c.geom1) in pit_ids or int(c.geom2) in pit_ids for c in mj_data.contact[: mj_data.ncon]):
+                pit_hits += 1
+            touching = {s: bool(f[2] > CONTACT_FORCE_THRESHOLD) for s, f in grf.items()}
+            q, v = mujoco_to_pinocchio(mj_data.qpos, mj_data.qvel)
+            tick0 = time.perf_counter()
+            state = controller.measure(q, v)
+            state_ms = (time.perf_counter() - tick0) * 1e3
+            feet = {s: state.frame(FEET[s]).position for s in FEET}
+            if step == 0:
+                machine.start(t, state.com, state.com_velocity, feet)
+            ref = machine.reference(t, state.com, state.com_velocity, feet, touching)
+            out = controller.solve(state, ref, state_ms=state_ms)
+            rec["tick"].append((time.perf_counter() - tick0) * 1e3)
+            mj_data.ctrl[:] = np.clip(out.tau, -limits, limits)
+            rec["t"].append(t)
+            rec["com"].append(state.com)
+            rec["com_ref"].append(np.asarray(ref.com, dtype=float))
+            rec["com_vel"].append(state.com_velocity)
+            rec["tau"].append(mj_data.ctrl.copy())
+            rec["pelvis"].append(float(mj_data.xpos[pelvis_id, 2]))
+            rec["ok"].append(out.qp_ok)
+            rec["label"].append(machine.label)
+            rec["phase"].append(machine.phase)
+            for s in foot_geoms:
+                rec_grf[s].append(grf[s])
+                rec_stance[s].append(s in ref.stance)
+                rec_touch[s].append(touching[s])
+                rec_feet[s].append(np.array(feet[s]))
+            zz = float(mj_data.xmat[torso_id].reshape(3, 3)[2, 2])
+            rec["tilt"].append(float(np.arccos(np.clip(zz, -1.0, 1.0))))
+            if not out.qp_ok and len(statuses) < 20:
+                statuses.append((t, out.status))
+            if mj_data.xpos[pelvis_id, 2] < fall_height or zz < 0.5 or not np.all(np.isfinite(mj_data.qpos)):
+                fell, fall_time = True, t
+                _LOG.warning("robot fell at t = %.3f s", t)
+                break
+            if stop_after_steps is not None and len(machine.steps) >= stop_after_steps:
+                break
+        mj_data.xfrc_applied[:] = 0.0
+        if push_dur > 0 and push_t <= t < push_t + push_dur:
+            mj_data.xfrc_applied[pelvis_id, 1] = push_imp / push_dur
+        mujoco.mj_step(mj_model, mj_data)
+        if on_step is not None:
+            h0 = time.perf_counter()
+            on_step(mj_model, mj_data)
+            hook_time += time.perf_counter() - h0
+    wall = time.perf_counter() - wall0 - hook_time
+    sim_time = (step + 1) * dt
+
+    def arr(key: str) -> np.ndarray:
+        return np.array(rec[key])
+
+    completed = not fell and (step == n_steps - 1 or (stop_after_steps is not None and len(machine.steps) >= stop_after_steps))
+    sim = SimResult(
+        scenario="run",
+        t=arr("t"),
+        com=arr("com").reshape(-1, 3),
+        com_ref=arr("com_ref").reshape(-1, 3),
+        com_vel=arr("com_vel").reshape(-1, 3),
+        grf={s: np.array(v).reshape(-1, 3) for s, v in rec_grf.items()},
+        tau=arr("tau").reshape(-1, mj_model.nu),
+        torque_limits=limits,
+        stance={s: np.array(v, dtype=bool) for s, v in rec_stance.items()},
+        touching={s: np.array(v, dtype=bool) for s, v in rec_touch.items()},
+        feet={s: np.array(v).reshape(-1, 3) for s, v in rec_feet.items()},
+        pelvis_height=arr("pelvis"),
+        torso_tilt=arr("tilt"),
+        qp_ok=np.array(rec["ok"], dtype=bool),
+        tick_ms=arr("tick"),
+        fell=fell,
+        fall_time=fall_time,
+        completed=completed,
+        sim_time=sim_time,
+        wall_time=wall,
+        qp_failures=controller.qp_failures,
+        non_foot_contacts=non_foot,
+        extras={"hook_time": hook_time},
+    )
+    return RunResult(
+        sim, tuple(machine.steps), tuple(machine.events), pit_hits, tuple(rec["label"]), tuple(rec["phase"]),
+        {"qp_failure_status": statuses},
+    )
