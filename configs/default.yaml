@@ -43,7 +43,7 @@ thrust:                     # Table III
   terms:                    # built-in optional terms (ljump/jump/builtin_terms.py); null = off
     friction_cone:
       mu: null              # ||F_xy|| <= mu F_z over the stance [-]
-      force: spring         # spring: leg-spring force f_s r_hat | total: total GRF (its passive impact reaches ||F_xy||/F_z ~2.3 at 6 m/s; mu = 1.2 does not solve)
+      force: spring         # spring: leg-spring force f_s r_hat | total: total GRF (its passive impact reaches ||F_xy||/F_z ~2.4 at 6 m/s; mu = 1.2 does not solve)
     max_horizontal_grf:
       limit: null           # upper bound on ||F_xy|| over the stance [N]
       force: spring         # spring | total, as for friction_cone (total: the passive impact is several kN)

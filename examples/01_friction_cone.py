@@ -11,7 +11,7 @@ solve the thrust step for mu from 1.2 down to 0.4, and print and plot the span a
 The force is the leg-spring force f_s r_hat (``q.spring_grf``), whose direction is the leg's:
 the cone then limits how far the leg may lean, ||F_xy|| / F_z = tan(leg angle from vertical).
 (The total GRF ``q.grf`` also carries the passive foot-plant impact of the foot mass m2, whose
-horizontal-to-vertical ratio reaches ~2.3 at 6 m/s, set by the touchdown velocity: with a cone
+horizontal-to-vertical ratio reaches ~2.4 at 6 m/s, set by the touchdown velocity: with a cone
 of mu = 1.2 on it IPOPT finds no solution. ``thrust.terms.friction_cone.force: total``
 selects it.)
 

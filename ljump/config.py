@@ -63,7 +63,7 @@ class FrictionConeTerm:
     force: str = _param("spring", choices=("spring", "total"),
                         doc="spring: the leg-spring force f_s r_hat; total: the total GRF, whose "
                             "passive foot-plant impact (m2 stopped from the CoM velocity) "
-                            "reaches ||F_xy||/F_z ~ 2.3 at the 6 m/s optimum; with mu = 1.2 on "
+                            "reaches ||F_xy||/F_z ~ 2.4 at the 6 m/s optimum; with mu = 1.2 on "
                             "it IPOPT finds no solution")
 
 

@@ -11,7 +11,7 @@ Force terms take ``force="spring"`` (default: the leg-spring force f_s r_hat, ``
 the actuated part the controller shapes) or ``force="total"`` (``q.grf`` = m1 (a1 - g) +
 m2 (a2 - g), including the passive foot-plant impact of m2). At touchdown the damper stops m2
 from the CoM velocity, so that impact points along the touchdown velocity, which the step
-parameters barely change: at the 6 m/s optimum its ||F_xy|| / F_z peaks near 2.3 (several kN
+parameters barely change: at the 6 m/s optimum its ||F_xy|| / F_z peaks near 2.4 (11 kN
 horizontally), and with a total-force cone of mu = 1.2 IPOPT finds no solution (mu = 3 is
 inactive). This mirrors the choice ``thrust.grf_limit`` makes for the vertical bound (DESIGN
 section 5).
