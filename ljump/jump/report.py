@@ -162,7 +162,8 @@ def _fmt(x: float) -> str:
 
 
 def _unit(name: str) -> str:
-    if "grf" in name:
+    """Unit of d span / d bound: metres of span per unit of the bounded quantity."""
+    if "grf" in name or "friction" in name or "force" in name:
         return " m/N"
     if name.startswith("bound.k_s"):
         return " m/(N/m)"
