@@ -74,3 +74,23 @@ def test_infeasible_qp_after_success_replays_decayed_torques(setup) -> None:
     np.testing.assert_allclose(bad1.tau, 0.5 * good.tau, atol=1e-9)
     np.testing.assert_allclose(bad2.tau, 0.25 * good.tau, atol=1e-9)
     assert ctrl.qp_failures == 2
+
+
+def test_measure_mujoco_matches_pinocchio_conventions(setup) -> None:
+    """Same CoM from MuJoCo's state (via the controller) and from MuJoCo itself."""
+    import mujoco
+
+    from ljump.sim.model import load_mujoco as _load
+
+    robot, qpos = setup
+    mj_model, mj_data = _load()
+    mj_data.qpos[:] = qpos
+    mj_data.qpos[3:7] = [np.cos(0.2), 0.0, 0.0, np.sin(0.2)]  # yawed base: conventions matter
+    mj_data.qvel[:] = np.random.default_rng(1).standard_normal(mj_model.nv)
+    mujoco.mj_forward(mj_model, mj_data)
+    mujoco.mj_subtreeVel(mj_model, mj_data)
+    state = WholeBodyController(robot).measure_mujoco(mj_data.qpos, mj_data.qvel)
+    np.testing.assert_allclose(state.com, mj_data.subtree_com[1], atol=1e-9)
+    np.testing.assert_allclose(state.com_velocity, mj_data.subtree_linvel[1], atol=1e-9)
+    site = mj_model.site("left_foot").id
+    np.testing.assert_allclose(state.frame("left_foot").position, mj_data.site_xpos[site], atol=1e-9)

@@ -21,6 +21,8 @@ from ljump.sim.model import load_mujoco  # noqa: E402
 from ljump.sim.mujoco_sim import Push, SimResult, simulate  # noqa: E402
 from ljump.sim.scenarios import Bounce, Squat, Stand  # noqa: E402
 
+pytestmark = pytest.mark.slow  # ~30-70 s for the file on 2 cores (three MuJoCo runs)
+
 PUSH_START, PUSH_DURATION, PUSH_FORCE = 5.0, 0.2, 60.0
 
 

@@ -2,8 +2,9 @@
 
 One :class:`WholeBodyController` lives for a whole run. Each tick:
 
-1. :meth:`WholeBodyController.measure` turns ``(q, v)`` (Pinocchio convention) into a
-   :class:`~ljump.control.state.RobotState` (all kinematics once);
+1. :meth:`WholeBodyController.measure_mujoco` converts the simulator's ``(qpos, qvel)`` with
+   :func:`ljump.control.robot.mujoco_to_pinocchio` and :meth:`WholeBodyController.measure`
+   turns ``(q, v)`` into a :class:`~ljump.control.state.RobotState` (all kinematics once);
 2. the caller (a scenario / state machine) turns time and that state into a
    :class:`ControlReference`: CoM reference, which feet are in stance, swing-foot targets;
 3. :meth:`WholeBodyController.solve` switches contacts as objects, updates the task targets,
@@ -26,6 +27,7 @@ import pinocchio as pin
 
 from ljump.control.contacts import ContactSet, FootContact
 from ljump.control.qp import N_BASE, QpSolver, build_qp
+from ljump.control.robot import mujoco_to_pinocchio
 from ljump.control.state import RobotState
 from ljump.control.tasks import (
     CentroidalMomentumTask,
@@ -226,6 +228,12 @@ class WholeBodyController:
         return RobotState.compute(
             self.robot.model, self._data, q, v, self._frames, joint_damping=self.robot.joint_damping
         )
+
+    def measure_mujoco(self, qpos: np.ndarray, qvel: np.ndarray) -> RobotState:
+        """:meth:`measure` from a MuJoCo state (free-joint conventions converted by
+        :func:`ljump.control.robot.mujoco_to_pinocchio`)."""
+        q, v = mujoco_to_pinocchio(qpos, qvel)
+        return self.measure(q, v)
 
     def set_stance(self, stance: Sequence[str] | frozenset[str], state: RobotState | None = None) -> None:
         """Add/remove foot contacts so that exactly ``stance`` is active.

@@ -22,7 +22,6 @@ import mujoco
 import numpy as np
 
 from ljump.control.controller import ControlReference, WholeBodyController
-from ljump.control.robot import mujoco_to_pinocchio
 from ljump.control.state import RobotState
 from ljump.errors import ConfigError
 from ljump.sim.model import FOOT_CONTACT_GEOMS
@@ -245,9 +244,8 @@ def simulate(
             grf, others = foot_forces(mj_model, mj_data, foot_geoms)
             non_foot += others
             touching = {s: bool(f[2] > CONTACT_FORCE_THRESHOLD) for s, f in grf.items()}
-            q, v = mujoco_to_pinocchio(mj_data.qpos, mj_data.qvel)
             tick0 = time.perf_counter()
-            state = controller.measure(q, v)
+            state = controller.measure_mujoco(mj_data.qpos, mj_data.qvel)
             state_ms = (time.perf_counter() - tick0) * 1e3
             if not started:
                 scenario.start(state)
