@@ -16,6 +16,7 @@ import json
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
+from ljump.config import read_yaml
 from ljump.errors import ConfigError
 from ljump.io import write_json, write_text
 from ljump.studies.sweep import Case, SweepSpec, base_label
@@ -31,10 +32,12 @@ TAIL_COLUMNS = ("wall_time", "warm_started", "error")
 
 
 def fingerprint(spec: SweepSpec, cases: Sequence[Case]) -> str:
-    """Hash of what the sweep computes: base config text, stages, and every case id."""
+    """Hash of what the sweep computes: the base config's contents (parsed, so editing its
+    comments does not matter), stages, and every case id."""
     base = Path(base_label(spec))
-    text = base.read_text() if base.is_file() else ""
-    blob = json.dumps({"base": text, "stages": spec.stages, "cases": [c.id for c in cases]})
+    data = read_yaml(base) if base.is_file() else {}
+    blob = json.dumps({"base": data, "stages": spec.stages, "cases": [c.id for c in cases]},
+                      sort_keys=True, default=repr)
     return hashlib.sha1(blob.encode()).hexdigest()
 
 
