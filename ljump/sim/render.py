@@ -28,7 +28,7 @@ DEFAULT_CAMERA = "track"  # the model's side camera that follows the CoM (models
 
 
 def tracking_camera(
-    model: mujoco.MjModel, body: str = "pelvis", *, distance: float = 2.8, azimuth: float = 90.0, elevation: float = -10.0
+    model: mujoco.MjModel, body: str = "pelvis", *, distance: float = 2.8, azimuth: float = 90.0, elevation: float = -4.0
 ) -> mujoco.MjvCamera:
     """A free camera that follows ``body`` from the robot's left side (azimuth 90 deg)."""
     cam = mujoco.MjvCamera()
