@@ -67,6 +67,12 @@ class GaitSpec:
         gain: dead-beat foot-placement gain K (2x3) for ``leg``: [dθ, dφ] = K [dz, dvx, dvy].
         mass: total mass [kg].
         g: gravity magnitude [m/s²].
+        com_offset: height of the humanoid's CoM above the template's point mass [m]. The
+            template puts the hip at CoM height (p_hip has no vertical part); the humanoid's
+            CoM is ~7 cm above its hips, so tracking the template CoM with the robot CoM would
+            land on a bent knee and compress it far (knee torque ∝ GRF × knee lever). With an
+            offset the template's point sits at the robot's hips: the robot lands on an extended
+            leg. All template quantities (TOF height, placement, stance) are for ``CoM - offset``.
     """
 
     speed: float
@@ -85,9 +91,15 @@ class GaitSpec:
     gain: np.ndarray
     mass: float = 72.6
     g: float = GRAVITY
+    com_offset: float = 0.0
+
+    @property
+    def offset(self) -> np.ndarray:
+        """Humanoid CoM minus template point mass [m] (vertical)."""
+        return np.array([0.0, 0.0, self.com_offset])
 
     @classmethod
-    def from_gait(cls, gait: object, gain: np.ndarray, mass: float, g: float = GRAVITY) -> GaitSpec:
+    def from_gait(cls, gait: object, gain: np.ndarray, mass: float, g: float = GRAVITY, com_offset: float = 0.0) -> GaitSpec:
         """Take the fields of a :class:`ljump.gait.running.Gait` (duck-typed) and a gain."""
         return cls(
             speed=float(gait.speed),  # type: ignore[attr-defined]
@@ -106,6 +118,7 @@ class GaitSpec:
             gain=np.asarray(gain, dtype=float).reshape(2, 3),
             mass=float(mass),
             g=float(g),
+            com_offset=float(com_offset),
         )
 
     def sign(self, leg: str) -> float:
@@ -381,31 +394,40 @@ class SlipStanceReference:
     extension_time: float = 0.12
     g: float = GRAVITY
     label: str = "slip"
+    offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
     _last_replan: float = 0.0
 
     @classmethod
     def at_touchdown(
         cls, com: np.ndarray, com_velocity: np.ndarray, foot: np.ndarray, k_s: float, mass: float,
-        target_energy: float, *, g: float = GRAVITY, **kwargs: float,
+        target_energy: float, *, g: float = GRAVITY, offset: np.ndarray | None = None, **kwargs: float,
     ) -> SlipStanceReference:
-        """The reference of a stance that starts now (stance clock 0) from the measured state."""
+        """The reference of a stance that starts now (stance clock 0) from the measured state.
+
+        ``offset``: robot CoM minus template point [m] (:attr:`GaitSpec.com_offset`);
+        ``target_energy`` is that of the template point.
+        """
+        off = np.zeros(3) if offset is None else np.asarray(offset, float)
         foot = np.asarray(foot, float).copy()
-        r0 = float(np.linalg.norm(np.asarray(com, float) - foot))
-        traj, ext = energy_matched_stance(com, com_velocity, foot, k_s, mass, target_energy, rest_length=r0, g=g)
-        return cls(foot, k_s, mass, target_energy, r0, ext, traj, g=g, **kwargs)  # type: ignore[arg-type]
+        p = np.asarray(com, float) - off
+        r0 = float(np.linalg.norm(p - foot))
+        traj, ext = energy_matched_stance(p, com_velocity, foot, k_s, mass, target_energy, rest_length=r0, g=g)
+        return cls(foot, k_s, mass, target_energy, r0, ext, traj, g=g, offset=off, **kwargs)  # type: ignore[arg-type]
 
     @property
     def duration(self) -> float:
         return self.trajectory.duration
 
     def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        return self.trajectory.at(t)
+        p, v, a = self.trajectory.at(t)
+        return p + self.offset, v, a
 
     def update(self, t: float, com: np.ndarray, com_velocity: np.ndarray) -> None:
         """Re-plan from the measured state at stance time ``t`` if a period has passed."""
         if t - self._last_replan < self.replan_period or t >= self.duration:
             return
         self._last_replan = t
+        com = np.asarray(com, float) - self.offset
         try:
             if t <= self.resolve_until:
                 self.trajectory, self.extension = energy_matched_stance(
@@ -480,6 +502,12 @@ class FootPlacement:
             alone regulates vy, not y, so y would otherwise random-walk).
         lane_gain: [1/s].
         ground_height: z of the running surface [m].
+        speed_target: forward speed to return to [m/s] (default the gait's).
+        speed_gain: extra touchdown angle per m/s of apex speed error [rad s/m] (Raibert-style:
+            a slow runner places the foot closer under the body and brakes less). The SLIP's
+            dead-beat gain alone hardly acts on speed (the template conserves energy); the
+            humanoid loses speed in stance, and this term trades height for speed.
+        height_gain: extra touchdown angle per m of apex height error [rad/m].
     """
 
     gait: GaitSpec
@@ -488,6 +516,8 @@ class FootPlacement:
     lane_gain: float = 0.3
     ground_height: float = 0.0
     speed_target: float | None = None
+    speed_gain: float = 0.0
+    height_gain: float = 0.0
 
     def tof_error(self, leg: str, apex_position: np.ndarray, apex_velocity: np.ndarray) -> np.ndarray:
         """[dz, dvx, dvy] of an apex state to the gait TOF before a ``leg`` stance."""
@@ -495,6 +525,7 @@ class FootPlacement:
         v_nom = gs.tof_velocity(leg)
         if self.speed_target is not None:
             v_nom[0] = self.speed_target
+        # (apex_position is the template point's: GaitSpec.com_offset is already removed)
         vy_target = v_nom[1] - self.lane_gain * (float(apex_position[1]) - self.lane_y)
         return np.array(
             [
@@ -507,12 +538,15 @@ class FootPlacement:
     def angles(self, leg: str, error: np.ndarray) -> tuple[float, float]:
         """Corrected (theta, phi) [rad] for a TOF error."""
         th, ph = self.gait.angles(leg)
-        d = np.clip(self.gait.leg_gain(leg) @ error, -self.max_correction, self.max_correction)
+        d = self.gait.leg_gain(leg) @ error
+        d[0] += self.speed_gain * float(error[1]) + self.height_gain * float(error[0])
+        d = np.clip(d, -self.max_correction, self.max_correction)
         return th + float(d[0]), ph + float(d[1])
 
     def plan(self, leg: str, t: float, com: np.ndarray, com_velocity: np.ndarray) -> Placement:
         """Touchdown of ``leg`` from a flight state measured at time ``t`` [s]."""
         gs = self.gait
+        com = np.asarray(com, float) - gs.offset  # the template's point mass
         _, pa, va = predicted_apex(com, com_velocity, gs.g)
         err = self.tof_error(leg, pa, va)
         theta, phi = self.angles(leg, err)
@@ -524,7 +558,7 @@ class FootPlacement:
         p_td, _ = ballistic(com, com_velocity, dt, gs.g)
         foot = p_td + gs.p_hip(leg) + leg_vec
         foot[2] = self.ground_height
-        return Placement(leg, theta, phi, foot, t + dt, p_td, err)
+        return Placement(leg, theta, phi, foot, t + dt, p_td + gs.offset, err)
 
 
 # -- swing feet --------------------------------------------------------------------------------
@@ -561,27 +595,32 @@ def _hermite(s: float, p0: np.ndarray, m0: np.ndarray, p1: np.ndarray, m1: np.nd
 class SwingTrajectory:
     """Swing-foot reference from liftoff to a (re-plannable) touchdown point.
 
-    Horizontal (x, y): the foot moves *relative to the CoM* along a cubic Hermite curve from
-    ``start_rel`` (relative velocity ``start_rel_velocity``, i.e. the foot at rest on the ground
-    while the body moves on) to ``end_rel`` with relative velocity ``end_rel_velocity``
-    (typically ``-retraction · v_com``: the leg swings back before touchdown, so the foot lands
-    with a reduced ground speed). Planning relative to the CoM keeps the foot within the leg's
-    reach: a world-frame minimum-jerk swing over 5 m at 6 m/s would put the foot a metre ahead
-    of the hip late in the swing. The world target is ``com(t) + rel(t)`` with the measured CoM.
+    Horizontal (x, y): the foot moves *relative to the CoM* along a cubic Hermite curve from its
+    anchor (relative position and velocity at ``t_anchor``) to ``end_rel`` with relative
+    velocity ``end_rel_velocity`` at ``t_end`` (typically ``-retraction · v_com``: the leg swings
+    back before touchdown, so the foot lands with a reduced ground speed). Planning relative to
+    the CoM keeps the foot within the leg's reach: a world-frame minimum-jerk swing over 5 m at
+    6 m/s would put the foot a metre ahead of the hip late in the swing. The world target is
+    ``com(t) + rel(t)`` with the measured CoM. :meth:`retarget` re-anchors the curve at the
+    current target, so a re-plan moves the target continuously (position and velocity).
 
-    Vertical (z, world): a quintic from the start height (at rest) to the ground at ``t_end``,
-    arriving with ``descent_speed`` downwards, plus a lift ``height · 64 s³(1-s)³`` (peak at
-    mid-swing). The foot so reaches the ground when planned, not before; after ``t_end`` it keeps
-    descending to ``end_depth`` below the ground so a late touchdown still comes.
+    Vertical (z, world): ``min(rise(t - t_start), descent(t_end - t))``: the rise lifts the sole
+    from ``start_z`` to ``apex_z`` (minimum jerk over ``rise_time``); the descent reaches the
+    ground exactly at ``t_end`` with ``descent_speed`` downwards, decelerating at
+    ``descent_deceleration`` (so it comes down faster earlier); past ``t_end`` it keeps going
+    down to ``end_depth`` below the ground, so a late touchdown still comes. Only the time *to*
+    touchdown enters the descent: a re-planned touchdown time shifts it without a jump.
 
     Attributes:
-        start_rel: foot - CoM at ``t_start`` (x, y used) [m]; start_z: sole height then [m].
-        start_rel_velocity: foot - CoM velocity at ``t_start`` (x, y) [m/s].
-        end_rel: foot - CoM at touchdown (x, y) [m]; end_rel_velocity: (x, y) [m/s].
-        t_start, t_end: [s]; ground: touchdown height [m]; height: lift [m].
+        start_rel, start_rel_velocity: foot - CoM (x, y) [m] and its rate [m/s] at ``t_anchor``.
+        start_z: sole height at ``t_start`` [m]; t_start: liftoff time [s].
+        end_rel, end_rel_velocity: foot - CoM (x, y) at touchdown [m, m/s]; t_end: [s].
+        ground: touchdown height [m]; apex_z: swing apex height [m] (<= start_z: no rise).
+        rise_time: [s]; descent_speed: [m/s]; descent_deceleration: [m/s²]; end_depth: [m].
         pitch_start: toe-down sole pitch at liftoff [rad], blended to flat by the swing
             fraction ``pitch_until``: a flat foot far behind the hip would need more ankle
             dorsiflexion than the joint has.
+        t_anchor: time of the horizontal anchor [s] (default ``t_start``).
     """
 
     start_rel: np.ndarray
@@ -592,71 +631,75 @@ class SwingTrajectory:
     end_rel_velocity: np.ndarray
     t_end: float
     ground: float = 0.0
-    height: float = 0.2
+    apex_z: float = 0.3
+    rise_time: float = 0.15
+    descent_speed: float = 0.6
+    descent_deceleration: float = 6.0
     end_depth: float = 0.03
-    descent_speed: float = 0.5
     pitch_start: float = 0.0
-    pitch_until: float = 0.6
+    pitch_until: float = 0.5
+    t_anchor: float | None = None
 
-    def retarget(self, end_rel: np.ndarray, t_end: float, end_rel_velocity: np.ndarray | None = None) -> None:
-        """Move the touchdown point (relative to the CoM then) and time, e.g. from a re-plan."""
+    def __post_init__(self) -> None:
+        self.start_rel = np.asarray(self.start_rel, dtype=float)[:2].copy()
+        self.start_rel_velocity = np.asarray(self.start_rel_velocity, dtype=float)[:2].copy()
+        self.end_rel = np.asarray(self.end_rel, dtype=float)[:2].copy()
+        self.end_rel_velocity = np.asarray(self.end_rel_velocity, dtype=float)[:2].copy()
+        if self.t_anchor is None:
+            self.t_anchor = self.t_start
+
+    def _horizontal(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Relative (x, y) position, velocity, acceleration at ``t``."""
+        t0 = float(self.t_anchor)  # type: ignore[arg-type]
+        if t >= self.t_end:
+            return self.end_rel.copy(), self.end_rel_velocity.copy(), np.zeros(2)
+        dur = max(self.t_end - t0, 1e-3)
+        s = float(np.clip((t - t0) / dur, 0.0, 1.0))
+        r, dr, ddr = _hermite(s, self.start_rel, self.start_rel_velocity * dur, self.end_rel, self.end_rel_velocity * dur)
+        return r, dr / dur, ddr / dur**2
+
+    def _vertical(self, t: float) -> tuple[float, float, float]:
+        """Sole height [m], rate [m/s], acceleration [m/s²] at ``t`` (see class docstring)."""
+        tau = self.t_end - t
+        v, a = self.descent_speed, self.descent_deceleration
+        if tau >= 0.0:
+            zd, vd, ad = self.ground + v * tau + 0.5 * a * tau * tau, -(v + a * tau), a
+        else:
+            zd = max(self.ground + v * tau, self.ground - self.end_depth)
+            vd, ad = (-v if zd > self.ground - self.end_depth else 0.0), 0.0
+        if self.apex_z > self.start_z:
+            m, dm, ddm = _min_jerk_s((t - self.t_start) / self.rise_time)
+            h = self.apex_z - self.start_z
+            zr, vr, ar = self.start_z + h * m, h * dm / self.rise_time, h * ddm / self.rise_time**2
+        else:
+            zr, vr, ar = self.start_z, 0.0, 0.0
+        return (zr, vr, ar) if zr < zd else (zd, vd, ad)
+
+    def retarget(self, t: float, end_rel: np.ndarray, t_end: float, end_rel_velocity: np.ndarray | None = None) -> None:
+        """Move the touchdown point (foot - CoM then) and time; the horizontal curve is
+        re-anchored at its value at ``t`` so the target stays continuous."""
+        rel, drel, _ = self._horizontal(t)
+        self.start_rel, self.start_rel_velocity, self.t_anchor = rel, drel, float(t)
         self.end_rel = np.asarray(end_rel, dtype=float)[:2].copy()
-        self.t_end = float(max(t_end, self.t_start + 0.05))
+        self.t_end = float(max(t_end, t + 0.01))
         if end_rel_velocity is not None:
             self.end_rel_velocity = np.asarray(end_rel_velocity, dtype=float)[:2].copy()
 
-    def _vertical(self, t: float, s: float, dur: float) -> tuple[float, float, float]:
-        """Sole height, rate, acceleration: a quintic from (start_z, 0, 0) to (ground,
-        -descent_speed, 0) at ``t_end`` plus the lift bump; past ``t_end`` it keeps descending
-        at ``descent_speed`` to ``end_depth`` below the ground (a late touchdown still comes)."""
-        v1 = -self.descent_speed
-        if t >= self.t_end:
-            z = max(self.ground + v1 * (t - self.t_end), self.ground - self.end_depth)
-            return z, (v1 if z > self.ground - self.end_depth else 0.0), 0.0
-        # quintic in s: z(s) = z0 + c3 s³ + c4 s⁴ + c5 s⁵ with z'(0) = z''(0) = 0 and
-        # z(1) = ground, z'(1) = v1 dur, z''(1) = 0.
-        d, m1 = self.ground - self.start_z, v1 * dur
-        c3 = 10 * d - 4 * m1
-        c4 = -15 * d + 7 * m1
-        c5 = 6 * d - 3 * m1
-        z = self.start_z + c3 * s**3 + c4 * s**4 + c5 * s**5
-        dz = 3 * c3 * s**2 + 4 * c4 * s**3 + 5 * c5 * s**4
-        ddz = 6 * c3 * s + 12 * c4 * s**2 + 20 * c5 * s**3
-        inside = 0.0 < s < 1.0
-        lift = 64 * s**3 * (1 - s) ** 3
-        dlift = 64 * (3 * s**2 * (1 - s) ** 3 - 3 * s**3 * (1 - s) ** 2) if inside else 0.0
-        ddlift = 64 * (6 * s * (1 - s) ** 3 - 18 * s**2 * (1 - s) ** 2 + 6 * s**3 * (1 - s)) if inside else 0.0
-        return (
-            z + self.height * lift,
-            (dz + self.height * dlift) / dur,
-            (ddz + self.height * ddlift) / dur**2,
-        )
-
     def at(self, t: float, com: np.ndarray, com_velocity: np.ndarray, com_acceleration: np.ndarray | None = None) -> FootTarget:
         """Target sole pose/twist at ``t`` given the CoM state now (feet flat, facing +x)."""
-        dur = self.t_end - self.t_start
-        s = float(np.clip((t - self.t_start) / dur, 0.0, 1.0))
         acc_c = np.zeros(3) if com_acceleration is None else np.asarray(com_acceleration, float)
-        p0, p1 = np.asarray(self.start_rel, float)[:2], np.asarray(self.end_rel, float)[:2]
-        m0 = np.asarray(self.start_rel_velocity, float)[:2] * dur
-        m1 = np.asarray(self.end_rel_velocity, float)[:2] * dur
-        if t >= self.t_end:
-            rel, drel, ddrel = p1, np.asarray(self.end_rel_velocity, float)[:2], np.zeros(2)
-        else:
-            r, dr, ddr = _hermite(s, p0, m0, p1, m1)
-            rel, drel, ddrel = r, dr / dur, ddr / dur**2
-        pos = np.empty(3)
-        vel = np.empty(3)
-        acc = np.empty(3)
-        pos[:2] = com[:2] + rel
-        vel[:2] = com_velocity[:2] + drel
-        acc[:2] = acc_c[:2] + ddrel
-        z, vz, az = self._vertical(t, s, dur)
-        pos[2], vel[2], acc[2] = z, vz, az
+        rel, drel, ddrel = self._horizontal(t)
+        z, vz, az = self._vertical(t)
+        pos = np.r_[np.asarray(com, float)[:2] + rel, z]
+        vel = np.r_[np.asarray(com_velocity, float)[:2] + drel, vz]
+        acc = np.r_[acc_c[:2] + ddrel, az]
+        dur = max(self.t_end - self.t_start, 1e-3)
+        s = (t - self.t_start) / dur
         pm, dpm, ddpm = _min_jerk_s(s / self.pitch_until)
         pitch = self.pitch_start * (1.0 - pm)
-        w_y = -self.pitch_start * dpm / (self.pitch_until * dur) if s < self.pitch_until else 0.0
-        a_y = -self.pitch_start * ddpm / (self.pitch_until * dur) ** 2 if s < self.pitch_until else 0.0
+        inside = 0.0 < s < self.pitch_until
+        w_y = -self.pitch_start * dpm / (self.pitch_until * dur) if inside else 0.0
+        a_y = -self.pitch_start * ddpm / (self.pitch_until * dur) ** 2 if inside else 0.0
         c, sn = math.cos(pitch), math.sin(pitch)
         rot = np.array([[c, 0.0, sn], [0.0, 1.0, 0.0], [-sn, 0.0, c]])
         return FootTarget(pos, rot, np.r_[vel, 0.0, w_y, 0.0], np.r_[acc, 0.0, a_y, 0.0])
@@ -739,14 +782,17 @@ class SlipRunPlanner:
     def stance(self, label: str, t: float, com: np.ndarray, vel: np.ndarray, foot: np.ndarray) -> StanceReference:
         gs = self.gait
         if not self.energy_matching:
-            return slip_stance(com, vel, foot, gs.k_s, gs.mass, g=gs.g)
+            st = slip_stance(np.asarray(com, float) - gs.offset, vel, foot, gs.k_s, gs.mass, g=gs.g)
+            return SampledStance(st.t, st.position + gs.offset, st.velocity, st.acceleration, st.foot)
         ground = float(foot[2])
-        measured = 0.5 * float(vel @ vel) + gs.g * (float(com[2]) - ground)
+        measured = 0.5 * float(vel @ vel) + gs.g * (float(com[2]) - gs.com_offset - ground)
         self.energy_offset = float(
             np.clip(self.energy_offset + self.energy_gain * (gs.energy - measured), -self.max_energy_offset, self.max_energy_offset)
         )
         target = gs.energy + self.energy_offset + gs.g * ground
-        return SlipStanceReference.at_touchdown(com, vel, foot, gs.k_s, gs.mass, target, g=gs.g, replan_period=self.replan_period)
+        return SlipStanceReference.at_touchdown(
+            com, vel, foot, gs.k_s, gs.mass, target, g=gs.g, offset=gs.offset, replan_period=self.replan_period
+        )
 
     def placement(self, label: str, leg: str, t: float, com: np.ndarray, vel: np.ndarray) -> Placement | None:
         return None
@@ -757,7 +803,8 @@ class RunnerSettings:
     """Tunables of :class:`RunningStateMachine`.
 
     Attributes:
-        swing_height: peak swing-foot lift above the straight line [m].
+        swing_height: swing-foot apex above the ground [m].
+        descent_speed: downward sole speed at the planned touchdown [m/s].
         retraction: touchdown foot velocity relative to the CoM, as a fraction of -v_com
             (1: the foot lands at rest on the ground; 0: it lands moving with the body) [-].
         min_flight: a touchdown is accepted this long after liftoff at the earliest [s].
@@ -768,7 +815,8 @@ class RunnerSettings:
         liftoff_pitch: toe-down pitch of the swing foot just after liftoff [rad].
     """
 
-    swing_height: float = 0.22
+    swing_height: float = 0.35
+    descent_speed: float = 0.6
     retraction: float = 0.5
     min_flight: float = 0.05
     replan_until: float = 0.04
@@ -831,7 +879,8 @@ class RunningStateMachine:
         """Foot - CoM at a nominal ``leg`` touchdown (eq. 12 with the gait angles) [m]."""
         gs = self.gait
         th, ph = gs.angles(leg)
-        return gs.p_hip(leg) + gs.l_td * np.array([math.sin(th) * math.cos(ph), -math.sin(th) * math.sin(ph), -math.cos(th)])
+        leg_vec = gs.l_td * np.array([math.sin(th) * math.cos(ph), -math.sin(th) * math.sin(ph), -math.cos(th)])
+        return gs.p_hip(leg) + leg_vec - gs.offset
 
     def _end_velocity(self, com_velocity: np.ndarray) -> np.ndarray:
         return -self.settings.retraction * np.asarray(com_velocity, float)[:2]
@@ -850,15 +899,15 @@ class RunningStateMachine:
         zero = np.zeros(2)
         f_lead = np.asarray(feet[lead], float)
         f_trail = np.asarray(feet[trail], float)
+        ground = self.placement.ground_height  # type: ignore[union-attr]
         self.swing[lead] = SwingTrajectory(
             (f_lead - com)[:2], zero, float(f_lead[2]), t, (pl.foot - pl.com)[:2], self._end_velocity(com_velocity),
-            pl.touchdown_time, self.placement.ground_height, 0.0,  # type: ignore[union-attr]
+            pl.touchdown_time, ground, apex_z=0.0, descent_speed=s.descent_speed,
         )
         self.swing[trail] = SwingTrajectory(
             (f_trail - com)[:2], zero, float(f_trail[2]), t, self.nominal_touchdown_rel(trail)[:2],
-            self._end_velocity(com_velocity), pl.touchdown_time + gs.step_time,
-            self.placement.ground_height, 0.5 * s.swing_height,  # type: ignore[union-attr]
-            pitch_start=s.liftoff_pitch, pitch_until=0.3,
+            self._end_velocity(com_velocity), pl.touchdown_time + gs.step_time, ground,
+            apex_z=ground + s.swing_height, descent_speed=s.descent_speed,
         )
         self.current_placement = pl
 
@@ -906,11 +955,11 @@ class RunningStateMachine:
                 if pl is None or pl.touchdown_time - t > s.replan_until:
                     pl = self._plan(t, com, com_velocity)
                     self.current_placement = pl
-                    self.swing[leg].retarget(pl.foot - pl.com, pl.touchdown_time, self._end_velocity(com_velocity))
+                    self.swing[leg].retarget(t, pl.foot - pl.com, pl.touchdown_time, self._end_velocity(com_velocity))
                     trail = other(leg)
                     if trail in self.swing:
                         self.swing[trail].retarget(
-                            self.nominal_touchdown_rel(trail), pl.touchdown_time + gs.step_time
+                            t, self.nominal_touchdown_rel(trail), pl.touchdown_time + gs.step_time
                         )
         if self.phase == "stance":
             assert self.stance_ref is not None and self.stance_leg is not None
@@ -978,12 +1027,14 @@ class RunningStateMachine:
         pl = self._plan(t, com, vel)
         self.current_placement = pl
         lo = np.asarray(feet[leg], float)
+        ground = self.placement.ground_height  # type: ignore[union-attr]
+        s = self.settings
         self.swing[leg] = SwingTrajectory(
             (lo - com)[:2], -vel[:2], float(lo[2]), t, self.nominal_touchdown_rel(leg)[:2], self._end_velocity(vel),
-            pl.touchdown_time + gs.step_time, self.placement.ground_height, self.settings.swing_height,  # type: ignore[union-attr]
-            pitch_start=self.settings.liftoff_pitch,
+            pl.touchdown_time + gs.step_time, ground, apex_z=ground + s.swing_height,
+            descent_speed=s.descent_speed, pitch_start=s.liftoff_pitch,
         )
-        self.swing[self.next_leg].retarget(pl.foot - pl.com, pl.touchdown_time, self._end_velocity(vel))
+        self.swing[self.next_leg].retarget(t, pl.foot - pl.com, pl.touchdown_time, self._end_velocity(vel))
 
 
 __all__ = [

@@ -205,7 +205,7 @@ def run_simulation(
         arm_nominal=np.asarray(robot.q_nominal)[arm_idx],
     )
     v0 = gait.tof_velocity(leg) if release_velocity is None else np.asarray(release_velocity, float)
-    com0 = np.array([0.0, 0.0, gait.tof_height])
+    com0 = np.array([0.0, 0.0, gait.tof_height + gait.com_offset])
     qpos, qvel = release_state(mj_model, pin_model, leg, com0, v0)
 
     dt = float(mj_model.opt.timestep)
