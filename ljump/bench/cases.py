@@ -47,6 +47,7 @@ class Row:
     stats: Stats | None
     detail: dict[str, Any] = field(default_factory=dict)
     note: str = ""
+    cpu: Stats | None = None  # process CPU time of the same repeats (in-process rows)
 
     @property
     def goal(self) -> tuple[float, str, str] | None:
@@ -97,7 +98,8 @@ def _solve_rows(step: str, method: str, problem: Any, build: float, repeats: int
         Row(f"{step}_solver_build.{method}", f"{step} IPOPT solver creation [{method}]",
             Stats.of([solver_build]), {"first_solve_wall": first_wall}),
         Row(f"{step}_cold.{method}", f"{step} NLP cold solve [{method}]", sample.stats, detail,
-            note=f"{sols[-1].iterations} it, IPOPT {ipopt.median * 1e3:.0f} ms"),
+            note=f"{sols[-1].iterations} it, IPOPT {ipopt.median * 1e3:.0f} ms",
+            cpu=sample.cpu),
     ]
     return rows, sols[-1]
 
@@ -132,7 +134,7 @@ def full_optimize(config: Any, speed: float, method: str, repeats: int) -> tuple
               "tof_error": float(last.tof_error),
               "stage_times": {k: float(v) for k, v in last.timings.items()}}
     rows = [Row(f"full_optimize.{method}", f"full optimize: gait+thrust+landing [{method}]",
-                sample.stats, detail, note=f"span {last.span['total']:.4f} m"),
+                sample.stats, detail, note=f"span {last.span['total']:.4f} m", cpu=sample.cpu),
             Row(f"full_optimize_solving.{method}", f"  of which IPOPT solving [{method}]",
                 Stats.of(solving), {"what": "thrust + landing t_wall_total"})]
     return rows, last
@@ -161,14 +163,15 @@ def warm_resolve(config: Any, method: str, speed_from: float, speed_to: float,
               "cold_iterations": int(cold.iterations), "cold_ipopt_time": float(cold.solve_time)}
     return [Row("thrust_warm", f"thrust warm re-solve {speed_from:g} -> {speed_to:g} m/s "
                 f"[{method}]", sample.stats, detail,
-                note=f"{sols[-1].iterations} it (cold at {speed_to:g}: {cold.iterations} it)")]
+                note=f"{sols[-1].iterations} it (cold at {speed_to:g}: {cold.iterations} it)",
+                cpu=sample.cpu)]
 
 
 # -- the paper's method -----------------------------------------------------------------------
-def baseline(config: Any, gait: Any, reference_span: float, ljump_cold: Stats | None,
+def baseline(config: Any, gait: Any, reference_span: float, ljump_cold: Row | None,
              repeats: int, max_iter: int = 100) -> list[Row]:
     """Single shooting + SLSQP (:mod:`ljump.bench.baseline`) on the thrust step, and the ratio
-    of its time to ljump's thrust cold solve (same problem, same guess)."""
+    of its time to ljump's thrust cold solve row ``ljump_cold`` (same problem, same guess)."""
     from ljump.bench.baseline import solve_thrust_single_shooting
     from ljump.jump.pipeline import thrust_spec
 
@@ -188,17 +191,20 @@ def baseline(config: Any, gait: Any, reference_span: float, ljump_cold: Stats | 
     truncated = max_iter < 100
     rows = [Row("baseline", "paper method: single shooting + SLSQP (FD)", sample.stats, detail,
                 note=(f"{res.iterations} it, {res.simulations} sims, span diff {rel:.1e}"
-                      + ("; truncated (--quick)" if truncated else "")))]
-    if truncated or ljump_cold is None or not math.isfinite(ljump_cold.median):
+                      + ("; truncated (--quick)" if truncated else "")), cpu=sample.cpu)]
+    cold = None if ljump_cold is None else ljump_cold.stats
+    if truncated or cold is None or not math.isfinite(cold.median):
         rows.append(skipped("baseline_ratio", "baseline / ljump thrust cold",
                             "needs the converged baseline (not in --quick)"))
         return rows
-    ratio = sample.stats.median / ljump_cold.median
-    ratio_acc = to_acc.median / ljump_cold.median if to_acc.n else math.nan
-    rows.append(Row("baseline_ratio", "baseline / ljump thrust cold (medians)",
+    ratio = sample.stats.median / cold.median
+    ratio_acc = to_acc.median / cold.median if to_acc.n else math.nan
+    cpu_ratio = (sample.cpu.median / ljump_cold.cpu.median
+                 if ljump_cold is not None and ljump_cold.cpu is not None else math.nan)
+    rows.append(Row("baseline_ratio", "baseline / ljump thrust cold (wall medians)",
                     Stats(ratio, ratio, ratio, 1, "x"),
-                    {"to_accuracy_ratio": ratio_acc},
-                    note=f"to equal accuracy: {ratio_acc:.1f}x"))
+                    {"to_accuracy_ratio": ratio_acc, "cpu_ratio": cpu_ratio},
+                    note=f"to equal accuracy {ratio_acc:.1f}x; CPU {cpu_ratio:.1f}x"))
     return rows
 
 
@@ -229,7 +235,8 @@ def gait_solve(config: Any, speed: float, repeats: int) -> tuple[list[Row], Any]
     from ljump.gait.running import solve_gait
 
     sample = repeat(lambda: solve_gait(speed, config.gait, config.model), repeats)
-    return [Row("gait", f"gait solve at {speed:g} m/s", sample.stats)], sample.last
+    return [Row("gait", f"gait solve at {speed:g} m/s", sample.stats, cpu=sample.cpu)], \
+        sample.last
 
 
 def optimize_process(speed: float, repeats: int) -> list[Row]:

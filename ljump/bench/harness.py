@@ -20,8 +20,8 @@ class BenchSettings:
     """What to run.
 
     repeats: repeats of each in-process timing (the issue asks for >= 5); quick: the smoke run
-    of ``--quick`` (default transcription only, 2 repeats, a truncated baseline, 2-case sweeps,
-    a short simulation; < 1 min); speed / warm_speed: approach speeds [m/s] of the cold and
+    of ``--quick`` (default transcription only, 2 repeats, a one-iteration baseline, one case
+    per sweep worker, a short simulation); speed / warm_speed: approach speeds [m/s] of the cold and
     warm-started solves; sweep_speeds: speeds of the throughput sweeps; sim_duration: simulated
     seconds of the controller row [s]; process_repeats: runs of ``ljump optimize`` as a child.
     """
@@ -139,11 +139,11 @@ def run_bench(config: Any, settings: BenchSettings,
         rows.append(skipped("thrust_warm", "thrust warm re-solve", "no cold solution"))
 
     result = holder.get(f"result.{default}")
-    cold = next((r.stats for r in rows if r.key == f"thrust_cold.{default}"), None)
+    cold = next((r for r in rows if r.key == f"thrust_cold.{default}"), None)
     if result is not None:
         reference = float(result.span["thrust_estimate"])
         attempt("baseline", "paper-method baseline", lambda: cases.baseline(
-            config, gait, reference, cold, s.baseline_repeats, max_iter=2 if s.quick else 100))
+            config, gait, reference, cold, s.baseline_repeats, max_iter=1 if s.quick else 100))
     else:
         rows.append(skipped("baseline", "paper-method baseline", "no ljump optimum"))
 
@@ -155,8 +155,10 @@ def run_bench(config: Any, settings: BenchSettings,
 
     stages = "thrust" if s.quick else "full"
     for workers in (1, 2):
+        # --quick: one case per worker, enough to see that both paths work
+        speeds = list(s.sweep_speeds[:workers] if s.quick else s.sweep_speeds)
         attempt(f"sweep.{workers}", f"sweep, {workers} worker(s)",
-                lambda w=workers: [cases.sweep_throughput(list(s.sweep_speeds), w, stages)])
+                lambda w=workers, v=speeds: [cases.sweep_throughput(v, w, stages)])
 
     attempt("controller_tick_median", "controller and simulation",
             lambda: cases.controller(s.sim_duration))

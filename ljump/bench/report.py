@@ -32,16 +32,17 @@ def _goal_text(row: Row) -> str:
 
 
 def format_table(report: BenchReport) -> str:
-    """Fixed-width table: row, median, min, max, n, goal, note."""
-    header = ("row", "median", "min", "max", "n", "goal", "note")
+    """Fixed-width table: row, wall median/min/max, n, CPU median, goal, note."""
+    header = ("row", "median", "min", "max", "n", "cpu med", "goal", "note")
     lines: list[tuple[str, ...]] = []
     for row in report.rows:
         st = row.stats
+        cpu = "" if row.cpu is None else fmt_value(row.cpu.median, row.cpu.unit)
         if st is None:
-            cells = (row.label, "-", "-", "-", "0", _goal_text(row), row.note)
+            cells = (row.label, "-", "-", "-", "0", cpu, _goal_text(row), row.note)
         else:
             cells = (row.label, fmt_value(st.median, st.unit), fmt_value(st.min, st.unit),
-                     fmt_value(st.max, st.unit), str(st.n), _goal_text(row), row.note)
+                     fmt_value(st.max, st.unit), str(st.n), cpu, _goal_text(row), row.note)
         lines.append(cells)
     widths = [max(len(c[i]) for c in [header, *lines]) for i in range(len(header) - 1)]
 
@@ -70,6 +71,9 @@ def row_dict(row: Row) -> dict[str, Any]:
             "min": None if st is None else _num(st.min),
             "max": None if st is None else _num(st.max),
             "n": 0 if st is None else st.n,
+            "cpu": None if row.cpu is None else {"median": _num(row.cpu.median),
+                                                 "min": _num(row.cpu.min),
+                                                 "max": _num(row.cpu.max)},
             "goal": None if goal is None else {"bound": goal[0], "sense": goal[1],
                                                 "unit": goal[2]},
             "goal_met": row.goal_met, "note": row.note, "detail": row.detail}

@@ -37,14 +37,21 @@ class Stats:
 
 @dataclass(frozen=True)
 class Sample:
-    """The wall time [s] of every repeat and the value each repeat returned."""
+    """The wall time [s] and process CPU time [s] of every repeat and the value each repeat
+    returned. On a shared machine the CPU time is the steadier number; the wall time is what
+    a user waits."""
 
     times: tuple[float, ...]
     values: tuple[Any, ...] = field(repr=False)
+    cpu_times: tuple[float, ...] = ()
 
     @property
     def stats(self) -> Stats:
         return Stats.of(self.times, "s")
+
+    @property
+    def cpu(self) -> Stats:
+        return Stats.of(self.cpu_times, "s")
 
     @property
     def last(self) -> Any:
@@ -56,12 +63,14 @@ def repeat(fn: Callable[[], T], repeats: int) -> Sample:
     if repeats < 1:
         raise ValueError(f"repeats must be >= 1, got {repeats}")
     times: list[float] = []
+    cpu: list[float] = []
     values: list[T] = []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         values.append(fn())
         times.append(time.perf_counter() - start)
-    return Sample(tuple(times), tuple(values))
+        cpu.append(time.process_time() - start_cpu)
+    return Sample(tuple(times), tuple(values), tuple(cpu))
 
 
 def timed(fn: Callable[[], T]) -> tuple[T, float]:
