@@ -14,5 +14,5 @@ sweep:
       takeoff_angle_deg: [null]
 stages: full                          # thrust and landing: both span measures
 timeout: 600                          # per case [s]
-chain: 9                              # 2 warm-start chains of neighbouring angles (docs/studies.md)
+chain: 1                              # warm starts halve IPOPT iterations but save no wall time here (docs/studies.md)
 plot: fig8

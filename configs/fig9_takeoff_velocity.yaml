@@ -17,5 +17,5 @@ sweep:
       takeoff_angle_deg: [null]
 stages: thrust                        # the takeoff state is all this figure needs
 timeout: 600
-chain: 17                             # one warm-start chain per approach speed
+chain: 1                              # cold starts: see docs/studies.md on warm starts
 plot: fig9

@@ -9,5 +9,5 @@ sweep:
     speed: [3.0, 3.5, 4.0, 4.5, 5.0, 5.5, 6.0, 6.5, 7.0, 7.5, 8.0]   # [m/s]
 stages: full
 timeout: 600
-chain: 6                              # two warm-start chains of neighbouring speeds
+chain: 1                              # cold starts: see docs/studies.md on warm starts
 plot: speed
