@@ -109,19 +109,35 @@ class DaskExecutor:
                               "like tcp://host:8786")
         self.address = address
         self.connect_timeout = connect_timeout
+        self._client: Any = None
+
+    def connect(self) -> None:
+        """Connect to the scheduler now (so a bad address fails before anything is written)."""
+        if self._client is not None:
+            return
+        try:
+            from distributed import Client
+        except ImportError as exc:  # pragma: no cover - dask[distributed] is a dependency
+            raise LjumpError(f"--scheduler needs dask.distributed: {exc}") from None
+        try:
+            self._client = Client(self.address, timeout=self.connect_timeout)
+        except (OSError, TimeoutError) as exc:
+            raise LjumpError(f"--scheduler={self.address!r}: cannot connect ({exc})") from None
+
+    def close(self) -> None:
+        """Disconnect from the scheduler (the cluster keeps running)."""
+        if self._client is not None:
+            self._client.close()
+            self._client = None
 
     def run(self, chains: Sequence[Sequence[Task]], timeout: float | None,
             on_record: OnRecord) -> None:
-        try:
-            from distributed import Client, as_completed
-        except ImportError as exc:  # pragma: no cover - dask[distributed] is a dependency
-            raise LjumpError(f"--scheduler needs dask.distributed: {exc}") from None
+        from distributed import as_completed
+
         from ljump.studies.worker import run_chain
 
-        try:
-            client = Client(self.address, timeout=self.connect_timeout)
-        except (OSError, TimeoutError) as exc:
-            raise LjumpError(f"--scheduler={self.address!r}: cannot connect ({exc})") from None
+        self.connect()
+        client = self._client
         try:
             futures = {}
             for chain in chains:
@@ -139,4 +155,4 @@ class DaskExecutor:
                 for record in records:
                     on_record(record)
         finally:
-            client.close()
+            self.close()

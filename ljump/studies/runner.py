@@ -93,7 +93,21 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, workers: int | None = None,
     cases = validate_cases(spec)
     executor: Any = (DaskExecutor(scheduler) if scheduler is not None
                      else LocalExecutor(workers, log_dir=Path(out) / "logs"))
+    if isinstance(executor, DaskExecutor):
+        executor.connect()  # a bad --scheduler fails before DIR is touched
     store = SweepStore(out)
+    try:
+        return _run(spec, cases, store, executor, resume, progress, on_record, start)
+    finally:
+        if isinstance(executor, DaskExecutor):
+            executor.close()
+
+
+def _run(spec: SweepSpec, cases: Sequence[Case], store: SweepStore, executor: Any,
+         resume: bool, progress: bool, on_record: Callable[[dict[str, Any]], None] | None,
+         start: float) -> SweepReport:
+    """The body of :func:`run_sweep` once the executor is ready."""
+    out = store.out
     records = store.prepare(spec, cases, resume)
     skipped = len(records)
     store.write_csv(records.values(), spec.swept_keys)
