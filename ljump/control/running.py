@@ -206,7 +206,8 @@ class SampledStance:
             grav = np.array([0.0, 0.0, -GRAVITY])
             return p0 + v0 * dt + 0.5 * grav * dt * dt, v0 + grav * dt, grav
         i = int(np.clip(np.searchsorted(self.t, tc) - 1, 0, len(self.t) - 2))
-        w = (tc - self.t[i]) / (self.t[i + 1] - self.t[i])
+        span = self.t[i + 1] - self.t[i]
+        w = (tc - self.t[i]) / span if span > 0 else 0.0
 
         def lerp(a: np.ndarray) -> np.ndarray:
             return (1.0 - w) * a[i] + w * a[i + 1]
@@ -508,6 +509,9 @@ class FootPlacement:
             dead-beat gain alone hardly acts on speed (the template conserves energy); the
             humanoid loses speed in stance, and this term trades height for speed.
         height_gain: extra touchdown angle per m of apex height error [rad/m].
+        speed_integral_gain: per step, ``speed_bias += gain · (v* - v_touchdown)`` [-]; the bias
+            raises the speed the placement aims at, removing the steady speed error left by
+            the proportional term. max_speed_bias bounds it [m/s]; speed_bias is the state.
     """
 
     gait: GaitSpec
@@ -518,13 +522,24 @@ class FootPlacement:
     speed_target: float | None = None
     speed_gain: float = 0.0
     height_gain: float = 0.0
+    speed_integral_gain: float = 0.0
+    max_speed_bias: float = 0.5
+    speed_bias: float = 0.0
+
+    def nominal_speed(self) -> float:
+        """The forward speed the run returns to [m/s]."""
+        return self.gait.speed if self.speed_target is None else float(self.speed_target)
+
+    def update_speed(self, touchdown_speed: float) -> None:
+        """Integrate the forward speed error measured at a touchdown [m/s]."""
+        err = self.nominal_speed() - float(touchdown_speed)
+        self.speed_bias = float(np.clip(self.speed_bias + self.speed_integral_gain * err, -self.max_speed_bias, self.max_speed_bias))
 
     def tof_error(self, leg: str, apex_position: np.ndarray, apex_velocity: np.ndarray) -> np.ndarray:
         """[dz, dvx, dvy] of an apex state to the gait TOF before a ``leg`` stance."""
         gs = self.gait
         v_nom = gs.tof_velocity(leg)
-        if self.speed_target is not None:
-            v_nom[0] = self.speed_target
+        v_nom[0] = self.nominal_speed() + self.speed_bias
         # (apex_position is the template point's: GaitSpec.com_offset is already removed)
         vy_target = v_nom[1] - self.lane_gain * (float(apex_position[1]) - self.lane_y)
         return np.array(
@@ -985,6 +1000,8 @@ class RunningStateMachine:
 
     def _touchdown(self, t: float, com: np.ndarray, vel: np.ndarray, foot: np.ndarray) -> None:
         leg = self.next_leg
+        if self._label == "run":
+            self.placement.update_speed(float(vel[0]))  # type: ignore[union-attr]
         foot_ground = foot.copy()
         foot_ground[2] = self.placement.ground_height  # type: ignore[union-attr]
         self.stance_ref = self.planner.stance(self._label, t, com, vel, foot_ground)

@@ -102,21 +102,23 @@ class RunResult:
     extras: Mapping[str, Any] = field(default_factory=dict)
 
 
-def _running_robot(robot: ControllerRobot) -> ControllerRobot:
-    """The controller's robot with the ankle-pitch dorsiflexion bound left to the simulator.
+def _running_robot(robot: ControllerRobot, free: tuple[str, ...] = ("right_ankle_pitch", "left_ankle_pitch")) -> ControllerRobot:
+    """The controller's robot with the leg joints' range bounds left to the simulator.
 
-    At a 6 m/s liftoff the stance leg is ~27 deg behind the hip with the knee bent; a flat sole
-    then needs more dorsiflexion than the ankle has, so the heel must rise (toe-off). The QP
-    models the stance sole as fixed and flat: keeping its joint-limit bound on the ankle would
-    make it fight the toe-off with saturated torques (and become infeasible). Without the bound
-    MuJoCo's joint limit stops the ankle and the foot rolls onto its toes.
+    The QP turns joint ranges into acceleration bounds over a 50 ms horizon. A running leg
+    swings at 10-15 rad/s, and near the end of its range the bound asks for a deceleration the
+    torque limits cannot give: the QP becomes infeasible (about one stance tick in ten at
+    6 m/s, each answered by fallback torques). At liftoff the stance leg also needs more ankle
+    dorsiflexion than the joint has (the heel must rise; the QP models the sole as fixed and
+    flat). Without the bounds on the legs MuJoCo's joint limits stop the joints and the foot
+    rolls onto its toes; arms and waist keep their bounds.
     """
-    if robot.joint_limits is None:
+    if robot.joint_limits is None or not free:
         return robot
     lo, hi = (np.array(a, dtype=float) for a in robot.joint_limits)
-    for leg in ("right", "left"):
-        i = JOINT_NAMES.index(f"{leg}_ankle_pitch")
-        lo[i] = -np.inf
+    for i, name in enumerate(JOINT_NAMES):
+        if name in free:
+            lo[i], hi[i] = -1e3, 1e3
     return replace(robot, joint_limits=(lo, hi))
 
 
@@ -130,7 +132,10 @@ def running_gains() -> ControllerGains:
         weight_swing=5.0,
         angular_kd=5.0,
         weight_angular=0.5,
-        weight_pelvis=1.0,
+        # The body's pitch is what running loses first (leg swing in flight, off-axis GRFs in
+        # stance); a heavier torso/pelvis weight than standing needs: 20-30 steps vs 4-13.
+        weight_torso=5.0,
+        weight_pelvis=2.0,
         flight_orientation_scale=0.3,
     )
 
@@ -153,6 +158,8 @@ def run_simulation(
     stop_after_steps: int | None = None,
     lateral_impulse: tuple[float, float, float] | None = None,
     swing_orientation_scale: float = 0.05,
+    pelvis_lean: float = 0.0,
+    torso_lean: float = 0.0,
 ) -> RunResult:
     """Release the humanoid at the gait's TOF and run for ``duration`` seconds.
 
@@ -176,6 +183,7 @@ def run_simulation(
             pelvis (a robustness test disturbance through ``xfrc_applied``).
         swing_orientation_scale: weight of the swing soles' orientation rows relative to
             their position rows.
+        pelvis_lean, torso_lean: forward pitch of the pelvis / torso targets [rad].
     """
     from ljump.control.robot import load_pinocchio
 
@@ -192,6 +200,11 @@ def run_simulation(
         qpos_nom[mj_model.joint(f"{side}_elbow").qposadr[0]] = RUN_ELBOW
     robot = _running_robot(controller_robot(mj_model, controller_model or pin_model, qpos_nom))
     controller = WholeBodyController(robot, gains or running_gains())
+    for task, angle in ((controller.pelvis, pelvis_lean), (controller.torso, torso_lean)):
+        # Runners lean forward: it leaves the hips room to extend behind the body at liftoff
+        # (hip pitch range ends at +0.5 rad). The controller keeps these targets.
+        c, s_ = np.cos(angle), np.sin(angle)
+        task.set_target(np.array([[c, 0.0, s_], [0.0, 1.0, 0.0], [-s_, 0.0, c]]))
     for task in controller.swing.values():
         # The swing sole's orientation is a wish, its position a must: a stiff flat-foot
         # target behind the hip drives the ankle into its dorsiflexion limit.
@@ -269,7 +282,7 @@ def run_simulation(
                 rec_feet[s].append(np.array(feet[s]))
             zz = float(mj_data.xmat[torso_id].reshape(3, 3)[2, 2])
             rec["tilt"].append(float(np.arccos(np.clip(zz, -1.0, 1.0))))
-            if not out.qp_ok and len(statuses) < 20:
+            if not out.qp_ok and len(statuses) < 2000:
                 statuses.append((t, out.status))
             if mj_data.xpos[pelvis_id, 2] < fall_height or zz < 0.5 or not np.all(np.isfinite(mj_data.qpos)):
                 fell, fall_time = True, t
@@ -321,3 +334,90 @@ def run_simulation(
         sim, tuple(machine.steps), tuple(machine.events), pit_hits, tuple(rec["label"]), tuple(rec["phase"]),
         {"qp_failure_status": statuses},
     )
+
+
+# -- set-up and measurements -------------------------------------------------------------------
+
+HUMANOID_LEG_STIFFNESS = 40e3  # [N/m] template stiffness the humanoid runs on (see running_gait)
+HUMANOID_COM_OFFSET = 0.06  # [m] robot CoM above the template point (see GaitSpec.com_offset)
+SPEED_GAIN = 0.2  # [rad s/m] Raibert-style speed term of the foot placement
+
+
+def running_gait(
+    speed: float,
+    config: Any = None,
+    *,
+    leg_stiffness: float | None = HUMANOID_LEG_STIFFNESS,
+    com_offset: float = HUMANOID_COM_OFFSET,
+) -> GaitSpec:
+    """The gait the humanoid runs at ``speed`` [m/s]: a periodic 3D-SLIP gait and its dead-beat
+    foot-placement gain (:func:`ljump.gait.feedback.foot_placement_gain`).
+
+    ``leg_stiffness`` [N/m] replaces ``config.gait.k_s`` (``None``: keep it). The humanoid's
+    knees (700 N m) cannot compress a 20 kN/m template leg at 6 m/s: its ~3.5 kN peak with
+    ~17 cm of compression needs a knee bent ~90 deg and ~1000 N m. A 40 kN/m template has the
+    same peak force with ~9 cm of compression, which the knee can hold.
+    """
+    from dataclasses import replace as dc_replace
+
+    from ljump.config import load_config
+    from ljump.gait.feedback import foot_placement_gain
+    from ljump.gait.running import solve_gait
+
+    cfg = load_config() if config is None else config
+    settings = cfg.gait if leg_stiffness is None else dc_replace(cfg.gait, k_s=float(leg_stiffness))
+    gait = solve_gait(speed, settings, cfg.model)
+    gain = foot_placement_gain(gait, settings, cfg.model)
+    return GaitSpec.from_gait(gait, gain, cfg.model.m, cfg.model.g, com_offset=com_offset)
+
+
+def step_speeds(steps: tuple[StepRecord, ...]) -> list[float]:
+    """Mean forward CoM speed from each touchdown to the next [m/s]."""
+    out = []
+    for a, b in zip(steps[:-1], steps[1:]):
+        dt = b.touchdown_time - a.touchdown_time
+        out.append((b.touchdown_com[0] - a.touchdown_com[0]) / dt if dt > 0 else float("nan"))
+    return out
+
+
+def run_summary(
+    result: RunResult,
+    *,
+    template_span: float | None = None,
+    measured_span: float | None = None,
+    skip_steps: int = 2,
+) -> dict[str, Any]:
+    """The ``sim.json`` document of a run (DESIGN §8 keys and run extras).
+
+    ``approach_speed`` / ``final_speed`` are mean step speeds over the first / last half of the
+    steps after the first ``skip_steps`` (the release transient).
+    """
+    from ljump.sim.metrics import summary
+
+    doc = summary(result.sim)
+    speeds = step_speeds(result.steps)
+    usable = speeds[skip_steps:] if len(speeds) > skip_steps else speeds
+    half = max(len(usable) // 2, 1)
+    doc["scenario"] = "run" if template_span is None else "jump"
+    doc["approach_speed"] = float(np.mean(usable[:half])) if usable else None
+    doc["final_speed"] = float(np.mean(usable[-half:])) if usable else None
+    doc["template_span"] = template_span
+    doc["measured_span"] = measured_span
+    doc["steps"] = [
+        {
+            "foot": s.leg,
+            "touchdown_time": s.touchdown_time,
+            "liftoff_time": s.liftoff_time,
+            "position": list(s.foot),
+            "label": s.label,
+            "planned_position": list(s.planned),
+            "touchdown_velocity": list(s.touchdown_velocity),
+            "liftoff_velocity": list(s.liftoff_velocity),
+        }
+        for s in result.steps
+    ]
+    doc["step_speeds"] = speeds
+    doc["pit_contacts"] = int(result.pit_contacts)
+    lateral = [s.touchdown_com[1] for s in result.steps]
+    doc["lateral_drift"] = float(np.max(np.abs(lateral))) if lateral else None
+    return doc
