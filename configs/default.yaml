@@ -102,7 +102,8 @@ solver:                     # IPOPT
   max_iter: 500
   print_level: 0
   linear_solver: mumps
-  mu_strategy: adaptive
+  mu_strategy: monotone      # adaptive | monotone (monotone + small mu_init: ~15 instead of ~27 iterations)
+  mu_init: 1.0e-4           # initial barrier parameter (the guess is a near-feasible forward simulation)
 
 conventions:                # recorded in result.json
   m2_touchdown_velocity: com   # com: m2 moves with the CoM at touchdown | leg

@@ -186,7 +186,11 @@ class SolverConfig:
     max_iter: int = _param(500, "", min=1, max=100000)
     print_level: int = _param(0, "", min=0, max=12)
     linear_solver: str = _param("mumps", choices=("mumps", "ma27", "ma57", "spral"))
-    mu_strategy: str = _param("adaptive", choices=("adaptive", "monotone"))
+    mu_strategy: str = _param("monotone", choices=("adaptive", "monotone"))
+    mu_init: float = _param(1e-4, "", min=1e-12, max=1e3,
+                            doc="initial barrier parameter; the guess is a forward simulation "
+                                "close to feasible, so a small monotone barrier converges in "
+                                "~15 iterations instead of ~27 (adaptive, mu_init 0.1)")
 
 
 @dataclass(frozen=True)

@@ -51,7 +51,8 @@ def ipopt_options(solver: Any) -> dict[str, Any]:
     """IPOPT options of a :class:`ljump.config.SolverConfig`."""
     return {"tol": solver.tol, "constr_viol_tol": solver.constr_viol_tol,
             "max_iter": solver.max_iter, "print_level": solver.print_level,
-            "linear_solver": solver.linear_solver, "mu_strategy": solver.mu_strategy}
+            "linear_solver": solver.linear_solver, "mu_strategy": solver.mu_strategy,
+            "mu_init": solver.mu_init}
 
 
 def _mirror(step: StepParameters, leg: str) -> StepParameters:

@@ -474,7 +474,12 @@ class StepProblem:
     # -- solving --------------------------------------------------------------------------
     def solve(self, warm_start: StepSolution | None = None) -> StepSolution:
         """Solve with IPOPT; never raises on non-convergence (check ``success``)."""
-        sol = self.nlp.solve(ipopt_options=self.ipopt_options,
+        options = self.ipopt_options
+        if warm_start is not None:
+            # the cold-start barrier (solver.mu_init) must not override the smaller warm-start
+            # one of the NLP layer, which keeps IPOPT near the previous solution
+            options = {k: v for k, v in options.items() if k != "mu_init"}
+        sol = self.nlp.solve(ipopt_options=options,
                              warm_start=None if warm_start is None else warm_start.nlp)
         values = {n: np.asarray(sol.variables[n]).reshape(-1) for n in STEP_VARIABLES}
         params = StepParameters(*(float(values[n][0]) for n in STEP_VARIABLES[:5]))
