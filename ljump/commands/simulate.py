@@ -1,7 +1,7 @@
 """``ljump simulate``: run the humanoid in MuJoCo under the whole-body controller.
 
-Built so far: ``--scenario stand|squat|bounce`` (controller demonstrations). Running jumps from
-``--speed`` / ``--plan`` (and ``--gap``, ``--viewer``) are not built yet and say so.
+``--scenario stand|squat|bounce``: controller demonstrations. ``--speed V``: steady running
+(:mod:`ljump.sim.jump`); with ``--gap W`` / ``--plan DIR/result.json``: the run-jump-run.
 """
 
 from __future__ import annotations
@@ -28,23 +28,29 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--duration", type=float, default=None, help="simulated time [s] (default: the scenario's)")
     p.add_argument("--out", metavar="DIR", default=None, help="write sim.json and sim_*.png here")
     p.add_argument("--video", metavar="FILE", default=None, help="write an MP4 of the run (offscreen)")
-    p.add_argument("--speed", type=float, default=None, help="approach speed of a running jump [m/s] (not built yet)")
-    p.add_argument("--plan", metavar="RESULT_JSON", default=None, help="jump plan to track (not built yet)")
-    p.add_argument("--gap", type=float, default=None, help="gap width to jump [m] (not built yet)")
-    p.add_argument("--viewer", action="store_true", help="interactive viewer (not built yet)")
+    p.add_argument("--speed", type=float, default=None,
+                   help="run at this speed [m/s] (steady running, or the approach of a jump with --gap/--plan)")
+    p.add_argument("--plan", metavar="RESULT_JSON", default=None,
+                   help="jump: the thrust/landing of this 'ljump optimize' result (default: optimize at --speed)")
+    p.add_argument("--gap", type=float, default=None, help="jump a pit this wide [m] (runway with a gap)")
+    p.add_argument("--viewer", action="store_true", help="show the run in MuJoCo's interactive viewer")
     return p
 
 
 def _check(args: argparse.Namespace) -> None:
-    if args.scenario is None:
-        if args.speed is not None or args.plan is not None or args.gap is not None:
-            raise LjumpError("simulating a running jump (--speed/--plan/--gap) is not built yet; "
-                             f"use --scenario {{{','.join(SCENARIO_CHOICES)}}}")
-        raise ConfigError(f"--scenario is required: choose from {', '.join(SCENARIO_CHOICES)}")
-    if args.speed is not None or args.plan is not None or args.gap is not None:
+    running = args.speed is not None or args.plan is not None or args.gap is not None
+    if args.scenario is None and not running:
+        raise ConfigError(f"--scenario is required: choose from {', '.join(SCENARIO_CHOICES)} (or --speed / --plan to run)")
+    if args.scenario is not None and running:
         raise ConfigError("--speed/--plan/--gap cannot be combined with --scenario")
-    if args.viewer:
-        raise LjumpError("--viewer is not built yet; use --video FILE")
+    if args.viewer and not running:
+        raise LjumpError("--viewer is built for running (--speed/--plan) only; use --video FILE")
+    if args.speed is not None and not (math.isfinite(args.speed) and 1.0 <= args.speed <= 10.0):
+        raise ConfigError(f"speed={args.speed!r} is not allowed: expected a number in [1, 10] m/s")
+    if args.gap is not None and not (math.isfinite(args.gap) and 0.0 < args.gap <= 10.0):
+        raise ConfigError(f"gap={args.gap!r} is not allowed: expected a number in (0, 10] m")
+    if args.plan is not None and not Path(args.plan).is_file():
+        raise ConfigError(f"plan={args.plan!r} is not allowed: expected an existing result.json of 'ljump optimize'")
     if args.duration is not None and not (math.isfinite(args.duration) and 0.0 < args.duration <= MAX_DURATION):
         raise ConfigError(f"duration={args.duration!r} is not allowed: expected a number in (0, {MAX_DURATION:g}] s")
     if args.video is not None and Path(args.video).suffix.lower() != ".mp4":
@@ -56,6 +62,10 @@ def run(args: argparse.Namespace, config: Any) -> int:
     _check(args)
     # Headless rendering must be chosen before MuJoCo is imported anywhere.
     os.environ.setdefault("MUJOCO_GL", "egl")
+    if args.scenario is None:
+        from ljump.sim.jump import run_command
+
+        return run_command(args, config)
     from ljump.control.robot import JOINT_NAMES
     from ljump.io import write_json
     from ljump.sim.metrics import summary

@@ -16,6 +16,7 @@ import logging
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 from typing import Any
 
 import mujoco
@@ -25,6 +26,7 @@ import pinocchio as pin
 from ljump.control.controller import ControllerGains, ControllerRobot, WholeBodyController
 from ljump.control.robot import JOINT_NAMES, mujoco_to_pinocchio, pinocchio_to_mujoco
 from ljump.control.running import (
+    FootPlacement,
     GaitSpec,
     RunnerSettings,
     RunningStateMachine,
@@ -43,6 +45,9 @@ from ljump.sim.scenes import Gap, load_runway, pit_geom_ids
 _LOG = logging.getLogger(__name__)
 
 RUN_ELBOW = -1.2  # [rad] elbow flexion while running
+HUMANOID_LEG_STIFFNESS = 40e3  # [N/m] template stiffness the humanoid runs on (see running_gait)
+HUMANOID_COM_OFFSET = 0.06  # [m] robot CoM above the template point (see GaitSpec.com_offset)
+SPEED_GAIN = 0.2  # [rad s/m] Raibert-style speed term of the foot placement (FootPlacement)
 
 
 # -- initial posture ---------------------------------------------------------------------------
@@ -150,6 +155,7 @@ def run_simulation(
     release_velocity: np.ndarray | None = None,
     gains: ControllerGains | None = None,
     settings: RunnerSettings | None = None,
+    placement: FootPlacement | None = None,
     control_rate: float = 1000.0,
     on_step: Callable[[mujoco.MjModel, mujoco.MjData], None] | None = None,
     models: tuple[mujoco.MjModel, mujoco.MjData, pin.Model] | None = None,
@@ -172,6 +178,7 @@ def run_simulation(
         release_velocity: CoM velocity at release [m/s] (default: the gait's TOF velocity).
         gains: controller gains (default :func:`running_gains`).
         settings: running state machine tunables.
+        placement: foot placement (default: dead-beat SLIP placement + :data:`SPEED_GAIN`).
         control_rate: controller frequency [Hz].
         on_step: hook after every physics step (video).
         models: pre-built (MuJoCo model, data, Pinocchio model) for the scene.
@@ -215,6 +222,7 @@ def run_simulation(
         planner or SlipRunPlanner(gait),
         first_leg=leg,
         settings=settings or RunnerSettings(),
+        placement=placement or FootPlacement(gait, speed_gain=SPEED_GAIN),
         arm_nominal=np.asarray(robot.q_nominal)[arm_idx],
     )
     v0 = gait.tof_velocity(leg) if release_velocity is None else np.asarray(release_velocity, float)
@@ -338,9 +346,6 @@ def run_simulation(
 
 # -- set-up and measurements -------------------------------------------------------------------
 
-HUMANOID_LEG_STIFFNESS = 40e3  # [N/m] template stiffness the humanoid runs on (see running_gait)
-HUMANOID_COM_OFFSET = 0.06  # [m] robot CoM above the template point (see GaitSpec.com_offset)
-SPEED_GAIN = 0.2  # [rad s/m] Raibert-style speed term of the foot placement
 
 
 def running_gait(
@@ -421,3 +426,180 @@ def run_summary(
     lateral = [s.touchdown_com[1] for s in result.steps]
     doc["lateral_drift"] = float(np.max(np.abs(lateral))) if lateral else None
     return doc
+
+
+# -- command support ---------------------------------------------------------------------------
+
+RUN_FIGURES = ("run_com_xz.png", "run_velocity.png")
+
+
+def save_run_figures(result: RunResult, out: str | Path) -> list[Path]:
+    """Template vs humanoid CoM in the x-z plane and CoM velocities vs time (two PNGs), plus the
+    GRF and torque figures of :func:`ljump.sim.plots.save_sim_figures`; atomic writes."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ljump.control.robot import JOINT_NAMES as NAMES
+    from ljump.io import atomic_path
+    from ljump.sim.plots import save_sim_figures
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    s = result.sim
+    stance = np.array([p == "stance" for p in result.phase]) if result.phase else np.zeros(len(s.t), bool)
+    paths = []
+    fig, ax = plt.subplots(figsize=(10, 3.5))
+    ref = np.where(stance[:, None], s.com_ref, np.nan)
+    ax.plot(s.com[:, 0], s.com[:, 2], "C0", lw=1.2, label="humanoid CoM")
+    ax.plot(ref[:, 0], ref[:, 2], "k--", lw=1, label="template (stance reference)")
+    for st in result.steps:
+        ax.plot(st.foot[0], 0.0, "^", color="C3" if st.leg == "right" else "C2", ms=5)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("z [m]")
+    ax.set_title("CoM: template vs humanoid (triangles: footprints)")
+    ax.legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
+    with atomic_path(out / RUN_FIGURES[0]) as tmp:
+        fig.savefig(tmp, dpi=110, format="png")
+    plt.close(fig)
+    paths.append(out / RUN_FIGURES[0])
+    fig, axes = plt.subplots(3, 1, figsize=(10, 6), sharex=True)
+    for k, (ax, name) in enumerate(zip(axes, ("vx", "vy", "vz"))):
+        ax.plot(s.t, s.com_vel[:, k], "C0", lw=1, label="humanoid")
+        axes[k].set_ylabel(f"{name} [m/s]")
+    vref = np.gradient(s.com_ref, s.t, axis=0) if len(s.t) > 2 else np.zeros_like(s.com_ref)
+    for k in range(3):
+        axes[k].plot(s.t, np.where(stance, vref[:, k], np.nan), "k--", lw=0.8, label="template (stance)")
+    axes[0].legend(loc="lower right", fontsize=8)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle("CoM velocity")
+    fig.tight_layout()
+    with atomic_path(out / RUN_FIGURES[1]) as tmp:
+        fig.savefig(tmp, dpi=110, format="png")
+    plt.close(fig)
+    paths.append(out / RUN_FIGURES[1])
+    paths += save_sim_figures(s, out, NAMES)
+    return paths
+
+
+class _Viewer:
+    """``on_step`` hook that mirrors the simulation in MuJoCo's passive viewer, in real time."""
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        import mujoco.viewer
+
+        try:
+            self._handle = mujoco.viewer.launch_passive(model, data)
+        except Exception as exc:  # no display / GL
+            raise SimulationError(f"cannot open the interactive viewer: {exc}") from exc
+        self._wall0 = time.perf_counter()
+
+    def __call__(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        if not self._handle.is_running():
+            return
+        lag = data.time - (time.perf_counter() - self._wall0)
+        if lag > 0:
+            time.sleep(lag)
+        self._handle.sync()
+
+    def close(self) -> None:
+        self._handle.close()
+
+
+def simulate_run(
+    speed: float,
+    *,
+    duration: float = 6.0,
+    gap: float | None = None,
+    video: str | Path | None = None,
+    viewer: bool = False,
+    config: Any = None,
+    fps: float = 30.0,
+) -> tuple[RunResult, dict[str, Any]]:
+    """Steady running at ``speed`` [m/s] for ``duration`` [s], optionally over a runway with a
+    pit (``gap`` [m] wide, starting 200 m ahead so a plain run never reaches it), optionally
+    recorded (``video``) or shown (``viewer``). Returns the result and its sim.json document."""
+    gait = running_gait(speed, config)
+    scene_gap = Gap(200.0 - 20.0 - 10.0, gap) if gap is not None else None
+    from ljump.control.robot import load_pinocchio
+
+    mj_model, mj_data = load_runway(scene_gap)
+    pin_model, _ = load_pinocchio()
+    hooks: list[Any] = []
+    try:
+        if video is not None:
+            from ljump.sim.render import VideoRecorder
+
+            hooks.append(VideoRecorder(mj_model, video, fps=fps))
+        if viewer:
+            hooks.append(_Viewer(mj_model, mj_data))
+
+        def on_step(m: mujoco.MjModel, d: mujoco.MjData) -> None:
+            for h in hooks:
+                h(m, d)
+
+        result = run_simulation(
+            gait, duration=duration, models=(mj_model, mj_data, pin_model), on_step=on_step if hooks else None
+        )
+    except BaseException:
+        for h in hooks:
+            getattr(h, "abort", getattr(h, "close", lambda: None))()
+        raise
+    for h in hooks:
+        h.close()
+    return result, run_summary(result)
+
+
+def run_command(args: Any, config: Any) -> int:
+    """``ljump simulate --speed V [--gap W] [--plan FILE] ...``: simulate, print a summary,
+    write sim.json (last) and figures; exit status 0 when the run completed without a fall."""
+    import sys
+
+    from ljump.io import write_json
+
+    # A run has hundreds of single failed QP ticks (each answered by fallback torques and
+    # counted in sim.json); one warning line each would bury the summary.
+    logging.getLogger("ljump.control.controller").setLevel(logging.ERROR)
+    speed = 6.0 if args.speed is None else float(args.speed)
+    jumping = args.gap is not None or args.plan is not None
+    if jumping:
+        result, doc = simulate_jump(
+            speed, gap=args.gap, plan_path=args.plan, duration=args.duration, video=args.video,
+            viewer=args.viewer, config=config,
+        )
+    else:
+        duration = 6.0 if args.duration is None else float(args.duration)
+        result, doc = simulate_run(speed, duration=duration, video=args.video, viewer=args.viewer, config=config)
+    s = result.sim
+    speeds = ", ".join(f"{v:.2f}" for v in doc["step_speeds"])
+    status = f"FELL at t = {s.fall_time:.3f} s" if s.fell else ("completed" if s.completed else "stopped")
+    lines = [
+        f"{doc['scenario']} at {speed:g} m/s: {status} ({s.sim_time:.2f} s simulated, {len(result.steps)} steps)",
+        f"  step speeds [m/s]: {speeds}",
+        f"  approach speed {doc['approach_speed']}, final speed {doc['final_speed']}, lateral drift {doc['lateral_drift']}",
+        f"  peak |torque|/limit {doc['max_torque_ratio']:.2f}; QP failures {doc['qp_failures']}; "
+        f"non-foot contacts {doc['non_foot_contacts']}; pit contacts {doc['pit_contacts']}",
+        f"  controller tick: median {doc['controller_tick_ms']['median']:.2f} ms, p95 {doc['controller_tick_ms']['p95']:.2f} ms; "
+        f"real-time factor {doc['realtime_factor']:.2f}",
+    ]
+    if jumping:
+        lines.append(f"  span: measured {doc['measured_span']}, template {doc['template_span']}; cleared gap: {doc.get('cleared_gap')}")
+    if args.video:
+        lines.append(f"  wrote {args.video}")
+    if args.out:
+        out = Path(args.out)
+        save_run_figures(result, out)
+        write_json(out / "sim.json", doc)  # last: its presence means the run finished
+        lines.append(f"  wrote {out / 'sim.json'} and {', '.join(RUN_FIGURES)}, sim_com.png, sim_grf.png, sim_torques.png")
+    sys.stdout.write("\n".join(lines) + "\n")
+    if s.fell:
+        sys.stderr.write(f"error: the robot fell at t = {s.fall_time:.3f} s\n")
+        return 1
+    return 0
+
+
+def simulate_jump(speed: float, **kwargs: Any) -> tuple[RunResult, dict[str, Any]]:
+    """The run-jump-run (see below); placeholder until the jump planner is built."""
+    raise SimulationError("the run-jump-run is not built yet; run without --gap/--plan for steady running")
