@@ -103,9 +103,19 @@ def runway_spec(gap: Gap | None = None, path: str | Path | None = None) -> mujoc
 def load_runway(gap: Gap | None = None, path: str | Path | None = None) -> tuple[mujoco.MjModel, mujoco.MjData]:
     """Compile :func:`runway_spec` and make a fresh data (zero pose, forward kinematics done)."""
     model = runway_spec(gap, path).compile()
+    # The 200 m runway would set the model's extent (which scales the renderer's clip planes
+    # and default camera) to 200 m, hiding a 1.7 m robot at 3 m; keep the robot's scale.
+    reference, _ = _robot_statistics(path)
+    model.stat.extent = reference
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     return model, data
+
+
+def _robot_statistics(path: str | Path | None) -> tuple[float, np.ndarray]:
+    """(extent, centre) of the robot model alone, as MuJoCo computes them."""
+    model = mujoco.MjModel.from_xml_path(str(path if path is not None else model_path()))
+    return float(model.stat.extent), np.array(model.stat.center)
 
 
 def pit_geom_ids(model: mujoco.MjModel) -> frozenset[int]:
