@@ -93,6 +93,39 @@ def _symbolic_parts(stance: ca.Function, p: np.ndarray) -> tuple[ca.Function, ca
     return rhs, jac, fsf
 
 
+def dense_evaluator(fn: ca.Function) -> Callable[[np.ndarray], np.ndarray]:
+    """``x -> dense output 0 of fn(x)`` through a preallocated CasADi function buffer.
+
+    A plain ``fn(x)`` call from Python costs ~25 us of wrapping (numpy -> DM -> numpy) for a
+    few hundred SX instructions; scipy's Radau makes ~10^4 such calls per Long Jump stance at
+    rtol 1e-10. The buffer evaluates in ~2 us. The returned array is a fresh copy; sparse
+    outputs (e.g. the Jacobian) are scattered into a dense array.
+    """
+    if not hasattr(fn, "buffer"):  # pragma: no cover - CasADi < 3.6
+        return lambda x: np.array(fn(x), dtype=float).reshape(fn.size_out(0), order="F")
+    shape = fn.size_out(0)
+    x_buf = np.zeros(fn.nnz_in(0))
+    out_buf = np.zeros(fn.nnz_out(0))
+    buf, evaluate = fn.buffer()
+    buf.set_arg(0, memoryview(x_buf))
+    buf.set_res(0, memoryview(out_buf))
+    rows, cols = fn.sparsity_out(0).get_triplet()
+    rows_a, cols_a = np.asarray(rows, dtype=int), np.asarray(cols, dtype=int)
+    dense = fn.sparsity_out(0).is_dense()
+
+    def call(x: np.ndarray) -> np.ndarray:
+        x_buf[:] = x  # buf keeps pointers to these arrays, which live as long as this closure
+        evaluate()
+        if dense:
+            return out_buf.reshape(shape, order="F").copy()
+        out = np.zeros(shape)
+        out[rows_a, cols_a] = out_buf
+        return out
+
+    call._keep = (buf, x_buf, out_buf)  # type: ignore[attr-defined]
+    return call
+
+
 def simulate_stance(stance: ca.Function, x0: Any, p: Any, *, t_max: float = 1.0,
                     rtol: float = 1e-10, atol: float = 1e-12, method: str = "Radau",
                     liftoff: bool = True, dense: bool = True) -> StanceSimulation:
@@ -107,16 +140,16 @@ def simulate_stance(stance: ca.Function, x0: Any, p: Any, *, t_max: float = 1.0,
     """
     p_num = np.asarray(ca.DM(p) if isinstance(p, ca.DM) else p, dtype=float).reshape(-1)
     y0 = np.asarray(ca.DM(x0) if isinstance(x0, ca.DM) else x0, dtype=float).reshape(-1)
-    rhs, jac, fsf = _symbolic_parts(stance, p_num)
+    rhs, jac, fsf = (dense_evaluator(f) for f in _symbolic_parts(stance, p_num))
 
     def fun(_t: float, y: np.ndarray) -> np.ndarray:
-        return np.asarray(rhs(y), dtype=float).reshape(-1)
+        return rhs(y).reshape(-1)
 
     def jacobian(_t: float, y: np.ndarray) -> np.ndarray:
-        return np.asarray(jac(y), dtype=float)
+        return jac(y)
 
     def f_s(_t: float, y: np.ndarray) -> float:
-        return float(fsf(y))
+        return float(fsf(y)[0, 0])
 
     def compressed(t: float, y: np.ndarray) -> float:
         return f_s(t, y) - COMPRESSION_GUARD
