@@ -814,6 +814,132 @@ class SlipRunPlanner:
 
 
 @dataclass(frozen=True)
+class PlanStep:
+    """A stance of a :class:`~ljump.jump.plan.JumpPlan` (thrust or landing), foot-relative.
+
+    Attributes:
+        label: ``thrust`` | ``landing``; leg: its stance leg.
+        t: stance clock [s] (0 at touchdown); com_rel: CoM - foot [m] (n, 3);
+        velocity, acceleration: CoM [m/s, m/s²] (n, 3).
+        touchdown_height: template CoM height at touchdown [m].
+        foot_rel: foot - CoM at touchdown [m].
+        plan_foot: foot position in the plan's world [m]; touchdown_time: plan clock [s].
+    """
+
+    label: str
+    leg: str
+    t: np.ndarray
+    com_rel: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    touchdown_height: float
+    foot_rel: np.ndarray
+    plan_foot: np.ndarray
+    touchdown_time: float
+
+    @classmethod
+    def from_plan(cls, plan: object, label: str) -> PlanStep:
+        """Cut the ``label`` stance out of a JumpPlan (duck-typed: segments, contacts, arrays)."""
+        segs = [s for s in plan.segments if s.kind == "stance" and s.step == label]  # type: ignore[attr-defined]
+        if len(segs) != 1:
+            raise ConfigError(f"the jump plan must have exactly one {label!r} stance, found {len(segs)}")
+        seg = segs[0]
+        contact = plan.contacts[seg.contact]  # type: ignore[attr-defined]
+        t_plan = np.asarray(plan.t)  # type: ignore[attr-defined]
+        sel = (t_plan >= seg.t_start - 1e-12) & (t_plan <= seg.t_end + 1e-12)
+        foot = np.asarray(contact.position, float)
+        pos = np.asarray(plan.com_position)[sel]  # type: ignore[attr-defined]
+        return cls(
+            label=label,
+            leg=str(contact.foot),
+            t=t_plan[sel] - seg.t_start,
+            com_rel=pos - foot[None, :],
+            velocity=np.asarray(plan.com_velocity)[sel],  # type: ignore[attr-defined]
+            acceleration=np.asarray(plan.com_acceleration)[sel],  # type: ignore[attr-defined]
+            touchdown_height=float(pos[0, 2]),
+            foot_rel=foot - pos[0],
+            plan_foot=foot,
+            touchdown_time=float(seg.t_start),
+        )
+
+    def reference(self, foot: np.ndarray, com: np.ndarray, offset: np.ndarray) -> SampledStance:
+        """The stance reference about the measured ``foot``, for the robot CoM (``offset`` above
+        the template point). The measured touchdown CoM ``com`` differs from the plan's; that
+        difference is blended out linearly over the stance, so the reference starts where the
+        robot is and ends on the plan's liftoff state relative to the foot."""
+        pos = np.asarray(foot, float)[None, :] + self.com_rel + np.asarray(offset, float)[None, :]
+        delta = np.asarray(com, float) - pos[0]
+        dur = float(self.t[-1])
+        w = 1.0 - self.t / dur
+        pos = pos + w[:, None] * delta[None, :]
+        vel = self.velocity - delta[None, :] / dur
+        return SampledStance(self.t.copy(), pos, vel, self.acceleration.copy(), np.asarray(foot, float).copy(), self.label)
+
+
+@dataclass
+class JumpPlanner:
+    """Run (SLIP steps), then the plan's thrust and landing stances, then run again.
+
+    Step ``index`` (0-based count of stances): ``< steps_before`` run, ``steps_before`` thrust,
+    ``steps_before + 1`` landing, then run. ``steps_before`` must be even so the thrust falls on
+    the gait's leg (the plan's thrust leg). Thrust and landing touchdowns are placed relative to
+    the predicted touchdown CoM as in the plan (same foot - CoM vector, the plan's touchdown
+    height), so the plan is re-anchored on the robot's actual approach.
+
+    Attributes:
+        run: the SLIP planner of the running steps.
+        thrust, landing: the plan's stances.
+        steps_before: running stances before the thrust.
+        offset: robot CoM minus template point [m] (:attr:`GaitSpec.offset`).
+        ground_height: [m].
+    """
+
+    run: SlipRunPlanner
+    thrust: PlanStep
+    landing: PlanStep
+    steps_before: int = 6
+    offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    ground_height: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.steps_before < 0 or self.steps_before % 2:
+            raise ConfigError(f"steps_before={self.steps_before!r} is not allowed: expected an even number >= 0")
+
+    @classmethod
+    def from_plan(cls, plan: object, run: SlipRunPlanner, steps_before: int = 6) -> JumpPlanner:
+        return cls(run, PlanStep.from_plan(plan, "thrust"), PlanStep.from_plan(plan, "landing"), steps_before, run.gait.offset)
+
+    def next_label(self, index: int) -> str:
+        if index == self.steps_before:
+            return "thrust"
+        if index == self.steps_before + 1:
+            return "landing"
+        return "run"
+
+    def _step(self, label: str) -> PlanStep:
+        return self.thrust if label == "thrust" else self.landing
+
+    def stance(self, label: str, t: float, com: np.ndarray, vel: np.ndarray, foot: np.ndarray) -> StanceReference:
+        if label == "run":
+            return self.run.stance(label, t, com, vel, foot)
+        return self._step(label).reference(foot, com, self.offset)
+
+    def placement(self, label: str, leg: str, t: float, com: np.ndarray, vel: np.ndarray) -> Placement | None:
+        if label == "run":
+            return None
+        step = self._step(label)
+        g = self.run.gait.g
+        p = np.asarray(com, float) - self.offset
+        dt = time_to_height(p, vel, step.touchdown_height + self.ground_height, g)
+        if dt is None:
+            dt = max(float(vel[2]) / g, 0.0)
+        p_td, _ = ballistic(p, np.asarray(vel, float), dt, g)
+        foot = p_td + step.foot_rel
+        foot[2] = self.ground_height
+        return Placement(leg, float("nan"), float("nan"), foot, t + dt, p_td + self.offset, np.full(3, np.nan))
+
+
+@dataclass(frozen=True)
 class RunnerSettings:
     """Tunables of :class:`RunningStateMachine`.
 
@@ -1055,6 +1181,8 @@ class RunningStateMachine:
 
 
 __all__ = [
+    "JumpPlanner",
+    "PlanStep",
     "GaitSpec",
     "FootPlacement",
     "Placement",

@@ -28,6 +28,8 @@ from ljump.control.robot import JOINT_NAMES, mujoco_to_pinocchio, pinocchio_to_m
 from ljump.control.running import (
     FootPlacement,
     GaitSpec,
+    JumpPlanner,
+    PlanStep,
     RunnerSettings,
     RunningStateMachine,
     SlipRunPlanner,
@@ -600,6 +602,148 @@ def run_command(args: Any, config: Any) -> int:
     return 0
 
 
-def simulate_jump(speed: float, **kwargs: Any) -> tuple[RunResult, dict[str, Any]]:
-    """The run-jump-run (see below); placeholder until the jump planner is built."""
-    raise SimulationError("the run-jump-run is not built yet; run without --gap/--plan for steady running")
+#: Config overrides of the jump plan the humanoid can execute (see :func:`jump_plan`).
+HUMANOID_JUMP_OVERRIDES: tuple[str, ...] = (
+    f"gait.k_s={HUMANOID_LEG_STIFFNESS:g}",
+    "thrust.min_com_height=0.85",
+    "landing.min_com_height=0.85",
+    "landing.max_liftoff_leg_length=1.0",
+    "landing.return_mode=least_squares",
+)
+STEPS_BEFORE = 6  # running stances before the thrust
+STEPS_AFTER = 6  # running stances after the landing
+GAP_MARGIN = 0.3  # [m] pit edge to the planned thrust / landing foot centre
+
+
+@dataclass(frozen=True, eq=False)
+class JumpSetup:
+    """What a run-jump-run needs: the plan, the running gait, template span, the pit."""
+
+    result: Any  # ljump.jump.pipeline.JumpResult
+    plan: Any  # ljump.jump.plan.JumpPlan
+    gait: GaitSpec
+    template_span: float
+    thrust_foot_x: float  # predicted thrust foot x in the simulation's world [m]
+
+
+def jump_plan(speed: float, config: Any = None, plan_path: str | Path | None = None) -> JumpSetup:
+    """The thrust/landing plan and the running gait of a run-jump-run at ``speed``.
+
+    With ``plan_path`` (a ``result.json`` of ``ljump optimize``) the plan is re-optimized from
+    that file's speed and config (deterministic, a few seconds). Otherwise the default config
+    with :data:`HUMANOID_JUMP_OVERRIDES`: the paper's thrust (CoM down to 0.72 m, 4 kN through a
+    deeply bent leg) needs ~1000 N m at the humanoid's 700 N m knees, so the humanoid's plan keeps
+    the CoM above 0.85 m, runs on the 40 kN/m template and lands with a reachable leg (no exact
+    return to the gait; the running feedback recovers).
+    """
+    import json
+
+    from ljump.config import config_from_dict, load_config
+    from ljump.jump.pipeline import optimize_jump
+    from ljump.jump.plan import build_plan
+
+    if plan_path is not None:
+        doc = json.loads(Path(plan_path).read_text())
+        if "config" not in doc or "speed" not in doc:
+            raise ConfigError(f"plan={str(plan_path)!r} is not a result.json of 'ljump optimize' (no speed/config)")
+        cfg = config_from_dict(doc["config"])
+        speed = float(doc["speed"])
+    else:
+        cfg = load_config(overrides=HUMANOID_JUMP_OVERRIDES) if config is None else config
+    result = optimize_jump(speed, cfg)
+    plan = build_plan(result, steps_before=2, steps_after=0)
+    gait = running_gait(speed, cfg, leg_stiffness=None)
+    # The robot is released at x = 0 at a TOF; the thrust comes after STEPS_BEFORE steps of the
+    # running gait, i.e. STEPS_BEFORE / 2 periods of two steps.
+    thrust = PlanStep.from_plan(plan, "thrust")
+    period = 2.0 * gait.step_length
+    tof_x = float(plan.com_position[np.searchsorted(plan.t, plan.meta["t_thrust_tof"]), 0])
+    thrust_foot_x = STEPS_BEFORE / 2 * period + (float(thrust.plan_foot[0]) - tof_x)
+    return JumpSetup(result, plan, gait, float(result.span["total"]), thrust_foot_x)
+
+
+def jump_span(steps: tuple[StepRecord, ...]) -> float | None:
+    """Thrust foot centre to landing foot centre along x [m] (None if either is missing)."""
+    thrust = [s for s in steps if s.label == "thrust"]
+    landing = [s for s in steps if s.label == "landing"]
+    if not thrust or not landing:
+        return None
+    return float(landing[0].foot[0] - thrust[0].foot[0])
+
+
+def simulate_jump(
+    speed: float,
+    *,
+    gap: float | None = None,
+    plan_path: str | Path | None = None,
+    duration: float | None = None,
+    video: str | Path | None = None,
+    viewer: bool = False,
+    config: Any = None,
+    fps: float = 30.0,
+    steps_before: int = STEPS_BEFORE,
+    steps_after: int = STEPS_AFTER,
+    setup: JumpSetup | None = None,
+) -> tuple[RunResult, dict[str, Any]]:
+    """Run, thrust, flight, landing, run on (the humanoid in MuJoCo), optionally over a pit.
+
+    The pit's near edge is :data:`GAP_MARGIN` after the predicted thrust foot centre; ``gap``
+    defaults to none (flat runway). The run stops ``steps_after`` stances after the landing.
+    Returns the result and its sim.json document (with ``measured_span``, ``template_span``,
+    ``gap``, ``cleared_gap``).
+    """
+    from ljump.control.robot import load_pinocchio
+
+    js = setup or jump_plan(speed, config, plan_path)
+    gait = js.gait
+    scene_gap = Gap(js.thrust_foot_x + GAP_MARGIN, gap) if gap is not None else None
+    mj_model, mj_data = load_runway(scene_gap)
+    pin_model, _ = load_pinocchio()
+    planner = JumpPlanner.from_plan(js.plan, SlipRunPlanner(gait), steps_before)
+    total_steps = steps_before + 2 + steps_after
+    if duration is None:
+        duration = (total_steps + 2) * gait.step_time + 1.0
+    hooks: list[Any] = []
+    try:
+        if video is not None:
+            from ljump.sim.render import VideoRecorder
+
+            hooks.append(VideoRecorder(mj_model, video, fps=fps))
+        if viewer:
+            hooks.append(_Viewer(mj_model, mj_data))
+
+        def on_step(m: mujoco.MjModel, d: mujoco.MjData) -> None:
+            for h in hooks:
+                h(m, d)
+
+        result = run_simulation(
+            gait, duration=duration, planner=planner, models=(mj_model, mj_data, pin_model),
+            on_step=on_step if hooks else None, stop_after_steps=total_steps,
+        )
+    except BaseException:
+        for h in hooks:
+            getattr(h, "abort", getattr(h, "close", lambda: None))()
+        raise
+    for h in hooks:
+        h.close()
+    span = jump_span(result.steps)
+    doc = run_summary(result, template_span=js.template_span, measured_span=span)
+    doc["gap"] = None if scene_gap is None else {"start": scene_gap.start, "end": scene_gap.end, "width": scene_gap.width}
+    labels = [s.label for s in result.steps]
+    doc["jump_completed"] = "landing" in labels and labels.count("run") >= steps_before + steps_after
+    doc["span_error"] = None if span is None else (span - js.template_span) / js.template_span
+    doc["cleared_gap"] = (
+        None if scene_gap is None else bool(span is not None and result.pit_contacts == 0 and not result.sim.fell)
+    )
+    before = [v for v, st in zip(step_speeds(result.steps), result.steps) if st.label == "run"]
+    doc["approach_speed"] = float(np.mean(before[2:steps_before])) if len(before) > 2 else doc["approach_speed"]
+    after_idx = [i for i, st in enumerate(result.steps) if st.label == "landing"]
+    if after_idx:
+        sp = step_speeds(result.steps)[after_idx[0] + 1 :]
+        doc["final_speed"] = float(np.mean(sp)) if sp else None
+    doc["plan"] = {
+        "thrust_foot_x": js.thrust_foot_x,
+        "template_span": js.template_span,
+        "span": dict(js.result.span),
+    }
+    return result, doc
