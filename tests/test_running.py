@@ -1,0 +1,248 @@
+"""Running state machine pieces (no MuJoCo): SLIP stance references, foot placement, swing feet,
+the flight/stance state machine and the jump planner's step sequence."""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from ljump.control.running import (
+    FootPlacement,
+    GaitSpec,
+    JumpPlanner,
+    PlanStep,
+    RunningStateMachine,
+    SampledStance,
+    SlipRunPlanner,
+    SlipStanceReference,
+    SwingTrajectory,
+    energy_matched_stance,
+    slip_stance,
+    time_to_height,
+)
+from ljump.errors import ConfigError
+
+G = 9.81
+MASS = 72.6
+
+
+def _energy(p: np.ndarray, v: np.ndarray) -> float:
+    return 0.5 * float(v @ v) + G * float(p[2])
+
+
+@pytest.fixture(scope="module")
+def gait():
+    """The 6 m/s gait of the default config and its GaitSpec (CasADi solve, ~2 s)."""
+    from ljump.config import load_config
+    from ljump.gait.feedback import foot_placement_gain
+    from ljump.gait.running import solve_gait
+
+    cfg = load_config()
+    g = solve_gait(6.0, cfg.gait, cfg.model)
+    return g, GaitSpec.from_gait(g, foot_placement_gain(g, cfg.gait, cfg.model), cfg.model.m, cfg.model.g)
+
+
+def _touchdown(theta: float = 0.45) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    foot = np.array([0.4, -0.02, 0.0])
+    com = foot + 0.97 * np.array([-math.sin(theta), 0.0, math.cos(theta)])
+    return com, np.array([6.0, 0.05, -1.4]), foot
+
+
+def test_plain_slip_stance_conserves_energy_and_lifts_off_at_rest_length() -> None:
+    com, vel, foot = _touchdown()
+    st = slip_stance(com, vel, foot, 20e3, MASS)
+    assert 0.08 < st.duration < 0.3
+    assert abs(_energy(st.liftoff_position, st.liftoff_velocity) - _energy(com, vel)) < 2e-3
+    assert abs(np.linalg.norm(st.liftoff_position - foot) - np.linalg.norm(com - foot)) < 2e-3
+    assert st.liftoff_velocity[2] > 0.0 and np.min(st.position[:, 2]) < com[2] - 0.05
+
+
+def test_vertical_slip_bounce_is_symmetric() -> None:
+    foot = np.zeros(3)
+    st = slip_stance(np.array([0.0, 0.0, 0.97]), np.array([0.0, 0.0, -1.5]), foot, 20e3, MASS)
+    np.testing.assert_allclose(st.liftoff_velocity, [0.0, 0.0, 1.5], atol=5e-3)
+    np.testing.assert_allclose(st.position[:, :2], 0.0, atol=1e-12)
+
+
+def test_energy_matching_reaches_the_target_with_a_push() -> None:
+    com, vel, foot = _touchdown()
+    target = _energy(com, vel) + 1.0  # 1 J/kg more than the touchdown state has
+    st, ext = energy_matched_stance(com, vel, foot, 20e3, MASS, target)
+    assert ext > 0.0
+    assert abs(_energy(st.liftoff_position, st.liftoff_velocity) - target) < 1e-2
+    st_low, ext_low = energy_matched_stance(com, vel, foot, 20e3, MASS, target - 2.0)
+    assert ext_low < 0.0
+
+
+def test_replanned_reference_follows_the_measured_state() -> None:
+    com, vel, foot = _touchdown()
+    ref = SlipStanceReference.at_touchdown(com, vel, foot, 20e3, MASS, _energy(com, vel), offset=np.array([0, 0, 0.06]))
+    p0, _, _ = ref.at(0.0)
+    np.testing.assert_allclose(p0, com, atol=1e-12)  # the offset is removed and put back
+    p, v, _ = ref.at(0.03)
+    measured = p + np.array([0.01, 0.0, -0.01])
+    ref.update(0.03, measured, v)
+    np.testing.assert_allclose(ref.at(0.03)[0], measured, atol=1e-9)
+
+
+def test_sampled_stance_continues_ballistically_after_liftoff() -> None:
+    t = np.array([0.0, 0.1])
+    pos = np.array([[0.0, 0.0, 0.9], [0.5, 0.0, 0.95]])
+    vel = np.array([[5.0, 0.0, 0.0], [5.0, 0.0, 1.0]])
+    st = SampledStance(t, pos, vel, np.zeros((2, 3)), np.zeros(3))
+    p, v, a = st.at(0.2)
+    np.testing.assert_allclose(p, [1.0, 0.0, 0.95 + 0.1 - 0.5 * G * 0.01])
+    np.testing.assert_allclose(v, [5.0, 0.0, 1.0 - G * 0.1])
+    np.testing.assert_allclose(st.at(0.05)[0], [0.25, 0.0, 0.925])
+
+
+def test_placement_at_the_gait_tof_reproduces_the_gait_touchdown(gait) -> None:
+    g, spec = gait
+    fp = FootPlacement(spec, lane_gain=0.0)
+    pl = fp.plan("right", 0.0, np.array(g.tof_position), np.array(g.tof_velocity))
+    np.testing.assert_allclose(pl.tof_error, 0.0, atol=1e-9)
+    np.testing.assert_allclose(pl.foot, g.foot_position, atol=1e-6)
+    assert abs(pl.touchdown_time - time_to_height(np.array(g.tof_position), np.array(g.tof_velocity), g.touchdown_height)) < 1e-9
+    assert abs(pl.com[2] - g.touchdown_height) < 1e-6
+
+
+def test_placement_corrects_with_the_dead_beat_gain_and_mirrors_it(gait) -> None:
+    _, spec = gait
+    fp = FootPlacement(spec, lane_gain=0.0)
+    err = np.array([0.02, 0.1, 0.03])
+    th, ph = fp.angles("right", err)
+    d = spec.gain @ err
+    assert th == pytest.approx(spec.theta + d[0]) and ph == pytest.approx(spec.phi + d[1])
+    th_l, ph_l = fp.angles("left", err * np.array([1, 1, -1]))
+    assert th_l == pytest.approx(th) and ph_l == pytest.approx(-ph)
+    # corrections are bounded
+    th_big, _ = fp.angles("right", np.array([5.0, 0.0, 0.0]))
+    assert abs(th_big - spec.theta) == pytest.approx(fp.max_correction)
+
+
+def test_speed_term_places_the_foot_closer_when_slow(gait) -> None:
+    _, spec = gait
+    fp = FootPlacement(spec, lane_gain=0.0, speed_gain=0.2)
+    th_slow, _ = fp.angles("right", np.array([0.0, -0.5, 0.0]))
+    th_nom, _ = fp.angles("right", np.zeros(3))
+    assert th_slow < th_nom
+
+
+def test_com_offset_shifts_the_template_not_the_foot(gait) -> None:
+    g, spec = gait
+    from dataclasses import replace
+
+    off = replace(spec, com_offset=0.06)
+    tof = np.array(g.tof_position) + np.array([0, 0, 0.06])
+    pl = FootPlacement(off, lane_gain=0.0).plan("right", 0.0, tof, np.array(g.tof_velocity))
+    np.testing.assert_allclose(pl.foot, g.foot_position, atol=1e-6)
+    assert pl.com[2] == pytest.approx(g.touchdown_height + 0.06, abs=1e-6)
+
+
+def test_swing_trajectory_ends_and_retargets_continuously() -> None:
+    sw = SwingTrajectory(
+        np.array([-0.4, -0.1]), np.array([-6.0, 0.0]), 0.0, 0.0, np.array([0.4, -0.1]), np.array([-3.0, 0.0]),
+        0.7, 0.0, apex_z=0.35, descent_speed=0.6,
+    )
+    com, vcom = np.array([0.0, 0.0, 1.0]), np.array([6.0, 0.0, 0.0])
+    start = sw.at(0.0, com, vcom)
+    np.testing.assert_allclose(start.position, [-0.4, -0.1, 0.0], atol=1e-12)
+    np.testing.assert_allclose(start.velocity[:2], [0.0, 0.0], atol=1e-12)  # foot at rest on the ground
+    end = sw.at(0.7, com, vcom)
+    np.testing.assert_allclose(end.position, [0.4, -0.1, 0.0], atol=1e-9)
+    assert end.velocity[2] == pytest.approx(-0.6)
+    mid = sw.at(0.35, com, vcom)
+    assert mid.position[2] > 0.2  # lifted
+    late = sw.at(1.0, com, vcom)
+    assert late.position[2] == pytest.approx(-sw.end_depth)  # keeps pressing down when late
+    before = sw.at(0.3, com, vcom)
+    sw.retarget(0.3, np.array([0.5, -0.05]), 0.75)
+    after = sw.at(0.3, com, vcom)
+    np.testing.assert_allclose(after.position, before.position, atol=1e-9)
+    np.testing.assert_allclose(after.velocity, before.velocity, atol=1e-9)
+    np.testing.assert_allclose(sw.at(0.75, com, vcom).position[:2], [0.5, -0.05], atol=1e-9)
+
+
+def test_state_machine_switches_on_contact_and_reference_end(gait) -> None:
+    g, spec = gait
+    sm = RunningStateMachine(spec, SlipRunPlanner(spec, energy_matching=False))
+    com, vel = np.array(g.tof_position), np.array(g.tof_velocity)
+    feet = {"right": com + np.array([0.3, -0.09, -0.85]), "left": com + np.array([-0.6, 0.09, -0.5])}
+    sm.start(0.0, com, vel, feet)
+    ref = sm.reference(0.0, com, vel, feet, {"right": False, "left": False})
+    assert sm.phase == "flight" and ref.stance == frozenset() and set(ref.foot_targets) == {"right", "left"}
+    # a contact of the wrong foot, or before min_flight, is not a touchdown
+    sm.reference(0.01, com, vel, feet, {"right": True, "left": False})
+    assert sm.phase == "flight"
+    sm.reference(0.1, com, vel, feet, {"right": False, "left": True})
+    assert sm.phase == "flight"
+    td_com = np.array(g.touchdown_position)
+    td_vel = np.array(g.touchdown_velocity)
+    feet["right"] = np.array(g.foot_position)
+    ref = sm.reference(0.15, td_com, td_vel, feet, {"right": True, "left": False})
+    assert sm.phase == "stance" and ref.stance == frozenset({"right"}) and set(ref.foot_targets) == {"left"}
+    np.testing.assert_allclose(ref.com, td_com, atol=1e-9)
+    duration = sm.stance_ref.duration
+    assert duration == pytest.approx(g.stance_time, abs=2e-3)  # plain SLIP from the gait touchdown
+    sm.reference(0.15 + duration + 1e-3, td_com, td_vel, feet, {"right": True, "left": False})
+    assert sm.phase == "flight" and sm.next_leg == "left"
+    assert len(sm.steps) == 1 and sm.steps[0].leg == "right" and sm.steps[0].label == "run"
+    assert sm.steps[0].touchdown_time == pytest.approx(0.15)
+
+
+def _fake_plan() -> SimpleNamespace:
+    """A two-stance plan: thrust (right) on [0.2, 0.35], landing (left) on [0.8, 0.95]."""
+    t = np.linspace(0.0, 1.0, 1001)
+    pos = np.c_[6.0 * t, np.zeros_like(t), 0.9 + 0.05 * np.sin(6 * t)]
+    vel = np.gradient(pos, t, axis=0)
+    seg = SimpleNamespace
+    segments = (
+        seg(kind="flight", step="thrust", t_start=0.0, t_end=0.2, contact=-1),
+        seg(kind="stance", step="thrust", t_start=0.2, t_end=0.35, contact=0),
+        seg(kind="flight", step="landing", t_start=0.35, t_end=0.8, contact=-1),
+        seg(kind="stance", step="landing", t_start=0.8, t_end=0.95, contact=1),
+    )
+    contacts = (
+        SimpleNamespace(foot="right", position=(1.5, -0.02, 0.0)),
+        SimpleNamespace(foot="left", position=(5.1, 0.01, 0.0)),
+    )
+    return SimpleNamespace(t=t, com_position=pos, com_velocity=vel, com_acceleration=np.zeros_like(pos),
+                           segments=segments, contacts=contacts)
+
+
+def test_jump_planner_sequence_and_plan_steps(gait) -> None:
+    _, spec = gait
+    plan = _fake_plan()
+    jp = JumpPlanner.from_plan(plan, SlipRunPlanner(spec), steps_before=4)
+    assert [jp.next_label(i) for i in range(8)] == ["run"] * 4 + ["thrust", "landing", "run", "run"]
+    assert jp.thrust.leg == "right" and jp.landing.leg == "left"
+    assert jp.thrust.t[0] == 0.0 and jp.thrust.t[-1] == pytest.approx(0.15)
+    with pytest.raises(ConfigError):
+        JumpPlanner.from_plan(plan, SlipRunPlanner(spec), steps_before=3)
+    with pytest.raises(ConfigError):
+        PlanStep.from_plan(plan, "somersault")
+
+
+def test_plan_step_reference_starts_at_the_robot_and_ends_on_the_plan() -> None:
+    step = PlanStep.from_plan(_fake_plan(), "thrust")
+    foot = np.array([10.0, 0.1, 0.0])
+    com = foot + step.com_rel[0] + np.array([0.02, 0.0, 0.07])  # robot 1 cm off the plan + offset
+    ref = step.reference(foot, com, np.array([0.0, 0.0, 0.06]))
+    np.testing.assert_allclose(ref.at(0.0)[0], com, atol=1e-12)
+    np.testing.assert_allclose(ref.at(ref.duration)[0], foot + step.com_rel[-1] + [0, 0, 0.06], atol=1e-12)
+
+
+def test_jump_planner_places_the_thrust_foot_like_the_plan(gait) -> None:
+    _, spec = gait
+    jp = JumpPlanner.from_plan(_fake_plan(), SlipRunPlanner(spec), steps_before=2)
+    step = jp.thrust
+    com = np.array([3.0, 0.0, step.touchdown_height + 0.1])
+    vel = np.array([6.0, 0.0, 0.0])
+    pl = jp.placement("thrust", "right", 1.0, com, vel)
+    dt = math.sqrt(2 * 0.1 / G)
+    assert pl.touchdown_time == pytest.approx(1.0 + dt)
+    np.testing.assert_allclose(pl.foot[:2], (com + vel * dt)[:2] + step.foot_rel[:2], atol=1e-9)
+    assert jp.placement("run", "right", 1.0, com, vel) is None
