@@ -108,7 +108,7 @@ def test_bad_input_exits_2_before_any_case_runs(tmp_path: Path) -> None:
 
 
 def test_resume_after_kill_9_runs_each_case_exactly_once(tmp_path: Path) -> None:
-    values = {"thrust.max_vertical_grf": [3600.0, 3800.0, 4000.0, 4200.0, 4400.0]}
+    values = {"thrust.max_vertical_grf": [3300.0 + 200.0 * i for i in range(8)]}
     sweep = write_sweep(tmp_path / "s.yaml", values)
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "ljump.cli", "sweep", str(sweep), "--out", str(out),
@@ -124,7 +124,7 @@ def test_resume_after_kill_9_runs_each_case_exactly_once(tmp_path: Path) -> None
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     before = {p.name: p.read_bytes() for p in case_files(out)}
-    assert 2 <= len(before) < 5, "the sweep was not killed midway"
+    assert 2 <= len(before) < 8, "the sweep was not killed midway"
     # its worker dies with it (PR_SET_PDEATHSIG): no orphan keeps computing or writing
     deadline = time.monotonic() + 5
     while any(Path(f"/proc/{pid}").exists() and not zombie(pid) for pid in workers):
@@ -136,20 +136,20 @@ def test_resume_after_kill_9_runs_each_case_exactly_once(tmp_path: Path) -> None
     assert done.returncode == 0, done.stderr
     assert f"({len(before)} already done)" in done.stdout
     files = case_files(out)
-    assert len(files) == 5
+    assert len(files) == 8
     for p in files:  # the cases done before the kill were not recomputed
         if p.name in before:
             assert p.read_bytes() == before[p.name]
     rows = csv_rows(out)
-    assert [int(r["index"]) for r in rows] == [0, 1, 2, 3, 4]
-    assert len({r["id"] for r in rows}) == 5
+    assert [int(r["index"]) for r in rows] == list(range(8))
+    assert len({r["id"] for r in rows}) == 8
     assert [float(r["thrust.max_vertical_grf"]) for r in rows] == values[
         "thrust.max_vertical_grf"]
     assert all(r["status"] == "ok" for r in rows)
     spans = [float(r["span_thrust_estimate"]) for r in rows]
     assert spans == sorted(spans)  # a larger force limit jumps further
     records = [json.loads(p.read_text()) for p in files]
-    assert sorted(r["index"] for r in records) == [0, 1, 2, 3, 4]
+    assert sorted(r["index"] for r in records) == list(range(8))
 
 
 def test_dask_local_cluster_gives_the_local_results(tmp_path: Path) -> None:
