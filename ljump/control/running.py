@@ -667,6 +667,9 @@ class SwingTrajectory:
         """Relative (x, y) position, velocity, acceleration at ``t``."""
         t0 = float(self.t_anchor)  # type: ignore[arg-type]
         if t >= self.t_end:
+            # Late touchdown: hold the planned foot - CoM offset while the velocity target keeps
+            # asking for the retraction, a damping that swings the foot back as it comes down.
+            # (Moving the target on with that velocity made runs fall sooner, 4/4 at ~1.1 s.)
             return self.end_rel.copy(), self.end_rel_velocity.copy(), np.zeros(2)
         dur = max(self.t_end - t0, 1e-3)
         s = float(np.clip((t - t0) / dur, 0.0, 1.0))
