@@ -59,7 +59,8 @@ def _report() -> BenchReport:
             Row("baseline_ratio", "baseline / ljump", Stats(12.0, 12.0, 12.0, 1, "x")),
             Row("controller_tick_median", "tick", Stats(0.7, 0.5, 3.0, 100, "ms")),
             skipped("optimize_process", "process", "--quick"),
-            Row("codegen", "code generation", None, {"nan": math.nan}, "none"))
+            Row("codegen_compile.collocation", "code generation", None, {"nan": math.nan},
+                "all from cache"))
     return BenchReport(rows, BenchSettings.quick_settings(), {"cores": 2, "loadavg": [1.0]},
                        12.0)
 
@@ -82,7 +83,7 @@ def test_bench_json_is_strict_json_with_every_row(tmp_path: Path) -> None:
     data = json.loads(path.read_text())  # NaN would have made write_json fail
     keys = [r["key"] for r in data["rows"]]
     assert keys == ["thrust_cold.collocation", "baseline_ratio", "controller_tick_median",
-                    "optimize_process", "codegen"]
+                    "optimize_process", "codegen_compile.collocation"]
     cold = data["rows"][0]
     assert cold["median"] == 0.2 and cold["n"] == 5 and cold["goal_met"] is False
     assert cold["goal"] == {"bound": 0.15, "sense": "max", "unit": "s"}
@@ -156,8 +157,8 @@ def test_bench_quick_command_writes_all_rows(tmp_path: Path) -> None:
     assert main(["bench", "--quick", "--out", str(tmp_path)]) == 0
     data = json.loads((tmp_path / "bench.json").read_text())
     rows = {r["key"]: r for r in data["rows"]}
-    required = ["import", "codegen", "gait", "thrust_build.collocation",
-                "thrust_solver_build.collocation", "thrust_cold.collocation",
+    required = ["import", "codegen_compile.collocation", "thrust_cold_codegen.collocation",
+                "gait", "thrust_build.collocation", "thrust_solver_build.collocation", "thrust_cold.collocation",
                 "landing_cold.collocation", "full_optimize.collocation",
                 "full_optimize_solving.collocation", "thrust_warm", "baseline",
                 "baseline_ratio", "optimize_process", "sweep.1", "sweep.2",

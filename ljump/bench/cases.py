@@ -222,12 +222,65 @@ def import_cost(repeats: int) -> list[Row]:
     return [Row("import", "import ljump + casadi (fresh process)", Stats.of(times))]
 
 
-def codegen_status() -> list[Row]:
-    """Code generation / JIT: what is used and whether it is cached."""
-    info = {"used": False, "cached": False, "compile_time": 0.0,
-            "summary": "none: CasADi evaluates the SX per-point/interval Functions in its "
-                       "virtual machine"}
-    return [Row("codegen", "code generation / JIT", None, info, note=info["summary"])]
+def codegen(config: Any, gait: Any, method: str, repeats: int, cold_cache: bool) -> list[Row]:
+    """Compiled per-call derivative Functions (:mod:`ljump.bench.codegen`) vs CasADi's VM.
+
+    Builds the thrust problem twice: without the hook (VM), and with
+    ``NlpProblem.derivative_hook = codegen.compiled``. ``cold_cache``: compile into an empty
+    temporary cache (the cost a clean checkout pays once per model/mesh/speed); otherwise the
+    persistent cache is used. Reports compile time, cached load time and both solve times.
+    """
+    from ljump.bench import codegen as cg
+    from ljump.jump.pipeline import build_thrust, make_transcription
+
+    tr = make_transcription(config.transcription, method)
+    vm_problem = build_thrust(gait, config, tr)
+    vm_problem.solve()
+    vm = repeat(vm_problem.solve, repeats)
+    saved = os.environ.get("LJUMP_CACHE")
+    with tempfile.TemporaryDirectory() as tmp:
+        if cold_cache:
+            os.environ["LJUMP_CACHE"] = tmp
+        try:
+            before = cg.STATS.as_dict()
+            problem = build_thrust(gait, config, tr)
+            problem.nlp.derivative_hook = cg.compiled
+            first, first_wall = timed(problem.solve)
+            mid = cg.STATS.as_dict()
+            again = build_thrust(gait, config, tr)  # same Functions: all from the cache now
+            again.nlp.derivative_hook = cg.compiled
+            again.solve()
+            after = cg.STATS.as_dict()
+            fast = repeat(problem.solve, repeats)
+        finally:
+            if saved is None:
+                os.environ.pop("LJUMP_CACHE", None)
+            else:
+                os.environ["LJUMP_CACHE"] = saved
+    compiled_n = mid["compiled"] - before["compiled"]
+    compile_time = mid["compile_time"] - before["compile_time"]
+    failures = mid["failures"][len(before["failures"]):]
+    speedup = vm.stats.median / fast.stats.median
+    same = abs(fast.last.objective - vm.last.objective) <= 1e-9 * abs(vm.last.objective)
+    detail = {"compiled": compiled_n, "compile_time": compile_time,
+              "cached_loads": after["cached"] - mid["cached"],
+              "cached_load_time": after["load_time"] - mid["load_time"],
+              "first_solve_wall": first_wall, "failures": failures,
+              "cache": "cold (temporary)" if cold_cache else str(cg.cache_dir()),
+              "vm_solve": vm.stats.__dict__, "speedup": speedup, "same_optimum": same,
+              "used_by_default": False}
+    return [
+        Row(f"codegen_compile.{method}", f"code generation: compile local derivatives "
+            f"[{method}]", Stats.of([compile_time]) if compiled_n else None, detail,
+            note=(f"{compiled_n} Functions, gcc {' '.join(cg.CFLAGS[:1])}; cached load "
+                  f"{1e3 * detail['cached_load_time']:.1f} ms; opt-in (not default)"
+                  if compiled_n else "all from cache" if not failures else
+                  f"failed: {failures[0]}")),
+        Row(f"thrust_cold_codegen.{method}", f"thrust NLP cold solve, compiled derivatives "
+            f"[{method}]", fast.stats, {"iterations": [int(s.iterations) for s in fast.values],
+                                        "same_optimum": same},
+            note=f"{speedup:.2f}x vs VM ({vm.stats.median * 1e3:.0f} ms)", cpu=fast.cpu),
+    ]
 
 
 def gait_solve(config: Any, speed: float, repeats: int) -> tuple[list[Row], Any]:

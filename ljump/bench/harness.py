@@ -105,7 +105,6 @@ def run_bench(config: Any, settings: BenchSettings,
         return out
 
     attempt("import", "import cost", lambda: cases.import_cost(1 if s.quick else 3))
-    attempt("codegen", "code generation", cases.codegen_status)
     holder: dict[str, Any] = {}
 
     def gait_rows() -> list[Row]:
@@ -131,6 +130,9 @@ def run_bench(config: Any, settings: BenchSettings,
             return out
 
         attempt(f"full_optimize.{method}", f"full optimize [{method}]", full)
+
+    attempt(f"codegen_compile.{default}", "code generation", lambda: cases.codegen(
+        config, gait, default, s.repeats, cold_cache=not s.quick))
 
     if f"thrust.{default}" in holder:
         attempt("thrust_warm", "warm re-solve", lambda: cases.warm_resolve(
