@@ -181,3 +181,45 @@ def test_bench_rejects_bad_repeats(capsys: pytest.CaptureFixture[str]) -> None:
 
     assert main(["bench", "--repeats", "0"]) == 2
     assert "--repeats=0" in capsys.readouterr().err
+
+
+def test_codegen_compiles_once_then_loads_from_the_cache(tmp_path: Path,
+                                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    """A compiled Function gives the same numbers as CasADi's VM; the second request for the
+    same Function is a cache hit (no compiler run), a different Function compiles anew."""
+    import casadi as ca
+
+    from ljump.bench import codegen
+
+    if codegen.compiler() is None:
+        pytest.skip("no C compiler")
+    monkeypatch.setenv("LJUMP_CACHE", str(tmp_path))
+    x = ca.SX.sym("x", 3)
+    fn = ca.Function("tiny", [x], [ca.vertcat(ca.sin(x[0]) * x[1], x[2] ** 3), ca.jacobian(
+        ca.sin(x[0]) * x[1], x)])
+    before = codegen.STATS.as_dict()
+    ext = codegen.compiled(fn)
+    mid = codegen.STATS.as_dict()
+    assert mid["compiled"] == before["compiled"] + 1
+    assert ext.is_a("External") or ext.class_name() != fn.class_name()
+    value = np.array([0.3, -1.2, 2.0])
+    for a, b in zip(fn(value), ext(value)):
+        np.testing.assert_allclose(np.array(a), np.array(b), rtol=1e-14, atol=1e-15)
+    again = codegen.compiled(fn)
+    after = codegen.STATS.as_dict()
+    assert after["compiled"] == mid["compiled"] and after["cached"] == mid["cached"] + 1
+    np.testing.assert_allclose(np.array(again(value)[0]), np.array(fn(value)[0]), rtol=1e-14)
+    other = ca.Function("tiny", [x], [x * 2, x])
+    assert codegen.function_key(other, "gcc") != codegen.function_key(fn, "gcc")
+    assert len(list((tmp_path / "codegen").glob("tiny_*.so"))) == 1
+
+
+def test_codegen_without_compiler_returns_the_function(monkeypatch: pytest.MonkeyPatch) -> None:
+    import casadi as ca
+
+    from ljump.bench import codegen
+
+    monkeypatch.setattr(codegen, "compiler", lambda: None)
+    x = ca.SX.sym("x")
+    fn = ca.Function("f", [x], [x * x])
+    assert codegen.compiled(fn) is fn
