@@ -909,8 +909,12 @@ class JumpPlanner:
             raise ConfigError(f"steps_before={self.steps_before!r} is not allowed: expected an even number >= 0")
 
     @classmethod
-    def from_plan(cls, plan: object, run: SlipRunPlanner, steps_before: int = 6) -> JumpPlanner:
-        return cls(run, PlanStep.from_plan(plan, "thrust"), PlanStep.from_plan(plan, "landing"), steps_before, run.gait.offset)
+    def from_plan(
+        cls, plan: object, run: SlipRunPlanner, steps_before: int = 6, offset: float | None = None
+    ) -> JumpPlanner:
+        """Planner of ``plan``'s thrust and landing; ``offset`` [m] defaults to the gait's."""
+        off = run.gait.offset if offset is None else np.array([0.0, 0.0, float(offset)])
+        return cls(run, PlanStep.from_plan(plan, "thrust"), PlanStep.from_plan(plan, "landing"), steps_before, off)
 
     def next_label(self, index: int) -> str:
         if index == self.steps_before:

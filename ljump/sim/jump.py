@@ -613,17 +613,21 @@ HUMANOID_JUMP_OVERRIDES: tuple[str, ...] = (
 STEPS_BEFORE = 6  # running stances before the thrust
 STEPS_AFTER = 6  # running stances after the landing
 GAP_MARGIN = 0.3  # [m] pit edge to the planned thrust / landing foot centre
+#: [m] robot CoM above the template point in thrust and landing. At the template's liftoff
+#: (|p_c - p_f| = 1.0 m) a robot CoM 6 cm above the template point puts the hip beyond the
+#: leg's reach and the foot leaves early; 6 cm *below* lets the leg push to the end of the
+#: plan's stance (measured spans ~2.2-2.6 m vs 1.7-1.9 m at +6 cm, template 2.66 m).
+PLAN_OFFSET = -0.06
 
 
 @dataclass(frozen=True, eq=False)
 class JumpSetup:
-    """What a run-jump-run needs: the plan, the running gait, template span, the pit."""
+    """What a run-jump-run needs: the optimized jump, its plan, the running gait, the span."""
 
     result: Any  # ljump.jump.pipeline.JumpResult
     plan: Any  # ljump.jump.plan.JumpPlan
     gait: GaitSpec
     template_span: float
-    thrust_foot_x: float  # predicted thrust foot x in the simulation's world [m]
 
 
 def jump_plan(speed: float, config: Any = None, plan_path: str | Path | None = None) -> JumpSetup:
@@ -653,13 +657,7 @@ def jump_plan(speed: float, config: Any = None, plan_path: str | Path | None = N
     result = optimize_jump(speed, cfg)
     plan = build_plan(result, steps_before=2, steps_after=0)
     gait = running_gait(speed, cfg, leg_stiffness=None)
-    # The robot is released at x = 0 at a TOF; the thrust comes after STEPS_BEFORE steps of the
-    # running gait, i.e. STEPS_BEFORE / 2 periods of two steps.
-    thrust = PlanStep.from_plan(plan, "thrust")
-    period = 2.0 * gait.step_length
-    tof_x = float(plan.com_position[np.searchsorted(plan.t, plan.meta["t_thrust_tof"]), 0])
-    thrust_foot_x = STEPS_BEFORE / 2 * period + (float(thrust.plan_foot[0]) - tof_x)
-    return JumpSetup(result, plan, gait, float(result.span["total"]), thrust_foot_x)
+    return JumpSetup(result, plan, gait, float(result.span["total"]))
 
 
 def jump_span(steps: tuple[StepRecord, ...]) -> float | None:
@@ -669,6 +667,30 @@ def jump_span(steps: tuple[StepRecord, ...]) -> float | None:
     if not thrust or not landing:
         return None
     return float(landing[0].foot[0] - thrust[0].foot[0])
+
+
+def approach_board(setup: JumpSetup, steps_before: int = STEPS_BEFORE, plan_offset: float | None = None) -> float:
+    """Where the thrust foot lands after ``steps_before`` running steps [m]: the take-off board.
+
+    Measured by a calibration run of the same approach on a flat runway, stopped at the thrust
+    touchdown, as a long jumper measures the run-up. The robot's running is flatter than the
+    template's (lower flights, shorter steps at the same speed), so the template's step length
+    would put the board metres off. Runs diverge slowly (chaotic dynamics, a QP warm start that
+    is not bit-reproducible): the thrust foot of a repeated approach lands within ~0.15 m.
+    """
+    from ljump.control.robot import load_pinocchio
+
+    mj_model, mj_data = load_runway(None)
+    pin_model, _ = load_pinocchio()
+    planner = JumpPlanner.from_plan(setup.plan, SlipRunPlanner(setup.gait), steps_before, plan_offset)
+    result = run_simulation(
+        setup.gait, duration=(steps_before + 3) * setup.gait.step_time + 1.0, planner=planner,
+        models=(mj_model, mj_data, pin_model), stop_after_steps=steps_before + 1,
+    )
+    thrust = [s for s in result.steps if s.label == "thrust"]
+    if not thrust:
+        raise SimulationError(f"calibration approach did not reach the thrust (fell: {result.sim.fell})")
+    return float(thrust[0].foot[0])
 
 
 def simulate_jump(
@@ -684,22 +706,31 @@ def simulate_jump(
     steps_before: int = STEPS_BEFORE,
     steps_after: int = STEPS_AFTER,
     setup: JumpSetup | None = None,
+    plan_offset: float | None = None,
 ) -> tuple[RunResult, dict[str, Any]]:
+    if plan_offset is None:
+        plan_offset = PLAN_OFFSET
     """Run, thrust, flight, landing, run on (the humanoid in MuJoCo), optionally over a pit.
 
     The pit's near edge is :data:`GAP_MARGIN` after the predicted thrust foot centre; ``gap``
     defaults to none (flat runway). The run stops ``steps_after`` stances after the landing.
-    Returns the result and its sim.json document (with ``measured_span``, ``template_span``,
-    ``gap``, ``cleared_gap``).
+    ``plan_offset``: robot CoM above the template point in thrust and landing [m] (default:
+    :data:`PLAN_OFFSET`). The pit starts :data:`GAP_MARGIN` after the board measured by
+    :func:`approach_board`. Returns the result and its sim.json document (with ``measured_span``,
+    ``template_span``, ``gap``, ``cleared_gap``).
     """
     from ljump.control.robot import load_pinocchio
 
     js = setup or jump_plan(speed, config, plan_path)
     gait = js.gait
-    scene_gap = Gap(js.thrust_foot_x + GAP_MARGIN, gap) if gap is not None else None
+    scene_gap = None
+    board_x = None
+    if gap is not None:
+        board_x = approach_board(js, steps_before, plan_offset)
+        scene_gap = Gap(board_x + GAP_MARGIN, gap)
     mj_model, mj_data = load_runway(scene_gap)
     pin_model, _ = load_pinocchio()
-    planner = JumpPlanner.from_plan(js.plan, SlipRunPlanner(gait), steps_before)
+    planner = JumpPlanner.from_plan(js.plan, SlipRunPlanner(gait), steps_before, plan_offset)
     total_steps = steps_before + 2 + steps_after
     if duration is None:
         duration = (total_steps + 2) * gait.step_time + 1.0
@@ -742,7 +773,7 @@ def simulate_jump(
         sp = step_speeds(result.steps)[after_idx[0] + 1 :]
         doc["final_speed"] = float(np.mean(sp)) if sp else None
     doc["plan"] = {
-        "thrust_foot_x": js.thrust_foot_x,
+        "board_x": board_x,
         "template_span": js.template_span,
         "span": dict(js.result.span),
     }
