@@ -114,7 +114,8 @@ def step_solves(config: Any, gait: Any, method: str, repeats: int) -> StepTiming
     thrust_problem, t_build = timed(lambda: build_thrust(gait, config, tr))
     rows, thrust = _solve_rows("thrust", method, thrust_problem, t_build, repeats)
     check_solution(thrust)
-    sim = resimulate(thrust, thrust_problem.spec, config)
+    sim, resim_time = timed(lambda: resimulate(thrust, thrust_problem.spec, config))
+    rows[-1].detail["resimulate_time"] = resim_time  # the adaptive check every optimum gets
     apex_p, apex_v = apex_after(sim, config.model.g)
     landing_problem, l_build = timed(lambda: build_landing(apex_p, apex_v, gait, config, tr))
     landing_rows, _ = _solve_rows("landing", method, landing_problem, l_build, repeats)
@@ -201,10 +202,18 @@ def baseline(config: Any, gait: Any, reference_span: float, ljump_cold: Row | No
     ratio_acc = to_acc.median / cold.median if to_acc.n else math.nan
     cpu_ratio = (sample.cpu.median / ljump_cold.cpu.median
                  if ljump_cold is not None and ljump_cold.cpu is not None else math.nan)
+    # ljump's optimum is only checked once re-simulated; the baseline's points already are
+    resim = float(ljump_cold.detail.get("resimulate_time", math.nan)) if ljump_cold else math.nan
+    ratio_resim = sample.stats.median / (cold.median + resim)
     rows.append(Row("baseline_ratio", "baseline / ljump thrust cold (wall medians)",
                     Stats(ratio, ratio, ratio, 1, "x"),
-                    {"to_accuracy_ratio": ratio_acc, "cpu_ratio": cpu_ratio},
-                    note=f"to equal accuracy {ratio_acc:.1f}x; CPU {cpu_ratio:.1f}x"))
+                    {"cpu_ratio": cpu_ratio, "with_resimulation_ratio": ratio_resim,
+                     "to_accuracy_ratio": ratio_acc,
+                     "to_accuracy": "baseline's first iterate within 0.1% of the reference "
+                                    "span with every constraint within 5e-3 (kN, m, m/s)"},
+                    note=(f"CPU {cpu_ratio:.1f}x; incl. ljump's re-simulation "
+                          f"{ratio_resim:.1f}x; baseline stopped at 0.1% span "
+                          f"{ratio_acc:.1f}x")))
     return rows
 
 
