@@ -74,7 +74,10 @@ WARM_START_IPOPT_OPTIONS: dict[str, Any] = {
     "warm_start_slack_bound_frac": 1e-9,
     "warm_start_mult_bound_push": 1e-9,
     # Starting near the solution, a large barrier parameter would pull the iterate away again.
-    "mu_init": 1e-5,
+    # 1e-9 (about the final barrier for tol 1e-8) makes a warm start a few Newton steps: thrust
+    # re-solves 6.0 -> 6.1 m/s in 3 iterations instead of 10, bound changes in 3-6 instead of
+    # 5-27 (same optima, both transcriptions).
+    "mu_init": 1e-9,
 }
 """IPOPT options added when ``solve(warm_start=...)`` is used (user options still win)."""
 
