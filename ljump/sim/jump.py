@@ -602,14 +602,14 @@ def run_command(args: Any, config: Any) -> int:
     return 0
 
 
-#: Config overrides of the jump plan the humanoid can execute (see :func:`jump_plan`).
-HUMANOID_JUMP_OVERRIDES: tuple[str, ...] = (
-    f"gait.k_s={HUMANOID_LEG_STIFFNESS:g}",
-    "thrust.min_com_height=0.85",
-    "landing.min_com_height=0.85",
-    "landing.max_liftoff_leg_length=1.0",
-    "landing.return_mode=least_squares",
-)
+#: Config values of the jump plan the humanoid can execute (see :func:`jump_plan`).
+HUMANOID_JUMP_SETTINGS: dict[str, Any] = {
+    "gait.k_s": HUMANOID_LEG_STIFFNESS,
+    "thrust.min_com_height": 0.85,
+    "landing.min_com_height": 0.85,
+    "landing.max_liftoff_leg_length": 1.0,
+    "landing.return_mode": "least_squares",
+}
 STEPS_BEFORE = 6  # running stances before the thrust
 STEPS_AFTER = 6  # running stances after the landing
 GAP_MARGIN = 0.3  # [m] pit edge to the planned thrust / landing foot centre
@@ -634,14 +634,15 @@ def jump_plan(speed: float, config: Any = None, plan_path: str | Path | None = N
     """The thrust/landing plan and the running gait of a run-jump-run at ``speed``.
 
     With ``plan_path`` (a ``result.json`` of ``ljump optimize``) the plan is re-optimized from
-    that file's speed and config (deterministic, a few seconds). Otherwise the default config
-    with :data:`HUMANOID_JUMP_OVERRIDES`: the paper's thrust (CoM down to 0.72 m, 4 kN through a
+    that file's speed and config (deterministic, a few seconds). Otherwise ``config`` (default:
+    the default config) with :data:`HUMANOID_JUMP_SETTINGS` on top: the paper's thrust (CoM down to 0.72 m, 4 kN through a
     deeply bent leg) needs ~1000 N m at the humanoid's 700 N m knees, so the humanoid's plan keeps
     the CoM above 0.85 m, runs on the 40 kN/m template and lands with a reachable leg (no exact
     return to the gait; the running feedback recovers).
     """
     import json
 
+    from ljump.api import update_config
     from ljump.config import config_from_dict, load_config
     from ljump.jump.pipeline import optimize_jump
     from ljump.jump.plan import build_plan
@@ -653,7 +654,7 @@ def jump_plan(speed: float, config: Any = None, plan_path: str | Path | None = N
         cfg = config_from_dict(doc["config"])
         speed = float(doc["speed"])
     else:
-        cfg = load_config(overrides=HUMANOID_JUMP_OVERRIDES) if config is None else config
+        cfg = update_config(load_config() if config is None else config, HUMANOID_JUMP_SETTINGS)
     result = optimize_jump(speed, cfg)
     plan = build_plan(result, steps_before=2, steps_after=0)
     gait = running_gait(speed, cfg, leg_stiffness=None)
