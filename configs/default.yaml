@@ -104,6 +104,7 @@ solver:                     # IPOPT
   linear_solver: mumps
   mu_strategy: monotone      # adaptive | monotone (monotone + small mu_init: ~15 instead of ~27 iterations)
   mu_init: 1.0e-4           # initial barrier parameter (the guess is a near-feasible forward simulation)
+  codegen: false            # compile per-call derivatives (cached on disk): ~1.5x faster solves after a ~5 s compile
 
 conventions:                # recorded in result.json
   m2_touchdown_velocity: com   # com: m2 moves with the CoM at touchdown | leg

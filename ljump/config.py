@@ -191,6 +191,10 @@ class SolverConfig:
                             doc="initial barrier parameter; the guess is a forward simulation "
                                 "close to feasible, so a small monotone barrier converges in "
                                 "~15 iterations instead of ~27 (adaptive, mu_init 0.1)")
+    codegen: bool = _param(False, doc="compile the per-call derivative Functions with the C "
+                                      "compiler, cached on disk (ljump.bench.codegen): ~1.5x "
+                                      "faster solves after a one-time ~5 s compile per model, "
+                                      "mesh and start state (collocation; RK4 shooting ~5 min)")
 
 
 @dataclass(frozen=True)

@@ -223,3 +223,28 @@ def test_codegen_without_compiler_returns_the_function(monkeypatch: pytest.Monke
     x = ca.SX.sym("x")
     fn = ca.Function("f", [x], [x * x])
     assert codegen.compiled(fn) is fn
+
+
+@pytest.mark.slow
+def test_solver_codegen_switch_gives_the_same_optimum(tmp_path: Path,
+                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    """``solver.codegen=true`` compiles the per-call derivatives (into a fresh cache here) and
+    reaches the same thrust and landing optima as CasADi's virtual machine."""
+    from ljump.bench import codegen
+    from ljump.config import load_config
+    from ljump.gait.running import solve_gait
+    from ljump.jump.pipeline import optimize_jump
+
+    if codegen.compiler() is None:
+        pytest.skip("no C compiler")
+    monkeypatch.setenv("LJUMP_CACHE", str(tmp_path))
+    plain = load_config(None, [])
+    gait = solve_gait(6.0, plain.gait, plain.model)
+    before = codegen.STATS.compiled
+    fast = optimize_jump(6.0, load_config(None, ["solver.codegen=true"]), gait=gait)
+    assert codegen.STATS.compiled > before
+    assert fast.thrust.nlp.stats["structured"] == ("jacobian", "hessian")
+    ref = optimize_jump(6.0, plain, gait=gait)
+    assert fast.thrust.objective == pytest.approx(ref.thrust.objective, rel=1e-9)
+    assert fast.landing.objective == pytest.approx(ref.landing.objective, rel=1e-7, abs=1e-9)
+    assert fast.span["total"] == pytest.approx(ref.span["total"], rel=1e-9)

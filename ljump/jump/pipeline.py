@@ -55,6 +55,15 @@ def ipopt_options(solver: Any) -> dict[str, Any]:
             "mu_init": solver.mu_init}
 
 
+def use_codegen(problem: StepProblem, solver: Any) -> None:
+    """With ``solver.codegen``, compiled per-call derivative Functions (cached on disk) replace
+    CasADi's virtual machine in the structured Jacobian and Hessian."""
+    if getattr(solver, "codegen", False):
+        from ljump.bench.codegen import compiled
+
+        problem.nlp.derivative_hook = compiled
+
+
 def _mirror(step: StepParameters, leg: str) -> StepParameters:
     """Table IV is for a right thrust leg; a left leg mirrors phi."""
     return step if leg == "right" else replace(step, phi=-step.phi)
@@ -120,6 +129,7 @@ def build_thrust(gait: Any, config: Any, transcription: Any,
     """The thrust-step problem with its Table III terms (plus user ``hooks``)."""
     problem = StepProblem(thrust_spec(gait, config), config.model, transcription,
                           ipopt_options(config.solver))
+    use_codegen(problem, config.solver)
     add_thrust_terms(problem, config.thrust, float(gait.touchdown_span))
     add_builtin_terms(problem, config.thrust.terms)  # the YAML-switched thrust.terms
     for hook in hooks:
@@ -132,6 +142,7 @@ def build_landing(apex_position: np.ndarray, apex_velocity: np.ndarray, gait: An
     """The landing-step problem: back to the gait's TOF state."""
     problem = StepProblem(landing_spec(apex_position, apex_velocity, config), config.model,
                           transcription, ipopt_options(config.solver))
+    use_codegen(problem, config.solver)
     # the gait's step for the landing leg: the gait's phi is for its stance leg, mirrored here
     gait_step = StepParameters(gait.theta, -gait.phi, gait.l_td, gait.k_s, 0.0)
     add_landing_terms(problem, config.landing, config.thrust.grf_limit,
