@@ -50,7 +50,6 @@ class _Subparsers:
 
     def add_parser(self, name: str, **kwargs: object) -> argparse.ArgumentParser:
         parents = list(kwargs.pop("parents", []))  # type: ignore[arg-type]
-        kwargs.setdefault("formatter_class", argparse.ArgumentDefaultsHelpFormatter)
         return self._action.add_parser(name, parents=[self._common, *parents], **kwargs)
 
 
