@@ -503,7 +503,8 @@ class FootPlacement:
             alone regulates vy, not y, so y would otherwise random-walk).
         lane_gain: [1/s].
         ground_height: z of the running surface [m].
-        speed_target: forward speed to return to [m/s] (default the gait's).
+        speed_target: forward speed to return to [m/s] (default the gait's); the running state
+            machine lowers it after a jump and ramps it back (``RunnerSettings.recovery_rate``).
         speed_gain: extra touchdown angle per m/s of apex speed error [rad s/m] (Raibert-style:
             a slow runner places the foot closer under the body and brakes less). The SLIP's
             dead-beat gain alone hardly acts on speed (the template conserves energy); the
@@ -793,6 +794,19 @@ class SlipRunPlanner:
     max_energy_offset: float = 3.0
     energy_offset: float = 0.0
     replan_period: float = 0.01
+    speed_target: float | None = None
+
+    def set_speed_target(self, speed: float | None) -> None:
+        """Run at ``speed`` [m/s] instead of the gait's (``None``: the gait's): the energy target
+        changes by the kinetic energy difference."""
+        self.speed_target = None if speed is None else float(speed)
+
+    def target_energy(self) -> float:
+        """Energy per mass the stances aim at, before the integral offset [J/kg]."""
+        gs = self.gait
+        if self.speed_target is None:
+            return gs.energy
+        return gs.energy - 0.5 * (gs.speed**2 - self.speed_target**2)
 
     def next_label(self, index: int) -> str:
         return "run"
@@ -804,10 +818,11 @@ class SlipRunPlanner:
             return SampledStance(st.t, st.position + gs.offset, st.velocity, st.acceleration, st.foot)
         ground = float(foot[2])
         measured = 0.5 * float(vel @ vel) + gs.g * (float(com[2]) - gs.com_offset - ground)
+        nominal = self.target_energy()
         self.energy_offset = float(
-            np.clip(self.energy_offset + self.energy_gain * (gs.energy - measured), -self.max_energy_offset, self.max_energy_offset)
+            np.clip(self.energy_offset + self.energy_gain * (nominal - measured), -self.max_energy_offset, self.max_energy_offset)
         )
-        target = gs.energy + self.energy_offset + gs.g * ground
+        target = nominal + self.energy_offset + gs.g * ground
         return SlipStanceReference.at_touchdown(
             com, vel, foot, gs.k_s, gs.mass, target, g=gs.g, offset=gs.offset, replan_period=self.replan_period
         )
@@ -916,6 +931,9 @@ class JumpPlanner:
         off = run.gait.offset if offset is None else np.array([0.0, 0.0, float(offset)])
         return cls(run, PlanStep.from_plan(plan, "thrust"), PlanStep.from_plan(plan, "landing"), steps_before, off)
 
+    def set_speed_target(self, speed: float | None) -> None:
+        self.run.set_speed_target(speed)
+
     def next_label(self, index: int) -> str:
         if index == self.steps_before:
             return "thrust"
@@ -961,6 +979,12 @@ class RunnerSettings:
         elbow: elbow flexion while running [rad] (negative = flexed).
         max_arm: bound on the shoulder pitch swing [rad].
         liftoff_pitch: toe-down pitch of the swing foot just after liftoff [rad].
+        early_touchdown: a contact more than this long before the planned touchdown is a
+            stumble (toe drag), not a touchdown: the swing goes on [s].
+        recovery_rate: after a jump's landing the run aims at the landing's liftoff speed and
+            raises that aim by this much per step back to the gait's [m/s per step]: asking for
+            the full speed at once places the foot far under the body (bounded correction) and
+            the next steps stumble.
     """
 
     swing_height: float = 0.35
@@ -972,6 +996,8 @@ class RunnerSettings:
     elbow: float = -1.2
     max_arm: float = 0.7
     liftoff_pitch: float = 0.5
+    recovery_rate: float = 0.15
+    early_touchdown: float = 0.04
 
 
 @dataclass
@@ -1063,6 +1089,13 @@ class RunningStateMachine:
         custom = self.planner.placement(self._label, self.next_leg, t, com, vel)
         return custom if custom is not None else self.placement.plan(self.next_leg, t, com, vel)  # type: ignore[union-attr]
 
+    def _set_speed_target(self, speed: float | None) -> None:
+        self.placement.speed_target = speed  # type: ignore[union-attr]
+        self.placement.speed_bias = 0.0  # type: ignore[union-attr]
+        setter = getattr(self.planner, "set_speed_target", None)
+        if setter is not None:
+            setter(speed)
+
     def arm_targets(self, com: np.ndarray, feet: Mapping[str, np.ndarray]) -> np.ndarray:
         """Shoulder pitch against the opposite foot's lead (positive pitch = arm back)."""
         s = self.settings
@@ -1096,7 +1129,9 @@ class RunningStateMachine:
         com_velocity = np.asarray(com_velocity, float)
         if self.phase == "flight":
             leg = self.next_leg
-            if touching.get(leg, False) and t - self.t_phase >= s.min_flight:
+            pl = self.current_placement
+            expected = pl is None or t >= pl.touchdown_time - s.early_touchdown
+            if touching.get(leg, False) and t - self.t_phase >= s.min_flight and expected:
                 self._touchdown(t, com, com_velocity, np.asarray(feet[leg], float))
             else:
                 pl = self.current_placement
@@ -1173,7 +1208,13 @@ class RunningStateMachine:
         self.phase = "flight"
         self.t_phase = t
         self.next_leg = other(leg)
+        finished = self._label
         self._label = self.planner.next_label(len(self.steps))
+        if finished == "landing":
+            self._set_speed_target(min(float(vel[0]), self.gait.speed))
+        elif finished == "run" and self.placement.speed_target is not None:  # type: ignore[union-attr]
+            target = self.placement.speed_target + self.settings.recovery_rate  # type: ignore[union-attr]
+            self._set_speed_target(None if target >= self.gait.speed else target)
         pl = self._plan(t, com, vel)
         self.current_placement = pl
         lo = np.asarray(feet[leg], float)
