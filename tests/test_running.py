@@ -19,6 +19,7 @@ from ljump.control.running import (
     SlipRunPlanner,
     SlipStanceReference,
     SwingTrajectory,
+    ballistic,
     energy_matched_stance,
     slip_stance,
     time_to_height,
@@ -174,11 +175,19 @@ def test_state_machine_switches_on_contact_and_reference_end(gait) -> None:
     sm.start(0.0, com, vel, feet)
     ref = sm.reference(0.0, com, vel, feet, {"right": False, "left": False})
     assert sm.phase == "flight" and ref.stance == frozenset() and set(ref.foot_targets) == {"right", "left"}
-    # a contact of the wrong foot, or before min_flight, is not a touchdown
-    sm.reference(0.01, com, vel, feet, {"right": True, "left": False})
+    # a contact of the wrong foot, before min_flight, or long before the planned touchdown
+    # (toe drag) is not a touchdown
+    def flight(t: float):
+        return ballistic(com, vel, t)
+
+    sm.reference(0.01, *flight(0.01), feet, {"right": True, "left": False})
     assert sm.phase == "flight"
-    sm.reference(0.1, com, vel, feet, {"right": False, "left": True})
+    sm.reference(0.06, *flight(0.06), feet, {"right": True, "left": False})
     assert sm.phase == "flight"
+    sm.reference(0.1, *flight(0.1), feet, {"right": False, "left": True})
+    assert sm.phase == "flight"
+    t_td = sm.current_placement.touchdown_time
+    assert t_td == pytest.approx(time_to_height(com, vel, g.touchdown_height), abs=1e-9)
     td_com = np.array(g.touchdown_position)
     td_vel = np.array(g.touchdown_velocity)
     feet["right"] = np.array(g.foot_position)
