@@ -25,7 +25,7 @@ Pure NumPy: no MuJoCo, no CasADi (DESIGN §2 import rule). Units SI, world frame
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -900,7 +900,9 @@ class JumpPlanner:
 
     Step ``index`` (0-based count of stances): ``< steps_before`` run, ``steps_before`` thrust,
     ``steps_before + 1`` landing, then run. ``steps_before`` must be even so the thrust falls on
-    the gait's leg (the plan's thrust leg). Thrust and landing touchdowns are placed relative to
+    the gait's leg (the plan's thrust leg). With ``replan`` (template apex position, velocity ->
+    new thrust and landing steps, or ``None`` to keep the plan), the thrust and landing are
+    re-solved once, at the measured apex before the thrust (``replans`` records it). Thrust and landing touchdowns are placed relative to
     the predicted touchdown CoM as in the plan (same foot - CoM vector, the plan's touchdown
     height), so the plan is re-anchored on the robot's actual approach.
 
@@ -918,10 +920,24 @@ class JumpPlanner:
     steps_before: int = 6
     offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
     ground_height: float = 0.0
+    replan: Callable[[np.ndarray, np.ndarray], tuple[PlanStep, PlanStep] | None] | None = None
+    replans: list[dict[str, object]] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         if self.steps_before < 0 or self.steps_before % 2:
             raise ConfigError(f"steps_before={self.steps_before!r} is not allowed: expected an even number >= 0")
+        self._replanned = False
+
+    def _maybe_replan(self, com: np.ndarray, vel: np.ndarray) -> None:
+        """At the apex before the thrust, re-solve thrust and landing from the measured state."""
+        if self.replan is None or self._replanned or float(vel[2]) > 0.0:
+            return
+        self._replanned = True
+        apex = np.asarray(com, float) - self.offset
+        new = self.replan(apex, np.asarray(vel, float))
+        self.replans.append({"apex": apex.tolist(), "velocity": np.asarray(vel, float).tolist(), "ok": new is not None})
+        if new is not None:
+            self.thrust, self.landing = new
 
     @classmethod
     def from_plan(
@@ -952,6 +968,8 @@ class JumpPlanner:
     def placement(self, label: str, leg: str, t: float, com: np.ndarray, vel: np.ndarray) -> Placement | None:
         if label == "run":
             return None
+        if label == "thrust":
+            self._maybe_replan(com, vel)
         step = self._step(label)
         g = self.run.gait.g
         p = np.asarray(com, float) - self.offset

@@ -37,7 +37,7 @@ from ljump.control.running import (
     StepRecord,
     other,
 )
-from ljump.errors import ConfigError, SimulationError
+from ljump.errors import ConfigError, LjumpError, SimulationError
 from ljump.sim.bridge import FEET, controller_robot
 from ljump.sim.model import FOOT_CONTACT_GEOMS
 from ljump.sim.mujoco_sim import CONTACT_FORCE_THRESHOLD, SimResult, foot_forces
@@ -661,6 +661,41 @@ def jump_plan(speed: float, config: Any = None, plan_path: str | Path | None = N
     return JumpSetup(result, plan, gait, float(result.span["total"]))
 
 
+def thrust_replanner(setup: JumpSetup, config: Any = None) -> Callable[[np.ndarray, np.ndarray], Any]:
+    """A :attr:`JumpPlanner.replan` callback: thrust and landing re-optimized (warm-started from
+    the nominal result) from a measured apex, i.e. the gait's TOF replaced by it. The solve runs
+    while the simulation waits (a few seconds of wall time: far from a real-time controller);
+    a failed solve keeps the nominal plan. The callback records its last result and timing."""
+    from dataclasses import replace as dc_replace
+
+    from ljump.api import update_config
+    from ljump.jump.pipeline import optimize_jump
+    from ljump.jump.plan import build_plan
+
+    cfg = setup.result.config if config is None else update_config(config, HUMANOID_JUMP_SETTINGS)
+    state: dict[str, Any] = {}
+
+    def replan(apex: np.ndarray, velocity: np.ndarray) -> tuple[PlanStep, PlanStep] | None:
+        t0 = time.perf_counter()
+        gait = dc_replace(
+            setup.result.gait,
+            tof_position=(0.0, float(apex[1]), float(apex[2])),
+            tof_velocity=(float(velocity[0]), float(velocity[1]), 0.0),
+        )
+        try:
+            res = optimize_jump(setup.result.speed, cfg, gait=gait, warm_start=setup.result)
+            plan = build_plan(res, steps_before=0, steps_after=0)
+        except LjumpError as exc:
+            _LOG.warning("thrust re-solve failed (%s); keeping the nominal plan", exc)
+            state.update(ok=False, error=str(exc), wall_time=time.perf_counter() - t0)
+            return None
+        state.update(ok=True, span=float(res.span["total"]), wall_time=time.perf_counter() - t0)
+        return PlanStep.from_plan(plan, "thrust"), PlanStep.from_plan(plan, "landing")
+
+    replan.state = state  # type: ignore[attr-defined]
+    return replan
+
+
 def jump_span(steps: tuple[StepRecord, ...]) -> float | None:
     """Thrust foot centre to landing foot centre along x [m] (None if either is missing)."""
     thrust = [s for s in steps if s.label == "thrust"]
@@ -708,6 +743,7 @@ def simulate_jump(
     steps_after: int = STEPS_AFTER,
     setup: JumpSetup | None = None,
     plan_offset: float | None = None,
+    replan: bool = True,
 ) -> tuple[RunResult, dict[str, Any]]:
     if plan_offset is None:
         plan_offset = PLAN_OFFSET
@@ -715,7 +751,9 @@ def simulate_jump(
 
     The pit's near edge is :data:`GAP_MARGIN` after the predicted thrust foot centre; ``gap``
     defaults to none (flat runway). The run stops ``steps_after`` stances after the landing.
-    ``plan_offset``: robot CoM above the template point in thrust and landing [m] (default:
+    ``replan``: re-solve thrust and landing at the measured apex before the thrust
+    (:func:`thrust_replanner`). ``plan_offset``: robot CoM above the template point in thrust
+    and landing [m] (default:
     :data:`PLAN_OFFSET`). The pit starts :data:`GAP_MARGIN` after the board measured by
     :func:`approach_board`. Returns the result and its sim.json document (with ``measured_span``,
     ``template_span``, ``gap``, ``cleared_gap``).
@@ -732,6 +770,8 @@ def simulate_jump(
     mj_model, mj_data = load_runway(scene_gap)
     pin_model, _ = load_pinocchio()
     planner = JumpPlanner.from_plan(js.plan, SlipRunPlanner(gait), steps_before, plan_offset)
+    replanner = thrust_replanner(js) if replan else None
+    planner.replan = replanner
     total_steps = steps_before + 2 + steps_after
     if duration is None:
         duration = (total_steps + 2) * gait.step_time + 1.0
@@ -773,6 +813,11 @@ def simulate_jump(
     if after_idx:
         sp = step_speeds(result.steps)[after_idx[0] + 1 :]
         doc["final_speed"] = float(np.mean(sp)) if sp else None
+    doc["replan"] = None if replanner is None else {**replanner.state, "apex": planner.replans}  # type: ignore[attr-defined]
+    if replanner is not None and replanner.state.get("ok"):  # type: ignore[attr-defined]
+        # the span to compare with is the re-solved plan's
+        doc["template_span"] = replanner.state["span"]  # type: ignore[attr-defined]
+        doc["span_error"] = None if span is None else (span - doc["template_span"]) / doc["template_span"]
     doc["plan"] = {
         "board_x": board_x,
         "template_span": js.template_span,
