@@ -391,7 +391,7 @@ class SlipStanceReference:
     extension: float
     trajectory: SampledStance
     replan_period: float = 0.01
-    resolve_until: float = 0.03
+    resolve_until: float = 0.06
     extension_time: float = 0.12
     g: float = GRAVITY
     label: str = "slip"
