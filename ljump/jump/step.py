@@ -59,6 +59,10 @@ LOCATIONS = ("path", "touchdown", "liftoff", "flight")
 #: flight samples used by terms evaluated ``at="flight"``.
 FLIGHT_SAMPLES = 24
 
+#: iteration cap of a cold monotone-barrier attempt before the adaptive fallback (the built-in
+#: thrust and landing problems converge in 12-25 iterations at 4-8 m/s).
+MONOTONE_ATTEMPT_ITERATIONS = 100
+
 
 class Quantities:
     """Read-only named symbolic quantities at one point of a step (see :data:`QUANTITIES`).
@@ -479,8 +483,7 @@ class StepProblem:
             # the cold-start barrier (solver.mu_init) must not override the smaller warm-start
             # one of the NLP layer, which keeps IPOPT near the previous solution
             options = {k: v for k, v in options.items() if k != "mu_init"}
-        sol = self.nlp.solve(ipopt_options=options,
-                             warm_start=None if warm_start is None else warm_start.nlp)
+        sol, spent_iterations, spent_time = self._ipopt(options, warm_start)
         values = {n: np.asarray(sol.variables[n]).reshape(-1) for n in STEP_VARIABLES}
         params = StepParameters(*(float(values[n][0]) for n in STEP_VARIABLES[:5]))
         reports = {}
@@ -517,10 +520,30 @@ class StepProblem:
         values.update(extra)
         return StepSolution(
             name=self.spec.name, success=sol.success, status=sol.status,
-            iterations=sol.iterations, solve_time=sol.solve_time, build_time=self.build_time,
+            iterations=sol.iterations + spent_iterations,
+            solve_time=sol.solve_time + spent_time, build_time=self.build_time,
             objective=sol.objective, parameters=params,
             stance_time=float(values["stance_time"][0]), terms=reports, values=values,
             trajectory=trajectory, nlp=sol)
+
+    def _ipopt(self, options: dict[str, Any], warm_start: StepSolution | None
+               ) -> tuple[NlpSolution, int, float]:
+        """IPOPT, plus one fallback: the monotone barrier (the default) is fast from the
+        near-feasible guess but can stall on hard problems (e.g. ``grf_limit: total``: 200+
+        iterations or none), so a cold monotone attempt is capped at MONOTONE_ATTEMPT_ITERATIONS
+        and, if it fails without proving infeasibility, repeated with IPOPT's adaptive barrier.
+        Returns the solution and the iterations / seconds of a failed first attempt."""
+        warm = None if warm_start is None else warm_start.nlp
+        if warm is not None or options.get("mu_strategy") != "monotone":
+            return self.nlp.solve(ipopt_options=options, warm_start=warm), 0, 0.0
+        limit = int(options.get("max_iter", 3000))
+        first = self.nlp.solve(ipopt_options={**options, "max_iter": min(
+            limit, MONOTONE_ATTEMPT_ITERATIONS)})
+        if first.success or first.status == "Infeasible_Problem_Detected" \
+                or limit <= MONOTONE_ATTEMPT_ITERATIONS:
+            return first, 0, 0.0
+        retry = {**options, "mu_strategy": "adaptive", "mu_init": 0.1}
+        return self.nlp.solve(ipopt_options=retry), first.iterations, first.solve_time
 
     def _sensitivity(self, sol: NlpSolution, name: str, term: Term) -> float:
         """d objective / d (the active bound) of a constraint, summed over its points."""
