@@ -48,8 +48,10 @@ class MappedBlock:
     outputs: tuple[ca.MX, ...]
 
 
-def _local_hessian(block: MappedBlock) -> ca.Function | None:
-    """``(w_1..w_r, mu_1..mu_m) -> (hess_w l, grad_w l)`` with ``l = sum_i <mu_i, out_i(w)>``."""
+def _local_hessian(block: MappedBlock, used: list[int] | None = None) -> ca.Function | None:
+    """``(w_1..w_r, mu_1..mu_m) -> (hess_w l, grad_w l)`` with ``l = sum_i <mu_i, out_i(w)>``
+    over the outputs ``used`` (default all): outputs the NLP never reads (e.g. a point
+    function's total GRF when only the spring force is bounded) would only add work."""
     fn = block.fn
     if fn.is_a("SXFunction"):
         sym: type = ca.SX
@@ -60,8 +62,10 @@ def _local_hessian(block: MappedBlock) -> ca.Function | None:
         except RuntimeError:
             sym = ca.MX
     ins = [sym.sym(f"w{i}", fn.sparsity_in(i)) for i in range(fn.n_in())]
-    mus = [sym.sym(f"mu{i}", fn.size_out(i)) for i in range(fn.n_out())]
-    outs = fn.call(ins)
+    picked = list(range(fn.n_out())) if used is None else used
+    mus = [sym.sym(f"mu{i}", fn.size_out(i)) for i in picked]
+    all_outs = fn.call(ins)
+    outs = [all_outs[i] for i in picked]
     lag = 0
     for mu, out in zip(mus, outs):
         lag += ca.dot(mu, out)
@@ -135,22 +139,30 @@ def _structured_hessian(
     total, mu_all = rest_fn.call([x, p, lam_f, lam_g, *actual])
 
     # Part 2: each block through the chain rule.
+    # Which block outputs f and g read at all: forward-mode sparsity is exact here, while the
+    # reverse-mode gradient above marks every input of a mapped term Function as used.
+    fg = ca.vertcat(f_sub, g_sub)
+    read = [ca.jacobian(fg, ca.vec(y)).nnz() > 0 for y in free]
     offset = 0
+    index = 0
     for block in blocks:
-        local = _local_hessian(block)
-        if local is None:
-            return None
-        if hook is not None:
-            local = hook(local)
         mus = []
         for out in block.outputs:
             size = out.numel()
             mus.append(ca.reshape(mu_all[offset:offset + size], out.size1(), out.size2()))
             offset += size
-        if all(mu.nnz() == 0 for mu in mus):
+        used = [i for i, mu in enumerate(mus) if mu.nnz() > 0 and read[index + i]]
+        index += len(block.outputs)
+        if not used:
             continue  # outputs not used by the NLP (e.g. evaluated for reporting only)
+        local = _local_hessian(block, used)
+        if local is None:
+            return None
+        if hook is not None:
+            local = hook(local)
         mapped = local.map(block.n)
-        h_mapped, grad_mapped = mapped.call([*[ca.MX(v) for v in block.inputs], *mus])
+        h_mapped, grad_mapped = mapped.call([*[ca.MX(v) for v in block.inputs],
+                                             *[mus[i] for i in used]])
         nw = local.size1_out(0)
         blocks_h = ca.horzsplit(h_mapped, nw)
         h_diag = ca.diagcat(*blocks_h)
@@ -168,8 +180,9 @@ def _structured_hessian(
     )
 
 
-def _local_jacobian(block: MappedBlock) -> ca.Function:
-    """``(w_1..w_r) -> (d out_i / d w)`` for every output, symbolic (SX when possible)."""
+def _local_jacobian(block: MappedBlock, used: list[int] | None = None) -> ca.Function:
+    """``(w_1..w_r) -> (d out_i / d w)`` for the outputs ``used`` (default all), symbolic (SX
+    when possible)."""
     fn = block.fn
     sym: type = ca.SX
     if not fn.is_a("SXFunction"):
@@ -179,9 +192,10 @@ def _local_jacobian(block: MappedBlock) -> ca.Function:
             sym = ca.MX
     ins = [sym.sym(f"w{i}", fn.sparsity_in(i)) for i in range(fn.n_in())]
     outs = fn.call(ins)
+    picked = range(len(outs)) if used is None else used
     w = ca.vertcat(*[ca.vec(v) for v in ins])
     return ca.Function(
-        f"{block.fn.name()}_local_jac", ins, [ca.jacobian(ca.vec(o), w) for o in outs]
+        f"{block.fn.name()}_local_jac", ins, [ca.jacobian(ca.vec(outs[i]), w) for i in picked]
     )
 
 
@@ -225,16 +239,16 @@ def _structured_jacobian(
         if all(d.nnz() == 0 for d in dg_dy):
             continue
         used = True
-        local = _local_jacobian(block)
+        read = [i for i, d in enumerate(dg_dy) if d.nnz() > 0]
+        local = _local_jacobian(block, read)
         if hook is not None:
             local = hook(local)
         mapped = local.map(block.n)
         jacs = mapped.call([ca.MX(v) for v in block.inputs])
         jac_w = ca.jacobian(_stacked_inputs(block), x)
         nw = jac_w.size1() // block.n
-        for i, (d, jac_local) in enumerate(zip(dg_dy, jacs)):
-            if d.nnz() == 0:
-                continue
+        for i, jac_local in zip(read, jacs):
+            d = dg_dy[i]
             rows_per_call = block.fn.numel_out(i)
             # Output i of call k occupies rows [k*rows, (k+1)*rows) of vec(y) because each call
             # owns a contiguous block of columns (column-major).
