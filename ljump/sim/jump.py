@@ -166,6 +166,8 @@ def run_simulation(
     stop_after_steps: int | None = None,
     lateral_impulse: tuple[float, float, float] | None = None,
     swing_orientation_scale: float = 0.05,
+    jump_angular_scale: float = 1.0,
+    jump_flight_orientation_scale: float | None = None,
     pelvis_lean: float = 0.0,
     torso_lean: float = 0.0,
 ) -> RunResult:
@@ -193,6 +195,9 @@ def run_simulation(
         swing_orientation_scale: weight of the swing soles' orientation rows relative to
             their position rows.
         pelvis_lean, torso_lean: forward pitch of the pelvis / torso targets [rad].
+        jump_angular_scale: weight factor of the angular-momentum rows in thrust and landing.
+        jump_flight_orientation_scale: ``flight_orientation_scale`` of the gains in the jump's
+            flight (thrust liftoff to landing touchdown); default: the gains' own.
     """
     from ljump.control.robot import load_pinocchio
 
@@ -209,6 +214,14 @@ def run_simulation(
         qpos_nom[mj_model.joint(f"{side}_elbow").qposadr[0]] = RUN_ELBOW
     robot = _running_robot(controller_robot(mj_model, controller_model or pin_model, qpos_nom))
     controller = WholeBodyController(robot, gains or running_gains())
+    base_gains = controller.gains
+    jump_flight_gains = (
+        base_gains
+        if jump_flight_orientation_scale is None
+        else replace(base_gains, flight_orientation_scale=jump_flight_orientation_scale)
+    )
+    angular_weight = controller.centroidal.weight[3:].copy()
+    angular_weight_jump = angular_weight * jump_angular_scale
     for task, angle in ((controller.pelvis, pelvis_lean), (controller.torso, torso_lean)):
         # Runners lean forward: it leaves the hips room to extend behind the body at liftoff
         # (hip pitch range ends at +0.5 rad). The controller keeps these targets.
@@ -273,6 +286,14 @@ def run_simulation(
             if step == 0:
                 machine.start(t, state.com, state.com_velocity, feet)
             ref = machine.reference(t, state.com, state.com_velocity, feet, touching)
+            # Thrust and landing end in long flights: the body must leave the ground without
+            # spin (angular momentum is conserved in flight), so their stances weight the
+            # angular-momentum rows more than running does.
+            jumping = machine.phase == "stance" and machine.label in ("thrust", "landing")
+            controller.centroidal.weight[3:] = angular_weight_jump if jumping else angular_weight
+            # In the long flight of the jump the body's pitch can only be held by moving limbs;
+            # keep the torso/pelvis orientation weights of stance there.
+            controller.gains = jump_flight_gains if (machine.phase == "flight" and machine.label == "landing") else base_gains
             out = controller.solve(state, ref, state_ms=state_ms)
             rec["tick"].append((time.perf_counter() - tick0) * 1e3)
             mj_data.ctrl[:] = np.clip(out.tau, -limits, limits)
@@ -618,6 +639,8 @@ GAP_MARGIN = 0.3  # [m] pit edge to the planned thrust / landing foot centre
 #: leg's reach and the foot leaves early; 6 cm *below* lets the leg push to the end of the
 #: plan's stance (measured spans ~2.2-2.6 m vs 1.7-1.9 m at +6 cm, template 2.66 m).
 PLAN_OFFSET = -0.06
+JUMP_ANGULAR_SCALE = 1.0  # angular-momentum weight factor in thrust and landing stances
+JUMP_FLIGHT_ORIENTATION = 0.3  # torso/pelvis weight factor in the jump's flight
 
 
 @dataclass(frozen=True, eq=False)
@@ -744,6 +767,8 @@ def simulate_jump(
     setup: JumpSetup | None = None,
     plan_offset: float | None = None,
     replan: bool = True,
+    jump_angular_scale: float | None = None,
+    jump_flight_orientation: float | None = None,
 ) -> tuple[RunResult, dict[str, Any]]:
     if plan_offset is None:
         plan_offset = PLAN_OFFSET
@@ -791,6 +816,8 @@ def simulate_jump(
         result = run_simulation(
             gait, duration=duration, planner=planner, models=(mj_model, mj_data, pin_model),
             on_step=on_step if hooks else None, stop_after_steps=total_steps,
+            jump_angular_scale=JUMP_ANGULAR_SCALE if jump_angular_scale is None else jump_angular_scale,
+            jump_flight_orientation_scale=JUMP_FLIGHT_ORIENTATION if jump_flight_orientation is None else jump_flight_orientation,
         )
     except BaseException:
         for h in hooks:
