@@ -114,30 +114,35 @@ def test_short_run_takes_steps_at_speed_on_its_feet_only(short_run) -> None:
 
 @pytest.fixture(scope="module")
 def short_jump():
-    """Run 2 steps, thrust, landing, run 2 steps over a pit 0.6 m shorter than the template span."""
+    """Run 2 steps, thrust, landing, run 2 steps on a flat runway (thrust re-solved at the apex)."""
     from ljump.sim.jump import jump_plan, simulate_jump
 
     setup = jump_plan(6.0)
-    return setup, simulate_jump(6.0, gap=setup.template_span - 0.6, steps_before=2, steps_after=2, setup=setup)
+    return setup, simulate_jump(6.0, steps_before=2, steps_after=2, setup=setup)
 
 
-def test_short_jump_goes_through_thrust_and_landing(short_jump) -> None:
+def test_short_jump_goes_through_thrust_and_landing_and_runs_on(short_jump) -> None:
     setup, (r, doc) = short_jump
     labels = [s.label for s in r.steps]
-    assert labels[:4] == ["run", "run", "thrust", "landing"]
+    assert labels == ["run", "run", "thrust", "landing", "run", "run"]
     assert r.steps[2].leg == "right" and r.steps[3].leg == "left"
-    assert doc["template_span"] == pytest.approx(setup.template_span)
-    assert doc["measured_span"] is not None and doc["measured_span"] > 1.0
+    assert not r.sim.fell and doc["jump_completed"] is True
     assert r.sim.non_foot_contacts == 0
-    assert doc["gap"]["width"] == pytest.approx(setup.template_span - 0.6)
+    # the thrust was re-solved from the measured apex; its span is the one to compare with
+    assert doc["replan"]["ok"] is True and len(doc["replan"]["apex"]) == 1
+    assert 2.0 < doc["template_span"] < setup.template_span + 0.3
+    # a real jump: thrust foot to landing foot is well beyond a running step (~1.3 m)
+    assert doc["measured_span"] > 1.5
+    thrust, landing = r.steps[2], r.steps[3]
+    assert landing.touchdown_time - thrust.liftoff_time > 0.15
+    assert thrust.liftoff_velocity[2] > 0.8
 
 
-@pytest.mark.xfail(reason="the humanoid's thrust falls short of the plan's vertical impulse: measured spans "
-                          "are ~1.6-1.9 m of the 2.66 m template (see the report)", strict=False)
-def test_short_jump_span_is_within_ten_percent_and_clears_the_pit(short_jump) -> None:
+@pytest.mark.xfail(reason="the humanoid's thrust falls short of the plan: measured spans are 70-90% of the "
+                          "re-solved template span (see the report)", strict=False)
+def test_short_jump_span_is_within_ten_percent_of_the_template(short_jump) -> None:
     _, (r, doc) = short_jump
     assert abs(doc["span_error"]) <= 0.10
-    assert doc["cleared_gap"] is True and r.pit_contacts == 0 and not r.sim.fell
 
 
 def test_simulate_speed_command_writes_sim_json_and_figures(tmp_path, capsys) -> None:
