@@ -91,7 +91,7 @@ def _solve_rows(step: str, method: str, problem: Any, build: float, repeats: int
               "ipopt_time": ipopt.__dict__,
               "n_variables": int(first.nlp.stats.get("n_variables", 0)),
               "n_constraints": int(first.nlp.stats.get("n_constraints", 0)),
-              "hessian": first.nlp.stats.get("hessian", "")}
+              "structured": list(first.nlp.stats.get("structured", ()))}
     rows = [
         Row(f"{step}_build.{method}", f"{step} problem build [{method}]",
             Stats.of([build]), {"what": "StepProblem(...) incl. guess simulation and terms"}),
