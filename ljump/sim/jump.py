@@ -835,7 +835,8 @@ def simulate_jump(
         None if scene_gap is None else bool(span is not None and result.pit_contacts == 0 and not result.sim.fell)
     )
     before = [v for v, st in zip(step_speeds(result.steps), result.steps) if st.label == "run"]
-    doc["approach_speed"] = float(np.mean(before[2:steps_before])) if len(before) > 2 else doc["approach_speed"]
+    approach = before[2:steps_before]  # after the release transient, before the thrust
+    doc["approach_speed"] = float(np.mean(approach)) if approach else doc["approach_speed"]
     after_idx = [i for i, st in enumerate(result.steps) if st.label == "landing"]
     if after_idx:
         sp = step_speeds(result.steps)[after_idx[0] + 1 :]
