@@ -728,7 +728,9 @@ def jump_span(steps: tuple[StepRecord, ...]) -> float | None:
     return float(landing[0].foot[0] - thrust[0].foot[0])
 
 
-def approach_board(setup: JumpSetup, steps_before: int = STEPS_BEFORE, plan_offset: float | None = None) -> float:
+def approach_board(
+    setup: JumpSetup, steps_before: int = STEPS_BEFORE, plan_offset: float | None = None, replan: bool = True
+) -> float:
     """Where the thrust foot lands after ``steps_before`` running steps [m]: the take-off board.
 
     Measured by a calibration run of the same approach on a flat runway, stopped at the thrust
@@ -742,6 +744,9 @@ def approach_board(setup: JumpSetup, steps_before: int = STEPS_BEFORE, plan_offs
     mj_model, mj_data = load_runway(None)
     pin_model, _ = load_pinocchio()
     planner = JumpPlanner.from_plan(setup.plan, SlipRunPlanner(setup.gait), steps_before, plan_offset)
+    # The thrust placement comes from the re-solved plan when the real run re-solves it: the
+    # calibration must do the same (the nominal plan's thrust foot lands ~1 m elsewhere).
+    planner.replan = thrust_replanner(setup) if replan else None
     result = run_simulation(
         setup.gait, duration=(steps_before + 3) * setup.gait.step_time + 1.0, planner=planner,
         models=(mj_model, mj_data, pin_model), stop_after_steps=steps_before + 1,
@@ -790,7 +795,7 @@ def simulate_jump(
     scene_gap = None
     board_x = None
     if gap is not None:
-        board_x = approach_board(js, steps_before, plan_offset)
+        board_x = approach_board(js, steps_before, plan_offset, replan)
         scene_gap = Gap(board_x + GAP_MARGIN, gap)
     mj_model, mj_data = load_runway(scene_gap)
     pin_model, _ = load_pinocchio()
