@@ -1,4 +1,4 @@
-"""``ljump simulate --scenario``: input errors, and a short run that writes sim.json + figures."""
+"""``ljump simulate``: input errors, and a short --scenario run that writes sim.json + figures."""
 
 from __future__ import annotations
 
@@ -13,9 +13,10 @@ from ljump.cli import main
     ("argv", "needle"),
     [
         (["simulate"], "--scenario is required"),
-        (["simulate", "--speed", "6"], "not built yet"),
-        (["simulate", "--plan", "x/result.json"], "not built yet"),
-        (["simulate", "--scenario", "stand", "--viewer"], "not built yet"),
+        (["simulate", "--speed", "0"], "speed=0.0"),
+        (["simulate", "--speed", "6", "--gap", "-1"], "gap=-1.0"),
+        (["simulate", "--plan", "x/result.json"], "plan='x/result.json'"),
+        (["simulate", "--scenario", "stand", "--viewer"], "--viewer"),
         (["simulate", "--scenario", "stand", "--duration", "-1"], "duration=-1.0"),
         (["simulate", "--scenario", "stand", "--speed", "6"], "cannot be combined"),
         (["simulate", "--scenario", "stand", "--video", "out.gif"], "video='out.gif'"),
