@@ -997,6 +997,11 @@ class RunnerSettings:
         elbow: elbow flexion while running [rad] (negative = flexed).
         max_arm: bound on the shoulder pitch swing [rad].
         liftoff_pitch: toe-down pitch of the swing foot just after liftoff [rad].
+        touchdown_clearance: the swing sole's planned touchdown height above the ground [m]: a
+            sole that lags its target by a few cm (it does, in flight) then lands on time.
+        jump_touchdown_clearance: the same for the thrust and landing touchdowns [m]. At 0 the
+            thrust foot lands early and ~0.2 m short of its plan (the body runs over it, the
+            thrust brakes too little and the span is 70-85% of the plan's); 3 cm: 96-98%.
         early_touchdown: a contact more than this long before the planned touchdown is a
             stumble (toe drag), not a touchdown: the swing goes on [s].
         recovery_rate: after a jump's landing the run aims at the landing's liftoff speed and
@@ -1016,6 +1021,8 @@ class RunnerSettings:
     liftoff_pitch: float = 0.5
     recovery_rate: float = 0.15
     early_touchdown: float = 0.04
+    touchdown_clearance: float = 0.0
+    jump_touchdown_clearance: float = 0.03
 
 
 @dataclass
@@ -1091,7 +1098,7 @@ class RunningStateMachine:
         zero = np.zeros(2)
         f_lead = np.asarray(feet[lead], float)
         f_trail = np.asarray(feet[trail], float)
-        ground = self.placement.ground_height  # type: ignore[union-attr]
+        ground = self.placement.ground_height + self.settings.touchdown_clearance  # type: ignore[union-attr]
         self.swing[lead] = SwingTrajectory(
             (f_lead - com)[:2], zero, float(f_lead[2]), t, (pl.foot - pl.com)[:2], self._end_velocity(com_velocity),
             pl.touchdown_time, ground, apex_z=0.0, descent_speed=s.descent_speed,
@@ -1236,7 +1243,7 @@ class RunningStateMachine:
         pl = self._plan(t, com, vel)
         self.current_placement = pl
         lo = np.asarray(feet[leg], float)
-        ground = self.placement.ground_height  # type: ignore[union-attr]
+        ground = self.placement.ground_height + self.settings.touchdown_clearance  # type: ignore[union-attr]
         s = self.settings
         self.swing[leg] = SwingTrajectory(
             (lo - com)[:2], -vel[:2], float(lo[2]), t, self.nominal_touchdown_rel(leg)[:2], self._end_velocity(vel),
@@ -1244,6 +1251,8 @@ class RunningStateMachine:
             descent_speed=s.descent_speed, pitch_start=s.liftoff_pitch,
         )
         self.swing[self.next_leg].retarget(t, pl.foot - pl.com, pl.touchdown_time, self._end_velocity(vel))
+        if self._label in ("thrust", "landing"):
+            self.swing[self.next_leg].ground = self.placement.ground_height + s.jump_touchdown_clearance  # type: ignore[union-attr]
 
 
 __all__ = [
