@@ -633,13 +633,13 @@ HUMANOID_JUMP_SETTINGS: dict[str, Any] = {
 }
 STEPS_BEFORE = 6  # running stances before the thrust
 STEPS_AFTER = 6  # running stances after the landing
-GAP_MARGIN = 0.3  # [m] pit edge to the planned thrust / landing foot centre
+GAP_MARGIN = 0.15  # [m] take-off board (thrust foot centre) to the pit's near edge
 #: [m] robot CoM above the template point in thrust and landing. At the template's liftoff
 #: (|p_c - p_f| = 1.0 m) a robot CoM 6 cm above the template point puts the hip beyond the
 #: leg's reach and the foot leaves early; 6 cm *below* lets the leg push to the end of the
 #: plan's stance (measured spans ~2.2-2.6 m vs 1.7-1.9 m at +6 cm, template 2.66 m).
 PLAN_OFFSET = -0.06
-JUMP_ANGULAR_SCALE = 1.0  # angular-momentum weight factor in thrust and landing stances
+JUMP_ANGULAR_SCALE = 2.0  # angular-momentum weight factor in thrust and landing stances (3/3 flat jumps vs 2/3 at 1, spans shorter at 5)
 JUMP_FLIGHT_ORIENTATION = 0.3  # torso/pelvis weight factor in the jump's flight
 
 
@@ -684,11 +684,17 @@ def jump_plan(speed: float, config: Any = None, plan_path: str | Path | None = N
     return JumpSetup(result, plan, gait, float(result.span["total"]))
 
 
-def thrust_replanner(setup: JumpSetup, config: Any = None) -> Callable[[np.ndarray, np.ndarray], Any]:
+def thrust_replanner(
+    setup: JumpSetup, config: Any = None, board_x: float | None = None, board_half_width: float = 0.05
+) -> Callable[[np.ndarray, np.ndarray], Any]:
     """A :attr:`JumpPlanner.replan` callback: thrust and landing re-optimized (warm-started from
     the nominal result) from a measured apex, i.e. the gait's TOF replaced by it. The solve runs
     while the simulation waits (a few seconds of wall time: far from a real-time controller);
-    a failed solve keeps the nominal plan. The callback records its last result and timing."""
+    a failed solve keeps the nominal plan. The callback records its last result and timing.
+
+    ``board_x`` [m, world]: the re-solved thrust puts its foot on the take-off board (the
+    config's ``thrust.terms.board`` term, +- ``board_half_width``), so a run-up that arrives a
+    little early or late still takes off from the board in front of the pit."""
     from dataclasses import replace as dc_replace
 
     from ljump.api import update_config
@@ -705,14 +711,26 @@ def thrust_replanner(setup: JumpSetup, config: Any = None) -> Callable[[np.ndarr
             tof_position=(0.0, float(apex[1]), float(apex[2])),
             tof_velocity=(float(velocity[0]), float(velocity[1]), 0.0),
         )
-        try:
-            res = optimize_jump(setup.result.speed, cfg, gait=gait, warm_start=setup.result)
-            plan = build_plan(res, steps_before=0, steps_after=0)
-        except LjumpError as exc:
-            _LOG.warning("thrust re-solve failed (%s); keeping the nominal plan", exc)
-            state.update(ok=False, error=str(exc), wall_time=time.perf_counter() - t0)
+        configs = [cfg]
+        if board_x is not None:  # the plan's TOF is at x = 0: the board relative to the apex
+            board = {"thrust.terms.board.x": float(board_x - apex[0]), "thrust.terms.board.half_width": board_half_width}
+            configs.insert(0, update_config(cfg, board))
+        errors = []
+        for step_cfg in configs:  # with the board first; without it if the board is out of reach
+            try:
+                res = optimize_jump(setup.result.speed, step_cfg, gait=gait, warm_start=setup.result)
+                plan = build_plan(res, steps_before=0, steps_after=0)
+                break
+            except LjumpError as exc:
+                errors.append(str(exc))
+        else:
+            _LOG.warning("thrust re-solve failed (%s); keeping the nominal plan", errors)
+            state.update(ok=False, error="; ".join(errors), wall_time=time.perf_counter() - t0)
             return None
-        state.update(ok=True, span=float(res.span["total"]), wall_time=time.perf_counter() - t0)
+        state.update(
+            ok=True, span=float(res.span["total"]), wall_time=time.perf_counter() - t0,
+            on_board=len(errors) == 0 and board_x is not None, error="; ".join(errors) or None,
+        )
         return PlanStep.from_plan(plan, "thrust"), PlanStep.from_plan(plan, "landing")
 
     replan.state = state  # type: ignore[attr-defined]
@@ -800,7 +818,7 @@ def simulate_jump(
     mj_model, mj_data = load_runway(scene_gap)
     pin_model, _ = load_pinocchio()
     planner = JumpPlanner.from_plan(js.plan, SlipRunPlanner(gait), steps_before, plan_offset)
-    replanner = thrust_replanner(js) if replan else None
+    replanner = thrust_replanner(js, board_x=board_x) if replan else None
     planner.replan = replanner
     total_steps = steps_before + 2 + steps_after
     if duration is None:
