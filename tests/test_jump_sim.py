@@ -138,11 +138,17 @@ def test_short_jump_goes_through_thrust_and_landing_and_runs_on(short_jump) -> N
     assert thrust.liftoff_velocity[2] > 0.8
 
 
-@pytest.mark.xfail(reason="the humanoid's thrust falls short of the plan: measured spans are 70-90% of the "
-                          "re-solved template span (see the report)", strict=False)
-def test_short_jump_span_is_within_ten_percent_of_the_template(short_jump) -> None:
+def test_short_jump_span_is_within_ten_percent_of_the_resolved_template(short_jump) -> None:
     _, (r, doc) = short_jump
-    assert abs(doc["span_error"]) <= 0.10
+    assert abs(doc["span_error"]) <= 0.10, (doc["measured_span"], doc["template_span"])
+
+
+@pytest.mark.xfail(reason="the approach arrives at ~5.6 m/s, not 6: the plan re-solved from the measured apex "
+                          "is ~8% shorter than the nominal 6 m/s template, and the robot's span follows it",
+                   strict=False)
+def test_short_jump_span_is_within_ten_percent_of_the_nominal_template(short_jump) -> None:
+    setup, (r, doc) = short_jump
+    assert abs(doc["measured_span"] - setup.template_span) <= 0.10 * setup.template_span
 
 
 def test_simulate_speed_command_writes_sim_json_and_figures(tmp_path, capsys) -> None:
