@@ -680,7 +680,9 @@ def jump_plan(speed: float, config: Any = None, plan_path: str | Path | None = N
         cfg = update_config(load_config() if config is None else config, HUMANOID_JUMP_SETTINGS)
     result = optimize_jump(speed, cfg)
     plan = build_plan(result, steps_before=2, steps_after=0)
-    gait = running_gait(speed, cfg, leg_stiffness=None)
+    # The approach always runs on the humanoid's template stiffness (see running_gait), also
+    # for a --plan optimized with another gait: thrust and landing come from the plan.
+    gait = running_gait(speed, cfg)
     return JumpSetup(result, plan, gait, float(result.span["total"]))
 
 
