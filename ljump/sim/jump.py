@@ -859,6 +859,15 @@ def simulate_jump(
     doc["cleared_gap"] = (
         None if scene_gap is None else bool(span is not None and result.pit_contacts == 0 and not result.sim.fell)
     )
+    # How the feet sat relative to the pit: > 0 means the sole centre was on the runway side.
+    thrust_steps = [st for st in result.steps if st.label == "thrust"]
+    landing_steps = [st for st in result.steps if st.label == "landing"]
+    doc["takeoff_margin"] = (
+        scene_gap.start - thrust_steps[0].foot[0] if scene_gap is not None and thrust_steps else None
+    )
+    doc["landing_margin"] = (
+        landing_steps[0].foot[0] - scene_gap.end if scene_gap is not None and landing_steps else None
+    )
     before = [v for v, st in zip(step_speeds(result.steps), result.steps) if st.label == "run"]
     approach = before[2:steps_before]  # after the release transient, before the thrust
     doc["approach_speed"] = float(np.mean(approach)) if approach else doc["approach_speed"]
