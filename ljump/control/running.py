@@ -4,19 +4,22 @@ A running humanoid alternates single-leg stance and flight. This module turns th
 template (and, for the jump, a :class:`~ljump.jump.plan.JumpPlan`) into what the whole-body
 controller tracks:
 
-- **stance**: the CoM follows a 3D-SLIP stance trajectory re-simulated from the *measured*
-  touchdown state about the *measured* foot (:func:`slip_stance`). The spring's rest length is
-  lengthened smoothly during stance by the amount that brings the liftoff energy back to the
-  gait's (:func:`energy_matched_stance`): the template conserves energy, the robot loses some at
-  every foot plant, and without the push-off the run would slow down step after step.
+- **stance**: the CoM follows a 3D-SLIP stance trajectory simulated from the *measured*
+  touchdown state about the *measured* foot and re-planned from the measured state every 10 ms
+  (:class:`SlipStanceReference`; the foot plant's impact would otherwise leave a reference
+  that asks for forces off the leg axis). The spring's rest length is lengthened smoothly by the
+  amount that brings the liftoff energy back to the gait's (:func:`energy_matched_stance`): the
+  template conserves energy, the robot loses some at every foot plant.
 - **flight**: the CoM is ballistic (no force is available); the controller regulates the
   centroidal angular momentum and moves the feet.
 - **foot placement** (:class:`FootPlacement`): at every flight tick the apex (TOF) state is
   predicted ballistically from the measured CoM, its error to the gait's TOF goes through the
   dead-beat gain of the return-map Jacobian (:func:`ljump.gait.feedback.foot_placement_gain`),
   and eq. (12) gives the touchdown point from the corrected angles.
-- **swing feet** (:class:`SwingTrajectory`): minimum-jerk in x/y from liftoff to the touchdown
-  point, a lift profile in z, ending slightly below the ground so contact is certain.
+- **swing feet** (:class:`SwingTrajectory`): relative to the CoM in x/y (a Hermite curve that
+  swings the foot back before touchdown), rise and timed descent in z.
+- **jump** (:class:`JumpPlanner`): run steps, then the plan's thrust and landing stances
+  re-anchored on the measured approach (optionally re-solved at the apex), then run again.
 - **arms**: shoulder pitch against the opposite leg.
 
 Pure NumPy: no MuJoCo, no CasADi (DESIGN §2 import rule). Units SI, world frame, x forward.

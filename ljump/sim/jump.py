@@ -1,15 +1,22 @@
-"""Run (and jump) simulation: the humanoid released at a gait TOF state, running under the
-whole-body controller and the running state machine (:mod:`ljump.control.running`).
+"""Run and run-jump-run simulations: the humanoid released at a gait TOF state, running under
+the whole-body controller and the running state machine (:mod:`ljump.control.running`).
 
-The only initial condition is the release state: the robot is posed in flight (legs placed for
-the next touchdown by inverse kinematics, :func:`flight_posture`), its CoM at the gait's TOF
-height with the gait's TOF velocity (a pure base translation, so every body moves with the CoM
-velocity). After t = 0 only the actuator torques (within their limits) act; the ground is
-MuJoCo's contact (DESIGN §7). The loop here differs from :func:`ljump.sim.mujoco_sim.simulate`
-only in that it starts moving and records the run's step events; the recorded series are a
-:class:`~ljump.sim.mujoco_sim.SimResult` so the existing metrics and plots apply.
+The only initial condition is the release state (:func:`release_state`): the robot posed in
+flight (lead leg reaching forward, trailing leg folded), its CoM at the TOF height with the
+gait's TOF velocity (a pure base translation: every body moves with the CoM velocity). After
+t = 0 only the actuator torques (within their limits) act; the ground is MuJoCo's contact
+(DESIGN §7); the only other force is the optional robustness push. The loop here differs from
+:func:`ljump.sim.mujoco_sim.simulate` in that it starts moving and records step events; the
+series are a :class:`~ljump.sim.mujoco_sim.SimResult` so the existing metrics and plots apply.
+
+Entry points: :func:`running_gait` (the humanoid's template gait), :func:`run_simulation` (the
+loop), :func:`simulate_run` / :func:`simulate_jump` (scenes, video, sim.json documents),
+:func:`run_command` (``ljump simulate --speed/--gap/--plan``), :func:`robustness_check`.
+Choices made for this humanoid (each explained where it is defined): a 40 kN/m template
+(knee torque), the template point 6 cm below the CoM in running and 6 cm above it in the
+jump's stances (leg reach), the thrust re-solved from the measured apex, a take-off board from
+a calibration approach.
 """
-
 from __future__ import annotations
 
 import logging
