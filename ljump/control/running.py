@@ -28,7 +28,7 @@ Pure NumPy: no MuJoCo, no CasADi (DESIGN §2 import rule). Units SI, world frame
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Protocol
 
