@@ -801,6 +801,7 @@ def simulate_jump(
     replan: bool = True,
     jump_angular_scale: float | None = None,
     jump_flight_orientation: float | None = None,
+    **run_kwargs: Any,
 ) -> tuple[RunResult, dict[str, Any]]:
     if plan_offset is None:
         plan_offset = PLAN_OFFSET
@@ -808,7 +809,9 @@ def simulate_jump(
 
     The pit's near edge is :data:`GAP_MARGIN` after the predicted thrust foot centre; ``gap``
     defaults to none (flat runway). The run stops ``steps_after`` stances after the landing.
-    ``replan``: re-solve thrust and landing at the measured apex before the thrust
+    ``run_kwargs`` go to :func:`run_simulation` (e.g. ``controller_model``, ``lateral_impulse``,
+    ``release_velocity`` for robustness checks). ``replan``: re-solve thrust and landing at the
+    measured apex before the thrust
     (:func:`thrust_replanner`). ``plan_offset``: robot CoM above the template point in thrust
     and landing [m] (default:
     :data:`PLAN_OFFSET`). The pit starts :data:`GAP_MARGIN` after the board measured by
@@ -850,6 +853,7 @@ def simulate_jump(
             on_step=on_step if hooks else None, stop_after_steps=total_steps,
             jump_angular_scale=JUMP_ANGULAR_SCALE if jump_angular_scale is None else jump_angular_scale,
             jump_flight_orientation_scale=JUMP_FLIGHT_ORIENTATION if jump_flight_orientation is None else jump_flight_orientation,
+            **run_kwargs,
         )
     except BaseException:
         for h in hooks:
@@ -920,23 +924,26 @@ ROBUSTNESS_CASES: dict[str, dict[str, Any]] = {
 approach (30 N s over 0.1 s on the pelvis at t = 1 s), a release speed error."""
 
 
-def robustness_check(case: str, *, duration: float = 4.0, speed: float = 6.0) -> dict[str, Any]:
-    """Steady running under one of :data:`ROBUSTNESS_CASES`; returns the run summary plus
-    ``case`` (the run's sim.json keys)."""
+def robustness_check(
+    case: str, *, duration: float = 4.0, speed: float = 6.0, jump: JumpSetup | None = None, gap: float | None = None
+) -> dict[str, Any]:
+    """Steady running (or, with ``jump``, the run-jump-run, over a pit ``gap`` m wide if given)
+    under one of :data:`ROBUSTNESS_CASES`; returns the sim.json document plus ``case``."""
     from ljump.control.robot import load_pinocchio
 
     if case not in ROBUSTNESS_CASES:
         raise ConfigError(f"case={case!r} is not allowed: expected one of {sorted(ROBUSTNESS_CASES)}")
     spec = ROBUSTNESS_CASES[case]
-    gait = running_gait(speed)
-    mj_model, mj_data = load_runway(None)
+    gait = running_gait(speed) if jump is None else jump.gait
     pin_model, _ = load_pinocchio()
     ctrl_model = scaled_mass_model(pin_model, spec["mass_factor"]) if "mass_factor" in spec else None
     v0 = gait.tof_velocity(gait.leg) + np.array([spec.get("speed_error", 0.0), 0.0, 0.0])
-    result = run_simulation(
-        gait, duration=duration, models=(mj_model, mj_data, pin_model), controller_model=ctrl_model,
-        release_velocity=v0, lateral_impulse=spec.get("lateral_impulse"),
-    )
-    doc = run_summary(result)
+    kwargs = {"controller_model": ctrl_model, "release_velocity": v0, "lateral_impulse": spec.get("lateral_impulse")}
+    if jump is not None:
+        _, doc = simulate_jump(speed, gap=gap, setup=jump, **kwargs)
+    else:
+        mj_model, mj_data = load_runway(None)
+        result = run_simulation(gait, duration=duration, models=(mj_model, mj_data, pin_model), **kwargs)
+        doc = run_summary(result)
     doc["case"] = case
     return doc
