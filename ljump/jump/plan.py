@@ -220,7 +220,11 @@ def build_plan(result: Any, *, steps_before: int = 2, steps_after: int = 2) -> J
     ``steps_after`` gait steps. Every stance is the adaptive re-simulation of its template.
 
     ``result`` is a :class:`ljump.jump.pipeline.JumpResult`. Clock: t = 0 at the first TOF.
+    After the landing, each gait step corrects its touchdown angles with the dead-beat gain of
+    the apex return map (:func:`ljump.gait.feedback.foot_placement_gain`), so a landing that
+    does not return exactly to the gait (``landing.return_mode: least_squares``) still runs on.
     """
+    from ljump.errors import InfeasibleError
     from ljump.jump.simulate import StepParameters, simulate_step
     from ljump.templates.flight import apex
 
@@ -231,12 +235,29 @@ def build_plan(result: Any, *, steps_before: int = 2, steps_after: int = 2) -> J
     legs = (cfg.gait.stance_leg, "left" if cfg.gait.stance_leg == "right" else "right")
     base = StepParameters(gait.theta, gait.phi, gait.l_td, gait.k_s, 0.0)
 
+    gain: list[FloatArray] = []  # computed on first need: it builds the return map
+
     def gait_step(p: FloatArray, v: FloatArray, k: int) -> tuple[Any, FloatArray, FloatArray]:
-        """Gait step k (even: the stance leg of the gait's TOF, odd: the other, mirrored)."""
+        """Gait step k (even: the stance leg of the gait's TOF, odd: the other, mirrored),
+        with dead-beat foot placement from the TOF error."""
         leg = legs[k % 2]
-        step = base if k % 2 == 0 else StepParameters(base.theta, -base.phi, base.l_td,
-                                                      base.k_s, 0.0)
-        sim = simulate_step("slip3d", p, v, step, cfg.gait.p_hip(leg), params)
+        mirror = 1.0 if k % 2 == 0 else -1.0
+        error = np.array([p[2] - gait.tof_position[2], v[0] - gait.tof_velocity[0],
+                          mirror * v[1] - gait.tof_velocity[1]])
+        d_theta = d_phi = 0.0
+        if np.max(np.abs(error)) > 1e-6:
+            if not gain:
+                from ljump.gait.feedback import foot_placement_gain
+
+                gain.append(foot_placement_gain(gait, cfg.gait, params))
+            d_theta, d_phi = gain[0] @ error
+        step = StepParameters(base.theta + d_theta, mirror * (base.phi + d_phi), base.l_td,
+                              base.k_s, 0.0)
+        try:
+            sim = simulate_step("slip3d", p, v, step, cfg.gait.p_hip(leg), params)
+        except InfeasibleError as exc:
+            raise InfeasibleError(f"plan: gait step {k + 1} from TOF height {p[2]:.4f} m, "
+                                  f"speed {v[0]:.3f} m/s cannot continue: {exc}") from None
         _, p_next, v_next = apex(sim.liftoff_position, sim.liftoff_velocity, g)
         return sim, np.asarray(p_next, dtype=float), np.asarray(v_next, dtype=float)
 
