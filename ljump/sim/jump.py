@@ -47,7 +47,7 @@ from ljump.control.running import (
 from ljump.errors import ConfigError, LjumpError, SimulationError
 from ljump.sim.bridge import FEET, controller_robot
 from ljump.sim.model import FOOT_CONTACT_GEOMS
-from ljump.sim.mujoco_sim import CONTACT_FORCE_THRESHOLD, SimResult, foot_forces
+from ljump.sim.mujoco_sim import CONTACT_FORCE_THRESHOLD, SimResult, foot_forces, records_to_result
 from ljump.sim.scenarios import nominal_qpos
 from ljump.sim.scenes import Gap, load_runway, pit_geom_ids
 
@@ -339,35 +339,12 @@ def run_simulation(
     wall = time.perf_counter() - wall0 - hook_time
     sim_time = (step + 1) * dt
 
-    def arr(key: str) -> np.ndarray:
-        return np.array(rec[key])
-
     completed = not fell and (step == n_steps - 1 or (stop_after_steps is not None and len(machine.steps) >= stop_after_steps))
-    sim = SimResult(
-        scenario="run",
-        t=arr("t"),
-        com=arr("com").reshape(-1, 3),
-        com_ref=arr("com_ref").reshape(-1, 3),
-        com_vel=arr("com_vel").reshape(-1, 3),
-        grf={s: np.array(v).reshape(-1, 3) for s, v in rec_grf.items()},
-        tau=arr("tau").reshape(-1, mj_model.nu),
-        torque_limits=limits,
-        stance={s: np.array(v, dtype=bool) for s, v in rec_stance.items()},
-        touching={s: np.array(v, dtype=bool) for s, v in rec_touch.items()},
-        feet={s: np.array(v).reshape(-1, 3) for s, v in rec_feet.items()},
-        pelvis_height=arr("pelvis"),
-        torso_tilt=arr("tilt"),
-        qp_ok=np.array(rec["ok"], dtype=bool),
-        tick_ms=arr("tick"),
-        fell=fell,
-        fall_time=fall_time,
-        completed=completed,
-        sim_time=sim_time,
-        wall_time=wall,
-        qp_failures=controller.qp_failures,
-        non_foot_contacts=non_foot,
-        extras={"hook_time": hook_time},
-    )
+    sim = records_to_result(
+        "run", rec, {"grf": rec_grf, "stance": rec_stance, "touching": rec_touch, "feet": rec_feet},
+        nu=mj_model.nu, torque_limits=limits, fell=fell, fall_time=fall_time, completed=completed,
+        sim_time=sim_time, wall_time=wall, qp_failures=controller.qp_failures,
+        non_foot_contacts=non_foot, extras={"hook_time": hook_time})
     return RunResult(
         sim, tuple(machine.steps), tuple(machine.events), pit_hits, tuple(rec["label"]), tuple(rec["phase"]),
         {"qp_failure_status": statuses},

@@ -16,7 +16,7 @@ import logging
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Any, Protocol
 
 import mujoco
 import numpy as np
@@ -179,6 +179,50 @@ def _tilt(data: mujoco.MjData, body_id: int) -> float:
     return float(np.arccos(np.clip(zz, -1.0, 1.0)))
 
 
+def records_to_result(scenario: str, rec: Mapping[str, list], per_foot: Mapping[str, Mapping[str, list]],
+                      *, nu: int, torque_limits: np.ndarray, fell: bool, fall_time: float | None,
+                      completed: bool, sim_time: float, wall_time: float, qp_failures: int,
+                      non_foot_contacts: int, extras: dict) -> SimResult:
+    """A :class:`SimResult` from the per-tick record lists of a simulation loop.
+
+    ``rec`` holds t, com, com_ref, com_vel, tau, pelvis, tilt, ok, tick; ``per_foot`` holds
+    grf, stance, touching, feet, each {foot: list}. Shared by every loop that records ticks.
+    """
+
+    def arr(key: str) -> np.ndarray:
+        return np.array(rec[key])
+
+    def feet(key: str, dtype: Any = float, width: int | None = 3) -> dict[str, np.ndarray]:
+        return {s: (np.array(v, dtype=dtype).reshape(-1, width) if width else np.array(v, dtype=dtype))
+                for s, v in per_foot[key].items()}
+
+    return SimResult(
+        scenario=scenario,
+        t=arr("t"),
+        com=arr("com").reshape(-1, 3),
+        com_ref=arr("com_ref").reshape(-1, 3),
+        com_vel=arr("com_vel").reshape(-1, 3),
+        grf=feet("grf"),
+        tau=arr("tau").reshape(-1, nu),
+        torque_limits=torque_limits,
+        stance=feet("stance", bool, None),
+        touching=feet("touching", bool, None),
+        feet=feet("feet"),
+        pelvis_height=arr("pelvis"),
+        torso_tilt=arr("tilt"),
+        qp_ok=np.array(rec["ok"], dtype=bool),
+        tick_ms=arr("tick"),
+        fell=fell,
+        fall_time=fall_time,
+        completed=completed,
+        sim_time=sim_time,
+        wall_time=wall_time,
+        qp_failures=qp_failures,
+        non_foot_contacts=non_foot_contacts,
+        extras=extras,
+    )
+
+
 def simulate(
     mj_model: mujoco.MjModel,
     mj_data: mujoco.MjData,
@@ -292,31 +336,10 @@ def simulate(
     wall = time.perf_counter() - wall0 - hook_time
     sim_time = (step + 1) * dt
 
-    def arr(key: str) -> np.ndarray:
-        return np.array(rec[key])
-
-    return SimResult(
-        scenario=scenario.name,
-        t=arr("t"),
-        com=arr("com").reshape(-1, 3),
-        com_ref=arr("com_ref").reshape(-1, 3),
-        com_vel=arr("com_vel").reshape(-1, 3),
-        grf={s: np.array(v).reshape(-1, 3) for s, v in rec_grf.items()},
-        tau=arr("tau").reshape(-1, mj_model.nu),
-        torque_limits=limits,
-        stance={s: np.array(v, dtype=bool) for s, v in rec_stance.items()},
-        touching={s: np.array(v, dtype=bool) for s, v in rec_touch.items()},
-        feet={s: np.array(v).reshape(-1, 3) for s, v in rec_feet.items()},
-        pelvis_height=arr("pelvis"),
-        torso_tilt=arr("tilt"),
-        qp_ok=np.array(rec["ok"], dtype=bool),
-        tick_ms=arr("tick"),
-        fell=fell,
-        fall_time=fall_time,
-        completed=not fell and step == n_steps - 1,
-        sim_time=sim_time,
-        wall_time=wall,
-        qp_failures=controller.qp_failures,
-        non_foot_contacts=non_foot,
-        extras={"hook_time": hook_time},
-    )
+    return records_to_result(
+        scenario.name, rec, {"grf": rec_grf, "stance": rec_stance, "touching": rec_touch,
+                             "feet": rec_feet},
+        nu=mj_model.nu, torque_limits=limits, fell=fell, fall_time=fall_time,
+        completed=not fell and step == n_steps - 1, sim_time=sim_time, wall_time=wall,
+        qp_failures=controller.qp_failures, non_foot_contacts=non_foot,
+        extras={"hook_time": hook_time})
