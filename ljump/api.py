@@ -50,16 +50,10 @@ StepHook = Callable[["StepProblem"], None]
 #: a term function: one point's quantities -> CasADi expression.
 TermFunction = Callable[["Quantities"], Any]
 
-__all__ = [
-    "Config", "load_config", "update_config", "config_value",
-    "solve_gait", "make_transcription", "build_thrust", "build_landing", "apex_after",
-    "optimize",
-    "constraint", "objective", "friction_cone", "max_horizontal_force", "takeoff_angle_range",
-    "board", "obstacle_clearance",
-    "QUANTITIES", "LOCATIONS", "StepProblem", "StepSolution", "TermReport", "Quantities",
-    "JumpResult",
-    "build_plan", "save_figures", "format_report", "result_dict", "format_terms",
-]
+# the public names are listed once, in ljump/__init__.py (which resolves them lazily)
+from ljump import _API_NAMES  # noqa: E402
+
+__all__ = list(_API_NAMES)
 
 #: names resolved lazily from the modules that own them (they import CasADi).
 _LAZY = {
