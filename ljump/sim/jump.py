@@ -21,7 +21,8 @@ from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -534,29 +535,37 @@ def simulate_run(
 
     mj_model, mj_data = load_runway(scene_gap)
     pin_model, _ = load_pinocchio()
+    with _frame_hooks(mj_model, mj_data, video, viewer, fps) as on_step:
+        result = run_simulation(gait, duration=duration, models=(mj_model, mj_data, pin_model),
+                                on_step=on_step)
+    return result, run_summary(result)
+
+
+@contextmanager
+def _frame_hooks(mj_model: mujoco.MjModel, mj_data: mujoco.MjData, video: Any, viewer: bool,
+                 fps: float) -> Iterator[Callable[[mujoco.MjModel, mujoco.MjData], None] | None]:
+    """The per-step hook that feeds the video recorder and/or the viewer (None if neither);
+    recorders are closed on success and aborted on any error."""
     hooks: list[Any] = []
+    if video is not None:
+        from ljump.sim.render import VideoRecorder
+
+        hooks.append(VideoRecorder(mj_model, video, fps=fps))
+    if viewer:
+        hooks.append(_Viewer(mj_model, mj_data))
+
+    def on_step(m: mujoco.MjModel, d: mujoco.MjData) -> None:
+        for h in hooks:
+            h(m, d)
+
     try:
-        if video is not None:
-            from ljump.sim.render import VideoRecorder
-
-            hooks.append(VideoRecorder(mj_model, video, fps=fps))
-        if viewer:
-            hooks.append(_Viewer(mj_model, mj_data))
-
-        def on_step(m: mujoco.MjModel, d: mujoco.MjData) -> None:
-            for h in hooks:
-                h(m, d)
-
-        result = run_simulation(
-            gait, duration=duration, models=(mj_model, mj_data, pin_model), on_step=on_step if hooks else None
-        )
+        yield on_step if hooks else None
     except BaseException:
         for h in hooks:
             getattr(h, "abort", getattr(h, "close", lambda: None))()
         raise
     for h in hooks:
         h.close()
-    return result, run_summary(result)
 
 
 def run_command(args: Any, config: Any) -> int:
@@ -812,32 +821,14 @@ def simulate_jump(
     total_steps = steps_before + 2 + steps_after
     if duration is None:
         duration = (total_steps + 2) * gait.step_time + 1.0
-    hooks: list[Any] = []
-    try:
-        if video is not None:
-            from ljump.sim.render import VideoRecorder
-
-            hooks.append(VideoRecorder(mj_model, video, fps=fps))
-        if viewer:
-            hooks.append(_Viewer(mj_model, mj_data))
-
-        def on_step(m: mujoco.MjModel, d: mujoco.MjData) -> None:
-            for h in hooks:
-                h(m, d)
-
+    with _frame_hooks(mj_model, mj_data, video, viewer, fps) as on_step:
         result = run_simulation(
             gait, duration=duration, planner=planner, models=(mj_model, mj_data, pin_model),
-            on_step=on_step if hooks else None, stop_after_steps=total_steps,
+            on_step=on_step, stop_after_steps=total_steps,
             jump_angular_scale=JUMP_ANGULAR_SCALE if jump_angular_scale is None else jump_angular_scale,
             jump_flight_orientation_scale=JUMP_FLIGHT_ORIENTATION if jump_flight_orientation is None else jump_flight_orientation,
             **run_kwargs,
         )
-    except BaseException:
-        for h in hooks:
-            getattr(h, "abort", getattr(h, "close", lambda: None))()
-        raise
-    for h in hooks:
-        h.close()
     span = jump_span(result.steps)
     doc = run_summary(result, template_span=js.template_span, measured_span=span)
     doc["gap"] = None if scene_gap is None else {"start": scene_gap.start, "end": scene_gap.end, "width": scene_gap.width}
