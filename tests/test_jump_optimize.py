@@ -195,3 +195,18 @@ def test_plan_npz_round_trip(plan, tmp_path) -> None:  # type: ignore[no-untyped
     back = JumpPlan.from_npz(tmp_path / "trajectory.npz")
     assert np.array_equal(back.com_position, plan.com_position)
     assert back.contacts == plan.contacts and back.segments == plan.segments
+
+
+def test_golden_metrics_at_6_m_s(result: JumpResult) -> None:
+    """Regression guard on the default 6 m/s optimum (README table). A change here is either a
+    bug or a deliberate modelling change that must update the README and this test together."""
+    p = result.thrust.parameters
+    assert math.degrees(p.theta) == pytest.approx(27.36, abs=0.1)
+    assert math.degrees(p.phi) == pytest.approx(-11.66, abs=0.1)
+    assert p.l_td == pytest.approx(0.8905, abs=1e-3)
+    assert p.k_s == pytest.approx(14.565e3, rel=5e-3)
+    assert p.b_a == pytest.approx(0.1631, abs=2e-3)
+    assert result.span["thrust_estimate"] == pytest.approx(3.9059, abs=2e-3)
+    assert result.span["total"] == pytest.approx(3.6945, abs=5e-3)
+    assert result.sensitivities["liftoff_leg_length"] == pytest.approx(9.038, rel=1e-2)
+    assert result.sensitivities["min_com_height"] == pytest.approx(-4.875, rel=1e-2)
