@@ -41,7 +41,7 @@ def plot_sagittal(plan: JumpPlan, ax: Any = None) -> Any:
     """Fig. 5: CoM path in the sagittal (x, z) plane, flight dashed, legs at TD and LO."""
     plt = _plt()
     if ax is None:
-        _, ax = plt.subplots(figsize=(10, 3.2))
+        _, ax = plt.subplots(figsize=(14, 3.8))
     for seg, idx in _segments(plan):
         ax.plot(plan.com_position[idx, 0], plan.com_position[idx, 2],
                 color=STEP_COLOURS.get(seg.step, "k"),
@@ -56,9 +56,11 @@ def plot_sagittal(plan: JumpPlan, ax: Any = None) -> Any:
     ax.axhline(0.0, color="k", linewidth=0.6)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("z [m]")
-    ax.set_aspect("equal", adjustable="datalim")
+    # heights exaggerated 2x (said in the title): to scale, an 18 m run is a flat line
+    ax.set_ylim(-0.1, float(np.max(plan.com_position[:, 2])) + 0.2)
+    ax.set_aspect(2.0, adjustable="box")
     ax.set_title(f"Long Jump 3D-SLIP, {plan.speed:g} m/s approach: CoM in the sagittal plane "
-                 "(dashed: flight)")
+                 "(dashed: flight; z exaggerated 2x)")
     from matplotlib.lines import Line2D
 
     ax.legend(handles=[Line2D([], [], color=STEP_COLOURS[k], label=k) for k in STEP_COLOURS],
