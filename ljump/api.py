@@ -147,13 +147,9 @@ def apex_after(solution: StepSolution, problem: StepProblem) -> tuple[Any, Any]:
     """Top of flight after a solved step [m, m/s], from its adaptive re-simulation (the start
     of the landing step after a thrust)."""
     from ljump.jump.pipeline import apex_after as _apex
-    from ljump.jump.simulate import simulate_step
+    from ljump.jump.pipeline import resimulate
 
-    spec = problem.spec
-    sim = simulate_step("long_jump", spec.start_position, spec.start_velocity,
-                        solution.parameters, spec.p_hip, problem.params,
-                        leg_twist=spec.leg_twist, m2_touchdown_velocity=spec.m2_touchdown_velocity)
-    return _apex(sim, problem.params.g)
+    return _apex(resimulate(solution, problem.spec, problem.params), problem.params.g)
 
 
 def build_landing(config: Config, gait: Gait, apex_position: Any, apex_velocity: Any, *,

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import ljump
-from ljump.jump.simulate import simulate_step
+from ljump.jump.pipeline import resimulate as pipeline_resimulate
 
 FAST = {"transcription.intervals": 12, "transcription.graded_intervals": 4}
 
@@ -41,10 +41,7 @@ def spring_force_vectors(sol: ljump.StepSolution) -> np.ndarray:
 
 
 def resimulate(problem: ljump.StepProblem, sol: ljump.StepSolution) -> Any:
-    s = problem.spec
-    return simulate_step("long_jump", s.start_position, s.start_velocity, sol.parameters,
-                         s.p_hip, problem.params, leg_twist=s.leg_twist,
-                         m2_touchdown_velocity=s.m2_touchdown_velocity)
+    return pipeline_resimulate(sol, problem.spec, problem.params)
 
 
 def test_free_optimum_leans_beyond_a_low_friction_cone(free: ljump.StepSolution) -> None:

@@ -148,7 +148,7 @@ def test_total_grf_reading_bounds_the_passive_peak(config, gait) -> None:  # typ
     problem = build_thrust(gait, cfg, make_transcription(cfg.transcription))
     sol = problem.solve()
     assert sol.success, sol.status
-    sim = resimulate(sol, problem.spec, cfg)
+    sim = resimulate(sol, problem.spec, cfg.model)
     assert sim.peak_vertical_grf_total <= 4000.0 * 1.005
     assert sol.terms["span"].value < 3.5
 

@@ -114,7 +114,7 @@ def step_solves(config: Any, gait: Any, method: str, repeats: int) -> StepTiming
     thrust_problem, t_build = timed(lambda: build_thrust(gait, config, tr))
     rows, thrust = _solve_rows("thrust", method, thrust_problem, t_build, repeats)
     check_solution(thrust)
-    sim, resim_time = timed(lambda: resimulate(thrust, thrust_problem.spec, config))
+    sim, resim_time = timed(lambda: resimulate(thrust, thrust_problem.spec, config.model))
     rows[-1].detail["resimulate_time"] = resim_time  # the adaptive check every optimum gets
     apex_p, apex_v = apex_after(sim, config.model.g)
     landing_problem, l_build = timed(lambda: build_landing(apex_p, apex_v, gait, config, tr))

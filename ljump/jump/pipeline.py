@@ -163,10 +163,11 @@ def check_solution(sol: StepSolution) -> None:
         raise SolverError(f"{sol.name} step: IPOPT status {sol.status}")
 
 
-def resimulate(sol: StepSolution, spec: StepSpec, config: Any) -> SimulatedStep:
-    """The step re-simulated with the adaptive Radau integrator (rtol 1e-10)."""
+def resimulate(sol: StepSolution, spec: StepSpec, params: Any) -> SimulatedStep:
+    """The step re-simulated with the adaptive Radau integrator (rtol 1e-10); ``params`` are
+    the template constants (:class:`~ljump.templates.params.ModelParams`)."""
     return simulate_step("long_jump", spec.start_position, spec.start_velocity, sol.parameters,
-                         spec.p_hip, config.model, leg_twist=spec.leg_twist,
+                         spec.p_hip, params, leg_twist=spec.leg_twist,
                          m2_touchdown_velocity=spec.m2_touchdown_velocity)
 
 
@@ -238,7 +239,7 @@ def optimize_jump(speed: float, config: Any, *, transcription: str | None = None
     thrust = thrust_problem.solve(warm_start=_compatible(warm_start, "thrust", thrust_problem))
     timings["thrust"] = time.perf_counter() - start
     check_solution(thrust)
-    thrust_sim = resimulate(thrust, thrust_problem.spec, config)
+    thrust_sim = resimulate(thrust, thrust_problem.spec, config.model)
 
     apex_p, apex_v = apex_after(thrust_sim, config.model.g)
     start = time.perf_counter()
@@ -247,7 +248,7 @@ def optimize_jump(speed: float, config: Any, *, transcription: str | None = None
                                                            landing_problem))
     timings["landing"] = time.perf_counter() - start
     check_solution(landing)
-    landing_sim = resimulate(landing, landing_problem.spec, config)
+    landing_sim = resimulate(landing, landing_problem.spec, config.model)
 
     final_p, final_v = apex_after(landing_sim, config.model.g)
     target = np.array([gait.tof_position[2], gait.tof_velocity[0], gait.tof_velocity[1], 0.0])

@@ -119,7 +119,7 @@ def _thrust_only(speed: float, config: Any, gait: Any, warm: Any) -> tuple[Any, 
         warm = None
     sol = problem.solve(warm_start=warm)
     check_solution(sol)
-    sim = resimulate(sol, problem.spec, config)
+    sim = resimulate(sol, problem.spec, config.model)
     lo_p, lo_v = sim.liftoff_position, sim.liftoff_velocity
     takeoff = float(lo_p[0] - sim.foot_position[0])
     span: dict[str, Any] = {"takeoff": takeoff, "thrust_estimate": None}
