@@ -94,3 +94,48 @@ def test_measure_mujoco_matches_pinocchio_conventions(setup) -> None:
     np.testing.assert_allclose(state.com_velocity, mj_data.subtree_linvel[1], atol=1e-9)
     site = mj_model.site("left_foot").id
     np.testing.assert_allclose(state.frame("left_foot").position, mj_data.site_xpos[site], atol=1e-9)
+
+
+def test_joint_range_conflict_is_answered_by_the_recovery_qp(setup) -> None:
+    """An elbow swinging into its range end faster than its 80 N m can stop it makes the rigid
+    QP infeasible (HiGHS agrees); the recovery QP (range rows softened) is feasible and gives
+    torques within the limits."""
+    from scipy.optimize import linprog
+
+    from ljump.control.qp import build_qp
+    from ljump.control.robot import JOINT_NAMES
+
+    robot, qpos = setup
+    ctrl = WholeBodyController(robot)
+    q, v = mujoco_to_pinocchio(qpos, np.zeros(robot.model.nv))
+    elbow = JOINT_NAMES.index("right_elbow")
+    q[7 + elbow] = robot.joint_limits[1][elbow] - 0.01
+    v[6 + elbow] = 80.0  # rad/s towards the range end
+    state = ctrl.measure(q, v)
+    out = ctrl.solve(state, ControlReference(state.com))
+    assert out.qp_ok and out.status.startswith("recovered")
+    assert ctrl.recoveries == 1 and ctrl.qp_failures == 0 and ctrl.solver.failures == 1
+    assert np.all(np.abs(out.tau) <= robot.torque_limits + 1e-9)
+
+    def feasible(slack: float | None) -> bool:
+        p = build_qp(state, ctrl.active_tasks(ControlReference(state.com)), ctrl.contacts,
+                     torque_limits=robot.torque_limits, joint_limits=robot.joint_limits,
+                     joint_limit_slack_weight=slack)
+        up, lo = p.u < 1e19, p.l > -1e19
+        res = linprog(np.zeros(p.n), A_ub=np.vstack([p.C[up], -p.C[lo]]), b_ub=np.r_[p.u[up], -p.l[lo]],
+                      A_eq=p.A, b_eq=p.b, bounds=[(None, None)] * p.n, method="highs")
+        return res.status == 0
+
+    assert not feasible(None) and feasible(100.0)
+    no_recovery = WholeBodyController(robot, ControllerGains(recovery_limit_weight=None))
+    assert not no_recovery.solve(state, ControlReference(state.com)).qp_ok
+
+
+def test_commanded_torques_are_rounded_for_repeatable_runs(setup) -> None:
+    from ljump.control.controller import TORQUE_DECIMALS
+
+    robot, qpos = setup
+    ctrl = WholeBodyController(robot)
+    q, v = mujoco_to_pinocchio(qpos, np.zeros(robot.model.nv))
+    out = ctrl.solve(ctrl.measure(q, v), ControlReference(ctrl.measure(q, v).com))
+    np.testing.assert_array_equal(out.tau, np.round(out.tau, TORQUE_DECIMALS))

@@ -11,8 +11,12 @@ One :class:`WholeBodyController` lives for a whole run. Each tick:
    builds the QP (:func:`~ljump.control.qp.build_qp`), solves it with the one warm-started
    :class:`~ljump.control.qp.QpSolver` and returns torques clipped to the limits.
 
-A failed QP never raises: the last good torques are replayed with a decay for a few ticks, then a
-joint PD towards the nominal posture takes over; every failure is counted and logged.
+A failed QP never raises. It is first answered by a recovery QP: the same tasks and rigid
+contacts, with the joint-range rows softened by penalised slacks (the conflict between a range
+bound and the torque limits is what makes the rigid QP infeasible in running), solved cold. Only
+when that fails too are the
+last good torques replayed with a decay for a few ticks, then a joint PD towards the nominal
+posture takes over. Recoveries and failures are counted; failures are logged.
 """
 
 from __future__ import annotations
@@ -20,13 +24,13 @@ from __future__ import annotations
 import logging
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pinocchio as pin
 
 from ljump.control.contacts import ContactSet, FootContact
-from ljump.control.qp import N_BASE, QpSolver, build_qp
+from ljump.control.qp import N_BASE, QpProblem, QpSolution, QpSolver, build_qp
 from ljump.control.robot import mujoco_to_pinocchio
 from ljump.control.state import RobotState
 from ljump.control.tasks import (
@@ -40,6 +44,8 @@ from ljump.control.tasks import (
 from ljump.errors import ConfigError
 
 _LOG = logging.getLogger(__name__)
+
+TORQUE_DECIMALS = 4  # [N m] resolution of the commanded torques (see WholeBodyController.solve)
 
 
 @dataclass(frozen=True, eq=False)
@@ -94,6 +100,10 @@ class ControllerGains:
     swing_kp: float = 1600.0
     swing_kd: float = 80.0
     weight_swing: float = 10.0
+    # Swing-foot weight factor while another foot is in stance: the swing leg's hip torque
+    # reacts on the pelvis, and at full weight the QP pays for the swing with the stance's CoM
+    # force and angular momentum (push-off at 6 m/s: ~400 N of forward force and ~300 N m).
+    stance_swing_scale: float = 1.0
     torso_kp: float = 150.0
     torso_kd: float = 25.0
     weight_torso: float = 2.0
@@ -107,6 +117,8 @@ class ControllerGains:
     weight_arm: float = 0.01
     contact_damping: float = 20.0  # Kd of the rigid-contact rows [1/s]
     min_normal_force: float = 5.0  # per stance foot, keeps the foot loaded [N]
+    # Weight of the joint-range slacks in the recovery QP [1/(rad/s²)²]; None: no recovery QP.
+    recovery_limit_weight: float | None = 1e2
     fallback_ticks: int = 20  # ticks of decayed last-good torques before the PD fallback
     fallback_decay: float = 0.9
     fallback_kp: float = 200.0  # PD fallback on the actuated joints [N m/rad]
@@ -215,11 +227,14 @@ class WholeBodyController:
         self._arm_nominal = np.asarray(robot.q_nominal)[self.arms.idx_q]
         self.arms.set_target(self._arm_nominal)
         self.solver = QpSolver()
+        self.recovery_solver = QpSolver()  # its own object: the recovery QP has other dimensions
+        self.recoveries = 0  # ticks answered by the recovery QP
         self._last_tau: np.ndarray | None = None
         self._failure_streak = 0
         self.qp_failures = 0
         self.ticks = 0
         self._swing_hold: dict[str, FootTarget] = {}
+        self._swing_weights: dict[str, np.ndarray] | None = None  # read at the first tick
 
     # -- per tick ---------------------------------------------------------------------------
 
@@ -263,6 +278,11 @@ class WholeBodyController:
         scale = g.flight_orientation_scale if in_flight else 1.0
         self.torso.weight[:] = g.weight_torso * scale
         self.pelvis.weight[:] = g.weight_pelvis * scale
+        if self._swing_weights is None:  # the swing tasks' own weights, as set up by the caller
+            self._swing_weights = {name: task.weight.copy() for name, task in self.swing.items()}
+        swing_scale = 1.0 if in_flight else g.stance_swing_scale
+        for name, task in self.swing.items():
+            task.weight[:] = self._swing_weights[name] * swing_scale
         self.centroidal.set_target(
             reference.com, reference.com_velocity, reference.com_acceleration, reference.angular_momentum
         )
@@ -293,10 +313,23 @@ class WholeBodyController:
         )
         t1 = time.perf_counter()
         sol = self.solver.solve(problem)
+        if not sol.ok and self.gains.recovery_limit_weight is not None:
+            problem = build_qp(
+                state,
+                tasks,
+                self.contacts,
+                torque_limits=self.robot.torque_limits,
+                joint_limits=self.robot.joint_limits,
+                joint_limit_slack_weight=self.gains.recovery_limit_weight,
+            )
+            sol = self.solver_recovery(problem)
         t2 = time.perf_counter()
         limits = self.robot.torque_limits
         if sol.ok:
-            tau = np.clip(problem.torques(sol.x), -limits, limits)
+            # Rounded to 0.1 mN m: ProxSuite's dense solve differs between runs in the last bits
+            # (~1e-12, memory alignment), and a running robot amplifies that until two runs of
+            # the same command part ways. The rounding makes runs repeatable.
+            tau = np.round(np.clip(problem.torques(sol.x), -limits, limits), TORQUE_DECIMALS)
             self._last_tau = tau
             self._failure_streak = 0
             out_status, forces, qdd = sol.status, problem.forces(sol.x), problem.accelerations(sol.x)
@@ -323,6 +356,14 @@ class WholeBodyController:
         return state, self.solve(state, reference, state_ms=state_ms)
 
     # -- failure handling -------------------------------------------------------------------
+
+    def solver_recovery(self, problem: QpProblem) -> QpSolution:
+        """Solve the recovery QP (cold: its last solution is usually many ticks old)."""
+        sol = self.recovery_solver.solve(problem, cold=True)
+        if sol.ok:
+            self.recoveries += 1
+            return replace(sol, status=f"recovered after infeasible rigid QP ({sol.status})")
+        return sol
 
     def fallback_torques(self, state: RobotState) -> np.ndarray:
         """Torques used when the QP failed; counts and logs the failure.

@@ -92,6 +92,7 @@ def build_qp(
     limit_horizon: float = 0.05,
     acceleration_regularization: float = 1e-6,
     force_regularization: float = 1e-6,
+    joint_limit_slack_weight: float | None = None,
 ) -> QpProblem:
     """Assemble the whole-body QP at ``state`` (pure: no solver state, no side effects).
 
@@ -108,6 +109,11 @@ def build_qp(
         limit_horizon: ``h`` above [s].
         acceleration_regularization, force_regularization: small diagonal weights that make H
             positive definite [1/(rad/s²)², 1/N²].
+        joint_limit_slack_weight: if given (and ``joint_limits`` too), the joint-range rows get
+            one slack variable each [rad/s²] at the end of ``x``, penalised with this weight:
+            the range bounds become a wish the torque limits may overrule. A running leg near
+            the end of its range is the one conflict that makes the rigid QP infeasible, so
+            the controller's recovery QP uses this.
     """
     nv = state.nv
     na = nv - N_BASE
@@ -116,7 +122,8 @@ def build_qp(
         raise ConfigError(f"torque_limits must have shape ({na},), got {limits.shape}")
     contact_list = list(contacts)
     nf = sum(c.n_forces for c in contact_list)
-    n = nv + nf
+    ns = na if (joint_limits is not None and joint_limit_slack_weight is not None) else 0
+    n = nv + nf + ns
 
     # Cost: sum_t ||W^½ (J q̈ - b)||² expands to ½ xᵀ (2 JᵀWJ) x - (2 JᵀWb)ᵀ x.
     H = np.zeros((n, n))
@@ -127,7 +134,9 @@ def build_qp(
         H[:nv, :nv] += 2.0 * term.matrix.T @ wj
         g[:nv] -= 2.0 * wj.T @ term.target
     H[np.arange(nv), np.arange(nv)] += 2.0 * acceleration_regularization
-    H[np.arange(nv, n), np.arange(nv, n)] += 2.0 * force_regularization
+    H[np.arange(nv, nv + nf), np.arange(nv, nv + nf)] += 2.0 * force_regularization
+    if ns:
+        H[np.arange(nv + nf, n), np.arange(nv + nf, n)] += 2.0 * float(joint_limit_slack_weight)
 
     # Contact force Jacobian over all active points (3 nf_points, nv).
     jc = np.zeros((nf, nv))
@@ -140,7 +149,7 @@ def build_qp(
         offset += c.n_forces
 
     M, h = state.mass_matrix, state.nonlinear
-    dyn = np.hstack([M, -jc.T])  # M q̈ - J_cᵀ f = S ᵀτ - h
+    dyn = np.hstack([M, -jc.T, np.zeros((nv, ns))])  # M q̈ - J_cᵀ f = S ᵀτ - h
 
     eq_rows = [dyn[:N_BASE]]
     eq_rhs = [-h[:N_BASE]]
@@ -181,6 +190,8 @@ def build_qp(
         acc_hi = np.where(crossed, np.maximum(mid, 0.0), acc_hi)
         row = np.zeros((na, n))
         row[:, N_BASE:nv] = np.eye(na)
+        if ns:
+            row[:, nv + nf :] = np.eye(na)
         in_rows.append(row)
         lower.append(acc_lo)
         upper.append(acc_hi)
@@ -255,18 +266,25 @@ class QpSolver:
         qp.settings.eps_rel = 0.0
         qp.settings.max_iter = self._max_iter
         qp.settings.max_iter_in = self._max_iter_in
+        # ProxSuite's default (1e-4) declares feasible whole-body QPs infeasible: of 33 failed
+        # running ticks that HiGHS found feasible, 6 were still "infeasible" when solved cold;
+        # at 1e-6, 1 (and 41 of 47 truly infeasible ones are still detected at once).
+        qp.settings.eps_primal_inf = 1e-6
         qp.settings.verbose = False
         qp.settings.initial_guess = self._proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
         return qp
 
-    def solve(self, problem: QpProblem) -> QpSolution:
-        """Solve ``problem``; never raises on solver failure (returns ``ok=False``)."""
+    def solve(self, problem: QpProblem, *, cold: bool = False) -> QpSolution:
+        """Solve ``problem``; never raises on solver failure (returns ``ok=False``).
+
+        ``cold``: re-``init`` without the previous solution (e.g. it is many ticks old).
+        """
         dims = problem.dims
         # A dense ProxQP object has fixed dimensions: a contact switch needs a new one. With the
         # same dimensions the object is kept; after a failure it is re-``init``ed (cold) since
         # a failed iterate is a bad warm start.
         new_object = self._qp is None or dims != self._dims
-        reinit = new_object or self._needs_init
+        reinit = new_object or self._needs_init or cold
         # ProxSuite wants finite bounds; a large number acts as infinity.
         big = 1e20
         args = (problem.H, problem.g, problem.A, problem.b, problem.C,

@@ -9,7 +9,9 @@ controller tracks:
   (:class:`SlipStanceReference`; the foot plant's impact would otherwise leave a reference
   that asks for forces off the leg axis). The spring's rest length is lengthened smoothly by the
   amount that brings the liftoff energy back to the gait's (:func:`energy_matched_stance`): the
-  template conserves energy, the robot loses some at every foot plant.
+  template conserves energy, the robot loses some at every foot plant. A half-sine of vertical
+  acceleration then aims the flight's apex at the gait's TOF height. The stance ends at the
+  reference's liftoff, or earlier when the foot has left the ground (toe-off).
 - **flight**: the CoM is ballistic (no force is available); the controller regulates the
   centroidal angular momentum and moves the feet.
 - **foot placement** (:class:`FootPlacement`): at every flight tick the apex (TOF) state is
@@ -399,7 +401,9 @@ class SlipStanceReference:
     g: float = GRAVITY
     label: str = "slip"
     offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    apex_height: float | None = None
     _last_replan: float = 0.0
+    _bump: tuple[float, float, float] = (0.0, 0.0, 0.0)  # (start [s], duration [s], dvz [m/s])
 
     @classmethod
     def at_touchdown(
@@ -416,7 +420,28 @@ class SlipStanceReference:
         p = np.asarray(com, float) - off
         r0 = float(np.linalg.norm(p - foot))
         traj, ext = energy_matched_stance(p, com_velocity, foot, k_s, mass, target_energy, rest_length=r0, g=g)
-        return cls(foot, k_s, mass, target_energy, r0, ext, traj, g=g, offset=off, **kwargs)  # type: ignore[arg-type]
+        ref = cls(foot, k_s, mass, target_energy, r0, ext, traj, g=g, offset=off, **kwargs)  # type: ignore[arg-type]
+        ref._aim_apex(0.0)
+        return ref
+
+    def _aim_apex(self, t: float) -> None:
+        """Plan the vertical correction that makes the flight after liftoff peak at
+        :attr:`apex_height` (template point, world z) [m].
+
+        The SLIP from a perturbed touchdown lifts off with the right energy but the wrong split
+        between forward and vertical speed: flights then vary from 0.1 to 0.35 s and a short one
+        leaves the swing foot no time to come down. The correction is a half-sine of vertical
+        acceleration over the remaining stance, ``dvz · π/(2 T) sin(π s)``: it peaks at
+        mid-stance, where the leg is near vertical, so it adds little pitching moment.
+        """
+        if self.apex_height is None:
+            return
+        remaining = self.trajectory.duration - t
+        if remaining <= 1e-3:
+            return
+        p_lo, v_lo = self.trajectory.liftoff_position, self.trajectory.liftoff_velocity
+        rise = max(self.apex_height - float(p_lo[2]), 0.0)
+        self._bump = (t, remaining, math.sqrt(2.0 * self.g * rise) - float(v_lo[2]))
 
     @property
     def duration(self) -> float:
@@ -424,6 +449,17 @@ class SlipStanceReference:
 
     def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         p, v, a = self.trajectory.at(t)
+        t0, dur, dvz = self._bump
+        if dvz != 0.0 and t > t0:
+            # the half-sine acceleration of _aim_apex and its integrals from t0
+            u = min(t - t0, dur)
+            amp = dvz * math.pi / (2.0 * dur)
+            w = math.pi / dur
+            dz = amp / w * u - amp / w**2 * math.sin(w * u) + (dvz * (t - t0 - u) if t - t0 > dur else 0.0)
+            p = p + np.array([0.0, 0.0, dz])
+            v = v + np.array([0.0, 0.0, amp / w * (1.0 - math.cos(w * u))])
+            if t - t0 < dur:
+                a = a + np.array([0.0, 0.0, amp * math.sin(w * u)])
         return p + self.offset, v, a
 
     def update(self, t: float, com: np.ndarray, com_velocity: np.ndarray) -> None:
@@ -443,6 +479,7 @@ class SlipStanceReference:
                     com, com_velocity, self.foot, self.k_s, self.mass, rest_length=self.rest_length,
                     extension=self.extension, extension_time=self.extension_time, t0=t, g=self.g,
                 )
+            self._aim_apex(t)
         except ConfigError:
             pass  # no liftoff from this state (e.g. the CoM sank): keep the previous plan
 
@@ -789,6 +826,9 @@ class SlipRunPlanner:
         max_energy_offset: bound on the offset [J/kg].
         energy_offset: the current offset [J/kg] (state).
         replan_period: stance re-planning period [s] (:class:`SlipStanceReference`); inf: never.
+        aim_apex: add the vertical correction that makes each flight peak at the gait's TOF
+            height (:meth:`SlipStanceReference._aim_apex`). Without it 0 of 8 six-second runs at
+            6 m/s stayed up (flights of 0.05-0.35 s); with it 8 of 8.
     """
 
     gait: GaitSpec
@@ -798,6 +838,7 @@ class SlipRunPlanner:
     energy_offset: float = 0.0
     replan_period: float = 0.01
     speed_target: float | None = None
+    aim_apex: bool = True
 
     def set_speed_target(self, speed: float | None) -> None:
         """Run at ``speed`` [m/s] instead of the gait's (``None``: the gait's): the energy target
@@ -827,7 +868,8 @@ class SlipRunPlanner:
         )
         target = nominal + self.energy_offset + gs.g * ground
         return SlipStanceReference.at_touchdown(
-            com, vel, foot, gs.k_s, gs.mass, target, g=gs.g, offset=gs.offset, replan_period=self.replan_period
+            com, vel, foot, gs.k_s, gs.mass, target, g=gs.g, offset=gs.offset, replan_period=self.replan_period,
+            apex_height=gs.tof_height + ground if self.aim_apex else None,
         )
 
     def placement(self, label: str, leg: str, t: float, com: np.ndarray, vel: np.ndarray) -> Placement | None:
@@ -1007,6 +1049,13 @@ class RunnerSettings:
             thrust brakes too little and the span is 70-85% of the plan's); 3 cm: 96-98%.
         early_touchdown: a contact more than this long before the planned touchdown is a
             stumble (toe drag), not a touchdown: the swing goes on [s].
+        contact_loss_time, min_stance_fraction: the stance ends early when the stance foot has
+            reported no contact for ``contact_loss_time`` [s] after ``min_stance_fraction`` of
+            the reference's duration with the CoM rising (the foot plant's bounce also opens
+            the contact for a few ms). The robot's leg runs out of reach (toe-off) before the
+            template's does; a stance that goes on after that makes the QP push a foot that is
+            in the air, and the foot slams back: at 6 m/s that ghost stance gave the body half
+            of its liftoff pitch momentum (~8 of ~18 kg m²/s).
         recovery_rate: after a jump's landing the run aims at the landing's liftoff speed and
             raises that aim by this much per step back to the gait's [m/s per step]: asking for
             the full speed at once places the foot far under the body (bounded correction) and
@@ -1026,6 +1075,8 @@ class RunnerSettings:
     early_touchdown: float = 0.04
     touchdown_clearance: float = 0.0
     jump_touchdown_clearance: float = 0.03
+    contact_loss_time: float = 0.008
+    min_stance_fraction: float = 0.6
 
 
 @dataclass
@@ -1069,6 +1120,7 @@ class RunningStateMachine:
         self.events: list[tuple[str, float]] = []
         self._td_record: dict[str, object] = {}
         self._label = self.planner.next_label(0)
+        self._no_contact_since: float | None = None
 
     @property
     def label(self) -> str:
@@ -1178,7 +1230,17 @@ class RunningStateMachine:
             update = getattr(self.stance_ref, "update", None)
             if update is not None:
                 update(tau, com, com_velocity)
-            if tau >= self.stance_ref.duration:
+            if touching.get(self.stance_leg, False):
+                self._no_contact_since = None
+            elif self._no_contact_since is None:
+                self._no_contact_since = t
+            lost = (
+                self._no_contact_since is not None
+                and t - self._no_contact_since >= s.contact_loss_time - 1e-9
+                and tau >= s.min_stance_fraction * self.stance_ref.duration
+                and float(com_velocity[2]) > 0.0
+            )
+            if tau >= self.stance_ref.duration or lost:
                 self._liftoff(t, com, com_velocity, feet)
             else:
                 p, v, a = self.stance_ref.at(tau)
@@ -1204,6 +1266,7 @@ class RunningStateMachine:
         self.phase = "stance"
         self.stance_leg = leg
         self.t_phase = t
+        self._no_contact_since = None
         pl = self.current_placement
         self._td_record = {
             "leg": leg,

@@ -56,8 +56,21 @@ _LOG = logging.getLogger(__name__)
 
 RUN_ELBOW = -1.2  # [rad] elbow flexion while running
 HUMANOID_LEG_STIFFNESS = 40e3  # [N/m] template stiffness the humanoid runs on (see running_gait)
-HUMANOID_COM_OFFSET = 0.06  # [m] robot CoM above the template point (see GaitSpec.com_offset)
+#: [m] robot CoM above the template point (see GaitSpec.com_offset). 3 cm, not the 7 cm
+#: from the CoM to the hips: with the template point at the hips the robot's leg ran out of
+#: reach before the template's liftoff (contact lost at a template leg of ~0.91 m with the knee
+#: still bent and saturated), lifted off slow and fell in 3 of 8 six-second runs; at 3 cm: 8/8.
+HUMANOID_COM_OFFSET = 0.03
 SPEED_GAIN = 0.2  # [rad s/m] Raibert-style speed term of the foot placement (FootPlacement)
+STANCE_SWING_SCALE = 0.3  # swing-foot weight factor in stance (ControllerGains.stance_swing_scale)
+#: per-step integral gain on the forward speed error (FootPlacement.speed_integral_gain): the
+#: proportional placement term alone left the run at 5.74 m/s median (-4.3%); with it: 6.01.
+SPEED_INTEGRAL_GAIN = 0.3
+#: [rad] forward pitch of the pelvis target while running (the torso's stays upright, the waist
+#: takes the difference). The hip extends only to +0.5 rad, and at push-off the stance thigh
+#: must be ~0.8 rad behind the vertical: with an upright pelvis the hip reached its range, the
+#: QP cut the push (its range rows) and the whole body pitched forward 25-35 deg instead.
+PELVIS_LEAN = 0.3
 
 
 # -- initial posture ---------------------------------------------------------------------------
@@ -152,6 +165,7 @@ def running_gains() -> ControllerGains:
         weight_torso=5.0,
         weight_pelvis=2.0,
         flight_orientation_scale=0.3,
+        stance_swing_scale=STANCE_SWING_SCALE,
     )
 
 
@@ -176,8 +190,10 @@ def run_simulation(
     swing_orientation_scale: float = 0.05,
     jump_angular_scale: float = 1.0,
     jump_flight_orientation_scale: float | None = None,
-    pelvis_lean: float = 0.0,
+    pelvis_lean: float = PELVIS_LEAN,
     torso_lean: float = 0.0,
+    orientation_feedback: float = 0.0,
+    body_inertia: float = 10.0,
 ) -> RunResult:
     """Release the humanoid at the gait's TOF and run for ``duration`` seconds.
 
@@ -245,7 +261,7 @@ def run_simulation(
         planner or SlipRunPlanner(gait),
         first_leg=leg,
         settings=settings or RunnerSettings(),
-        placement=placement or FootPlacement(gait, speed_gain=SPEED_GAIN),
+        placement=placement or FootPlacement(gait, speed_gain=SPEED_GAIN, speed_integral_gain=SPEED_INTEGRAL_GAIN),
         arm_nominal=np.asarray(robot.q_nominal)[arm_idx],
     )
     v0 = gait.tof_velocity(leg) if release_velocity is None else np.asarray(release_velocity, float)
@@ -294,6 +310,10 @@ def run_simulation(
             if step == 0:
                 machine.start(t, state.com, state.com_velocity, feet)
             ref = machine.reference(t, state.com, state.com_velocity, feet, touching)
+            if orientation_feedback > 0.0 and ref.stance:
+                R = state.frame(robot.torso_frame).rotation
+                err = pin.log3(controller.torso.rotation_ref @ R.T)
+                ref = replace(ref, angular_momentum=body_inertia * orientation_feedback * err)
             # Thrust and landing end in long flights: the body must leave the ground without
             # spin (angular momentum is conserved in flight), so their stances weight the
             # angular-momentum rows more than running does.
