@@ -192,8 +192,6 @@ def run_simulation(
     jump_flight_orientation_scale: float | None = None,
     pelvis_lean: float = PELVIS_LEAN,
     torso_lean: float = 0.0,
-    orientation_feedback: float = 0.0,
-    body_inertia: float = 10.0,
 ) -> RunResult:
     """Release the humanoid at the gait's TOF and run for ``duration`` seconds.
 
@@ -310,10 +308,6 @@ def run_simulation(
             if step == 0:
                 machine.start(t, state.com, state.com_velocity, feet)
             ref = machine.reference(t, state.com, state.com_velocity, feet, touching)
-            if orientation_feedback > 0.0 and ref.stance:
-                R = state.frame(robot.torso_frame).rotation
-                err = pin.log3(controller.torso.rotation_ref @ R.T)
-                ref = replace(ref, angular_momentum=body_inertia * orientation_feedback * err)
             # Thrust and landing end in long flights: the body must leave the ground without
             # spin (angular momentum is conserved in flight), so their stances weight the
             # angular-momentum rows more than running does.
