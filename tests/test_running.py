@@ -255,3 +255,79 @@ def test_jump_planner_places_the_thrust_foot_like_the_plan(gait) -> None:
     assert pl.touchdown_time == pytest.approx(1.0 + dt)
     np.testing.assert_allclose(pl.foot[:2], (com + vel * dt)[:2] + step.foot_rel[:2], atol=1e-9)
     assert jp.placement("run", "right", 1.0, com, vel) is None
+
+
+def test_half_sine_push_adds_its_velocity_and_integrates_consistently() -> None:
+    from ljump.control.running import half_sine_push
+
+    T, d = 0.1, 0.4
+    assert half_sine_push(0.0, T, d) == (0.0, 0.0, 0.0)
+    z, v, a = half_sine_push(T, T, d)
+    assert v == pytest.approx(d) and z == pytest.approx(d * T / 2) and a == 0.0
+    h = 1e-6
+    for t in (0.01, 0.05, 0.093):
+        z0, v0, a0 = half_sine_push(t, T, d)
+        z1, v1, _ = half_sine_push(t + h, T, d)
+        assert (z1 - z0) / h == pytest.approx(v0, rel=1e-4)
+        assert (v1 - v0) / h == pytest.approx(a0, rel=1e-4)
+    assert half_sine_push(T + 0.05, T, d)[0] == pytest.approx(d * T / 2 + d * 0.05)  # carried on
+
+
+def test_aimed_stance_lifts_off_with_the_velocity_of_the_requested_apex() -> None:
+    from ljump.control.running import aimed_at_apex
+
+    com, vel, foot = _touchdown()
+    st = slip_stance(com, vel, foot, 20e3, MASS)
+    z_lo = st.liftoff_position[2]
+    for apex in (1.0, 1.1):
+        aimed = aimed_at_apex(st, apex)
+        np.testing.assert_allclose(aimed.position[0], st.position[0], atol=1e-12)
+        np.testing.assert_allclose(aimed.velocity[0], st.velocity[0], atol=1e-12)
+        assert aimed.liftoff_velocity[2] == pytest.approx(math.sqrt(2 * G * (apex - z_lo)), abs=1e-9)
+        d = aimed.liftoff_velocity[2] - st.liftoff_velocity[2]
+        assert aimed.liftoff_position[2] - z_lo == pytest.approx(d * st.duration / 2, abs=1e-9)
+        np.testing.assert_allclose(aimed.velocity[-1, :2], st.velocity[-1, :2], atol=1e-12)  # vertical only
+
+
+def test_replanned_reference_aims_its_flight_apex() -> None:
+    from ljump.control.running import predicted_apex
+
+    com, vel, foot = _touchdown()
+    energy = _energy(com, vel)
+    ref = SlipStanceReference.at_touchdown(com, vel, foot, 20e3, MASS, energy, apex_height=1.05)
+    p, v, _ = ref.at(ref.duration)
+    z_lo = ref.trajectory.liftoff_position[2]  # the SLIP's own liftoff, before the push
+    assert v[2] == pytest.approx(math.sqrt(2 * G * (1.05 - z_lo)), abs=1e-9)
+    d = v[2] - ref.trajectory.liftoff_velocity[2]
+    assert predicted_apex(p, v)[1][2] == pytest.approx(1.05 + d * ref.duration / 2, abs=1e-9)  # + its own rise
+    plain = SlipStanceReference.at_touchdown(com, vel, foot, 20e3, MASS, energy)
+    assert predicted_apex(*plain.at(plain.duration)[:2])[1][2] != pytest.approx(1.05, abs=1e-2)
+
+
+def test_stance_ends_when_the_foot_has_left_the_ground_late_in_stance(gait) -> None:
+    g, spec = gait
+    sm = RunningStateMachine(spec, SlipRunPlanner(spec, energy_matching=False))
+    td_com, td_vel = np.array(g.touchdown_position), np.array(g.touchdown_velocity)
+    feet = {"right": np.array(g.foot_position), "left": td_com + np.array([-0.6, 0.09, -0.5])}
+    sm.start(0.0, np.array(g.tof_position), np.array(g.tof_velocity), feet)
+    t_td = sm.current_placement.touchdown_time
+    sm.reference(t_td, td_com, td_vel, feet, {"right": True, "left": False})
+    assert sm.phase == "stance"
+    dur = sm.stance_ref.duration
+    up, down = np.array([6.0, 0.0, 0.5]), np.array([6.0, 0.0, -0.5])
+    off = {"right": False, "left": False}
+    # early in stance (a foot-plant bounce) or with the CoM still falling: the stance goes on
+    for t in np.arange(0.0, 0.02, 0.001):
+        sm.reference(t_td + 0.2 * dur + t, td_com, up, feet, off)
+    for t in np.arange(0.0, 0.02, 0.001):
+        sm.reference(t_td + 0.7 * dur + t, td_com, down, feet, off)
+    assert sm.phase == "stance"
+    sm.reference(t_td + 0.74 * dur, td_com, up, feet, {"right": True, "left": False})  # contact again
+    assert sm.phase == "stance"
+    # late, rising, and no contact for contact_loss_time: liftoff before the reference's end
+    t0 = t_td + 0.75 * dur
+    for k in range(12):
+        sm.reference(t0 + 1e-3 * k, td_com, up, feet, off)
+    assert sm.phase == "flight" and len(sm.steps) == 1
+    assert sm.steps[0].liftoff_time == pytest.approx(t0 + sm.settings.contact_loss_time, abs=1.1e-3)
+    assert sm.steps[0].liftoff_time < t_td + dur

@@ -229,6 +229,49 @@ def _smoothstep(s: float) -> tuple[float, float, float]:
     return 3 * s * s - 2 * s**3, 6 * s - 6 * s * s, 6 - 12 * s
 
 
+def apex_correction(liftoff_z: float, liftoff_vz: float, apex_height: float, g: float = GRAVITY) -> float:
+    """Vertical velocity [m/s] to add at a liftoff at ``liftoff_z`` [m] with ``liftoff_vz``
+    [m/s] so that the flight peaks at ``apex_height`` [m] (a zero rise if the liftoff is
+    already above it).
+
+    A :func:`half_sine_push` that adds it over a stance of T seconds also raises the liftoff by
+    ``d T/2`` (1-2 cm here), so the flight peaks that much higher. Aiming exactly (solving for
+    that too) asks for less push, and the robot, which delivers less than its reference late in
+    stance, then fell in 4 of 4 run-jump-runs that completed 5 of 6 times with this one.
+    """
+    return math.sqrt(2.0 * g * max(float(apex_height) - float(liftoff_z), 0.0)) - float(liftoff_vz)
+
+
+def half_sine_push(elapsed: float, duration: float, dvz: float) -> tuple[float, float, float]:
+    """Height, vertical velocity and acceleration [m, m/s, m/s²] added ``elapsed`` seconds
+    into a half-sine of vertical acceleration ``dvz · π/(2 T) sin(π s)`` over ``duration`` T
+    (it adds ``dvz`` of vertical velocity; after T it is carried on at that velocity).
+
+    Peaking at mid-stance, where the leg is near vertical, it adds little pitching moment.
+    """
+    if dvz == 0.0 or elapsed <= 0.0 or duration <= 0.0:
+        return 0.0, 0.0, 0.0
+    u = min(elapsed, duration)
+    amp = dvz * math.pi / (2.0 * duration)
+    w = math.pi / duration
+    dz = amp / w * u - amp / w**2 * math.sin(w * u) + dvz * max(elapsed - duration, 0.0)
+    return dz, amp / w * (1.0 - math.cos(w * u)), (amp * math.sin(w * u) if elapsed < duration else 0.0)
+
+
+def aimed_at_apex(stance: SampledStance, apex_height: float, g: float = GRAVITY) -> SampledStance:
+    """``stance`` with the :func:`half_sine_push` over its whole duration that gives the liftoff
+    the vertical velocity of a flight to ``apex_height`` [m] (same point as ``stance.position``;
+    see :func:`apex_correction`)."""
+    duration = stance.duration - float(stance.t[0])
+    dvz = apex_correction(stance.liftoff_position[2], stance.liftoff_velocity[2], apex_height, g)
+    add = np.array([half_sine_push(float(t) - float(stance.t[0]), duration, dvz) for t in stance.t])
+    pos, vel, acc = stance.position.copy(), stance.velocity.copy(), stance.acceleration.copy()
+    pos[:, 2] += add[:, 0]
+    vel[:, 2] += add[:, 1]
+    acc[:, 2] += add[:, 2]
+    return SampledStance(stance.t.copy(), pos, vel, acc, stance.foot.copy(), stance.label)
+
+
 def slip_stance(
     com: np.ndarray,
     com_velocity: np.ndarray,
@@ -425,14 +468,12 @@ class SlipStanceReference:
         return ref
 
     def _aim_apex(self, t: float) -> None:
-        """Plan the vertical correction that makes the flight after liftoff peak at
-        :attr:`apex_height` (template point, world z) [m].
+        """Plan the vertical correction (:func:`half_sine_push` over the remaining stance) that
+        makes the flight after liftoff peak at :attr:`apex_height` (template point, world z) [m].
 
         The SLIP from a perturbed touchdown lifts off with the right energy but the wrong split
-        between forward and vertical speed: flights then vary from 0.1 to 0.35 s and a short one
-        leaves the swing foot no time to come down. The correction is a half-sine of vertical
-        acceleration over the remaining stance, ``dvz · π/(2 T) sin(π s)``: it peaks at
-        mid-stance, where the leg is near vertical, so it adds little pitching moment.
+        between forward and vertical speed: flights then vary from 0.05 to 0.35 s and a short
+        one leaves the swing foot no time to come down.
         """
         if self.apex_height is None:
             return
@@ -440,8 +481,7 @@ class SlipStanceReference:
         if remaining <= 1e-3:
             return
         p_lo, v_lo = self.trajectory.liftoff_position, self.trajectory.liftoff_velocity
-        rise = max(self.apex_height - float(p_lo[2]), 0.0)
-        self._bump = (t, remaining, math.sqrt(2.0 * self.g * rise) - float(v_lo[2]))
+        self._bump = (t, remaining, apex_correction(p_lo[2], v_lo[2], self.apex_height, self.g))
 
     @property
     def duration(self) -> float:
@@ -450,17 +490,8 @@ class SlipStanceReference:
     def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         p, v, a = self.trajectory.at(t)
         t0, dur, dvz = self._bump
-        if dvz != 0.0 and t > t0:
-            # the half-sine acceleration of _aim_apex and its integrals from t0
-            u = min(t - t0, dur)
-            amp = dvz * math.pi / (2.0 * dur)
-            w = math.pi / dur
-            dz = amp / w * u - amp / w**2 * math.sin(w * u) + (dvz * (t - t0 - u) if t - t0 > dur else 0.0)
-            p = p + np.array([0.0, 0.0, dz])
-            v = v + np.array([0.0, 0.0, amp / w * (1.0 - math.cos(w * u))])
-            if t - t0 < dur:
-                a = a + np.array([0.0, 0.0, amp * math.sin(w * u)])
-        return p + self.offset, v, a
+        dz, dv, da = half_sine_push(t - t0, dur, dvz)
+        return p + self.offset + np.array([0.0, 0.0, dz]), v + np.array([0.0, 0.0, dv]), a + np.array([0.0, 0.0, da])
 
     def update(self, t: float, com: np.ndarray, com_velocity: np.ndarray) -> None:
         """Re-plan from the measured state at stance time ``t`` if a period has passed."""
@@ -957,6 +988,10 @@ class JumpPlanner:
         steps_before: running stances before the thrust.
         offset: robot CoM minus template point [m] (:attr:`GaitSpec.offset`).
         ground_height: [m].
+        aim_landing_apex: add to the landing stance the vertical push (:func:`aimed_at_apex`)
+            that makes the flight after it peak at the running gait's TOF height. The humanoid's
+            landing (least squares, liftoff leg <= 1 m) lifts off at +0.3 m/s where running
+            needs ~1.1: the first running step after it came 0.14 s late and the body fell.
     """
 
     run: SlipRunPlanner
@@ -967,6 +1002,7 @@ class JumpPlanner:
     ground_height: float = 0.0
     replan: Callable[[np.ndarray, np.ndarray], tuple[PlanStep, PlanStep] | None] | None = None
     replans: list[dict[str, object]] = field(default_factory=list)
+    aim_landing_apex: bool = True
 
     def __post_init__(self) -> None:
         if self.steps_before < 0 or self.steps_before % 2:
@@ -1008,7 +1044,11 @@ class JumpPlanner:
     def stance(self, label: str, t: float, com: np.ndarray, vel: np.ndarray, foot: np.ndarray) -> StanceReference:
         if label == "run":
             return self.run.stance(label, t, com, vel, foot)
-        return self._step(label).reference(foot, com, self.offset)
+        ref = self._step(label).reference(foot, com, self.offset)
+        if label == "landing" and self.aim_landing_apex:
+            gs = self.run.gait
+            ref = aimed_at_apex(ref, gs.tof_height + gs.com_offset + float(foot[2]), gs.g)
+        return ref
 
     def placement(self, label: str, leg: str, t: float, com: np.ndarray, vel: np.ndarray) -> Placement | None:
         if label == "run":
@@ -1049,6 +1089,8 @@ class RunnerSettings:
             thrust brakes too little and the span is 70-85% of the plan's); 3 cm: 96-98%.
         early_touchdown: a contact more than this long before the planned touchdown is a
             stumble (toe drag), not a touchdown: the swing goes on [s].
+        jump_tuck_forward, jump_tuck_height: where the thrust leg is at the landing touchdown:
+            this far ahead of the CoM [m] and its sole this high above the ground [m].
         contact_loss_time, min_stance_fraction: the stance ends early when the stance foot has
             reported no contact for ``contact_loss_time`` [s] after ``min_stance_fraction`` of
             the reference's duration with the CoM rising (the foot plant's bounce also opens
@@ -1076,6 +1118,8 @@ class RunnerSettings:
     touchdown_clearance: float = 0.0
     jump_touchdown_clearance: float = 0.03
     contact_loss_time: float = 0.008
+    jump_tuck_forward: float = 0.05
+    jump_tuck_height: float = 0.3
     min_stance_fraction: float = 0.6
 
 
@@ -1311,17 +1355,34 @@ class RunningStateMachine:
         lo = np.asarray(feet[leg], float)
         ground = self.placement.ground_height + self.settings.touchdown_clearance  # type: ignore[union-attr]
         s = self.settings
-        self.swing[leg] = SwingTrajectory(
-            (lo - com)[:2], -vel[:2], float(lo[2]), t, self.nominal_touchdown_rel(leg)[:2], self._end_velocity(vel),
-            pl.touchdown_time + gs.step_time, ground, apex_z=ground + s.swing_height,
-            descent_speed=s.descent_speed, pitch_start=s.liftoff_pitch,
-        )
+        if finished == "thrust":
+            # The jump's long flight: the thrust leg comes forward under the body by the
+            # landing and stays up there (a long jumper's knee drive). Left to the running
+            # schedule it was still ~1 m behind at the landing, and the first running step
+            # after the landing came late.
+            tuck = np.array([s.jump_tuck_forward, self.nominal_touchdown_rel(leg)[1]])
+            self.swing[leg] = SwingTrajectory(
+                (lo - com)[:2], -vel[:2], float(lo[2]), t, tuck, np.zeros(2), pl.touchdown_time,
+                ground + s.jump_tuck_height, apex_z=ground + s.swing_height, descent_speed=0.0,
+                pitch_start=s.liftoff_pitch,
+            )
+        else:
+            self.swing[leg] = SwingTrajectory(
+                (lo - com)[:2], -vel[:2], float(lo[2]), t, self.nominal_touchdown_rel(leg)[:2], self._end_velocity(vel),
+                pl.touchdown_time + gs.step_time, ground, apex_z=ground + s.swing_height,
+                descent_speed=s.descent_speed, pitch_start=s.liftoff_pitch,
+            )
         self.swing[self.next_leg].retarget(t, pl.foot - pl.com, pl.touchdown_time, self._end_velocity(vel))
-        if self._label in ("thrust", "landing"):
-            self.swing[self.next_leg].ground = self.placement.ground_height + s.jump_touchdown_clearance  # type: ignore[union-attr]
+        jump_step = self._label in ("thrust", "landing")
+        self.swing[self.next_leg].ground = self.placement.ground_height + (  # type: ignore[union-attr]
+            s.jump_touchdown_clearance if jump_step else s.touchdown_clearance
+        )
 
 
 __all__ = [
+    "aimed_at_apex",
+    "apex_correction",
+    "half_sine_push",
     "JumpPlanner",
     "PlanStep",
     "GaitSpec",
