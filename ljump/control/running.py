@@ -30,6 +30,7 @@ Pure NumPy: no MuJoCo, no CasADi (DESIGN §2 import rule). Units SI, world frame
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Protocol
@@ -1015,8 +1016,10 @@ class JumpPlanner:
             return
         self._replanned = True
         apex = np.asarray(com, float) - self.offset
+        start = time.perf_counter()
         new = self.replan(apex, np.asarray(vel, float))
-        self.replans.append({"apex": apex.tolist(), "velocity": np.asarray(vel, float).tolist(), "ok": new is not None})
+        self.replans.append({"apex": apex.tolist(), "velocity": np.asarray(vel, float).tolist(), "ok": new is not None,
+                             "wall_time": time.perf_counter() - start})
         if new is not None:
             self.thrust, self.landing = new
 

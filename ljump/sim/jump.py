@@ -351,7 +351,10 @@ def run_simulation(
             h0 = time.perf_counter()
             on_step(mj_model, mj_data)
             hook_time += time.perf_counter() - h0
-    wall = time.perf_counter() - wall0 - hook_time
+    # The thrust re-solve (seconds of IPOPT while the simulation waits) is not part of the
+    # control loop's real-time budget; it is reported on its own.
+    replan_time = float(sum(r.get("wall_time", 0.0) for r in getattr(planner, "replans", [])))
+    wall = time.perf_counter() - wall0 - hook_time - replan_time
     sim_time = (step + 1) * dt
 
     completed = not fell and (step == n_steps - 1 or (stop_after_steps is not None and len(machine.steps) >= stop_after_steps))
@@ -359,7 +362,7 @@ def run_simulation(
         "run", rec, {"grf": rec_grf, "stance": rec_stance, "touching": rec_touch, "feet": rec_feet},
         nu=mj_model.nu, torque_limits=limits, fell=fell, fall_time=fall_time, completed=completed,
         sim_time=sim_time, wall_time=wall, qp_failures=controller.qp_failures,
-        non_foot_contacts=non_foot, extras={"hook_time": hook_time})
+        non_foot_contacts=non_foot, extras={"hook_time": hook_time, "replan_time": replan_time})
     return RunResult(
         sim, tuple(machine.steps), tuple(machine.events), pit_hits, tuple(rec["label"]), tuple(rec["phase"]),
         {"qp_failure_status": statuses},
@@ -444,6 +447,9 @@ def run_summary(
         for s in result.steps
     ]
     doc["step_speeds"] = speeds
+    # realtime_factor: simulated time / wall time of the control loop and physics, without the
+    # video and the thrust re-solve (whose wall time is this key) [s]
+    doc["replan_wall_time"] = float(result.sim.extras.get("replan_time", 0.0))
     doc["pit_contacts"] = int(result.pit_contacts)
     lateral = [s.touchdown_com[1] for s in result.steps]
     doc["lateral_drift"] = float(np.max(np.abs(lateral))) if lateral else None
@@ -612,7 +618,7 @@ def run_command(args: Any, config: Any) -> int:
         f"  peak |torque|/limit {doc['max_torque_ratio']:.2f}; QP failures {doc['qp_failures']}; "
         f"non-foot contacts {doc['non_foot_contacts']}; pit contacts {doc['pit_contacts']}",
         f"  controller tick: median {doc['controller_tick_ms']['median']:.2f} ms, p95 {doc['controller_tick_ms']['p95']:.2f} ms; "
-        f"real-time factor {doc['realtime_factor']:.2f}",
+        f"real-time factor {doc['realtime_factor']:.2f} (control loop + physics; thrust re-solve {doc['replan_wall_time']:.1f} s)",
     ]
     if jumping:
         lines.append(f"  span: measured {doc['measured_span']}, template {doc['template_span']}; cleared gap: {doc.get('cleared_gap')}")
@@ -646,6 +652,7 @@ GAP_MARGIN = 0.15  # [m] take-off board (thrust foot centre) to the pit's near e
 #: leg's reach and the foot leaves early; 6 cm *below* lets the leg push to the end of the
 #: plan's stance (measured spans ~2.2-2.6 m vs 1.7-1.9 m at +6 cm, template 2.66 m).
 PLAN_OFFSET = -0.06
+BOARD_MAX_ITER = 80  # IPOPT iterations of the re-solve with the take-off board (see thrust_replanner)
 JUMP_ANGULAR_SCALE = 2.0  # angular-momentum weight factor in thrust and landing stances (3/3 flat jumps vs 2/3 at 1, spans shorter at 5)
 JUMP_FLIGHT_ORIENTATION = 0.3  # torso/pelvis weight factor in the jump's flight
 
@@ -722,7 +729,10 @@ def thrust_replanner(
         )
         configs = [cfg]
         if board_x is not None:  # the plan's TOF is at x = 0: the board relative to the apex
-            board = {"thrust.terms.board.x": float(board_x - apex[0]), "thrust.terms.board.half_width": board_half_width}
+            # A board out of reach ran IPOPT to its 500 iterations (24 s); a feasible one
+            # converges in < 60, so the board attempt gets BOARD_MAX_ITER.
+            board = {"thrust.terms.board.x": float(board_x - apex[0]), "thrust.terms.board.half_width": board_half_width,
+                     "solver.max_iter": BOARD_MAX_ITER}
             configs.insert(0, update_config(cfg, board))
         errors = []
         for step_cfg in configs:  # with the board first; without it if the board is out of reach
