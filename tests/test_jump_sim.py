@@ -128,8 +128,13 @@ def test_short_jump_goes_through_thrust_and_landing_and_runs_on(short_jump) -> N
     assert r.steps[2].leg == "right" and r.steps[3].leg == "left"
     assert not r.sim.fell and doc["jump_completed"] is True
     assert r.sim.non_foot_contacts == 0
-    # the thrust was re-solved from the measured apex; its span is the one to compare with
-    assert doc["replan"]["ok"] is True and len(doc["replan"]["apex"]) == 1
+    # the thrust was re-solved from the measured apex (its span is the one to compare with),
+    # then the landing from the apex of the measured jump flight
+    assert doc["replan"]["ok"] is True
+    assert [e["step"] for e in doc["replan"]["apex"]] == ["thrust", "landing"]
+    assert all(e["ok"] for e in doc["replan"]["apex"])
+    assert doc["landing_replan"]["ok"] is True and len(doc["landing_replan"]["parameters"]) == 5
+    assert doc["replan_wall_time"] > 0.0
     assert 2.0 < doc["template_span"] < setup.template_span + 0.3
     # a real jump: thrust foot to landing foot is well beyond a running step (~1.3 m)
     assert doc["measured_span"] > 1.5

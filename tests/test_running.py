@@ -331,3 +331,33 @@ def test_stance_ends_when_the_foot_has_left_the_ground_late_in_stance(gait) -> N
     assert sm.phase == "flight" and len(sm.steps) == 1
     assert sm.steps[0].liftoff_time == pytest.approx(t0 + sm.settings.contact_loss_time, abs=1.1e-3)
     assert sm.steps[0].liftoff_time < t_td + dur
+
+
+def test_landing_is_re_solved_once_from_the_apex_of_the_measured_flight(gait) -> None:
+    from ljump.control.running import predicted_apex
+
+    _, spec = gait
+    jp = JumpPlanner.from_plan(_fake_plan(), SlipRunPlanner(spec), steps_before=2)
+    t = np.linspace(0.0, 0.12, 13)
+    step = SimpleNamespace(  # a re-simulated template step (SimulatedStep's fields)
+        t=t, com_position=np.c_[2.0 + 5.0 * t, 0.01 + 0 * t, 0.85 + 0.3 * t], com_velocity=np.tile([5.0, 0.0, 0.3], (13, 1)),
+        grf=np.tile([0.0, 0.0, MASS * G], (13, 1)), foot_position=np.array([2.3, 0.0, 0.0]), flight_time=0.4,
+    )
+    calls = []
+
+    def replan(apex: np.ndarray, velocity: np.ndarray) -> PlanStep:
+        calls.append((apex, velocity))
+        return PlanStep.from_step(step, "landing", "left", MASS, G)
+
+    jp.replan_landing = replan
+    com, vel = np.array([4.0, 0.0, 1.2]), np.array([5.5, 0.1, 1.0])
+    for k in range(3):  # every flight tick asks for the placement; the re-solve runs once
+        jp.placement("landing", "left", 0.01 * k, com, vel)
+    assert len(calls) == 1 and jp.replans[-1]["step"] == "landing" and jp.replans[-1]["ok"]
+    _, apex, apex_v = predicted_apex(com - jp.offset, vel, G)
+    np.testing.assert_allclose(calls[0][0], apex, atol=1e-12)
+    np.testing.assert_allclose(calls[0][1], apex_v, atol=1e-12)
+    new = jp.landing
+    assert new.leg == "left" and new.touchdown_height == pytest.approx(0.85) and new.touchdown_time == 0.4
+    np.testing.assert_allclose(new.foot_rel, [0.3, -0.01, -0.85], atol=1e-12)
+    np.testing.assert_allclose(new.acceleration[:, 2], 0.0, atol=1e-12)  # grf = m g: no net acceleration

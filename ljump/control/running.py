@@ -957,6 +957,21 @@ class PlanStep:
             touchdown_time=float(seg.t_start),
         )
 
+    @classmethod
+    def from_step(cls, step: object, label: str, leg: str, mass: float, g: float = GRAVITY) -> PlanStep:
+        """A re-simulated template step (:class:`ljump.jump.simulate.SimulatedStep`,
+        duck-typed: t, com_position, com_velocity, grf, foot_position, flight_time) as a plan
+        stance; its acceleration is ``grf / mass - g``."""
+        pos = np.asarray(step.com_position, float)  # type: ignore[attr-defined]
+        foot = np.asarray(step.foot_position, float)  # type: ignore[attr-defined]
+        acc = np.asarray(step.grf, float) / mass + np.array([0.0, 0.0, -g])  # type: ignore[attr-defined]
+        return cls(
+            label=label, leg=leg, t=np.asarray(step.t, float), com_rel=pos - foot[None, :],  # type: ignore[attr-defined]
+            velocity=np.asarray(step.com_velocity, float), acceleration=acc,  # type: ignore[attr-defined]
+            touchdown_height=float(pos[0, 2]), foot_rel=foot - pos[0], plan_foot=foot,
+            touchdown_time=float(step.flight_time),  # type: ignore[attr-defined]
+        )
+
     def reference(self, foot: np.ndarray, com: np.ndarray, offset: np.ndarray) -> SampledStance:
         """The stance reference about the measured ``foot``, for the robot CoM (``offset`` above
         the template point). The measured touchdown CoM ``com`` differs from the plan's; that
@@ -1003,12 +1018,14 @@ class JumpPlanner:
     ground_height: float = 0.0
     replan: Callable[[np.ndarray, np.ndarray], tuple[PlanStep, PlanStep] | None] | None = None
     replans: list[dict[str, object]] = field(default_factory=list)
+    replan_landing: Callable[[np.ndarray, np.ndarray], PlanStep | None] | None = None
     aim_landing_apex: bool = True
 
     def __post_init__(self) -> None:
         if self.steps_before < 0 or self.steps_before % 2:
             raise ConfigError(f"steps_before={self.steps_before!r} is not allowed: expected an even number >= 0")
         self._replanned = False
+        self._landing_replanned = False
 
     def _maybe_replan(self, com: np.ndarray, vel: np.ndarray) -> None:
         """At the apex before the thrust, re-solve thrust and landing from the measured state."""
@@ -1018,10 +1035,24 @@ class JumpPlanner:
         apex = np.asarray(com, float) - self.offset
         start = time.perf_counter()
         new = self.replan(apex, np.asarray(vel, float))
-        self.replans.append({"apex": apex.tolist(), "velocity": np.asarray(vel, float).tolist(), "ok": new is not None,
+        self.replans.append({"step": "thrust", "apex": apex.tolist(), "velocity": np.asarray(vel, float).tolist(), "ok": new is not None,
                              "wall_time": time.perf_counter() - start})
         if new is not None:
             self.thrust, self.landing = new
+
+    def _maybe_replan_landing(self, com: np.ndarray, vel: np.ndarray) -> None:
+        """Once, in the jump's flight: re-solve the landing from the apex of the measured flight."""
+        if self.replan_landing is None or self._landing_replanned:
+            return
+        self._landing_replanned = True
+        p = np.asarray(com, float) - self.offset
+        _, apex, apex_velocity = predicted_apex(p, np.asarray(vel, float), self.run.gait.g)
+        start = time.perf_counter()
+        new = self.replan_landing(apex, apex_velocity)
+        self.replans.append({"step": "landing", "apex": apex.tolist(), "velocity": apex_velocity.tolist(),
+                             "ok": new is not None, "wall_time": time.perf_counter() - start})
+        if new is not None:
+            self.landing = new
 
     @classmethod
     def from_plan(
@@ -1058,6 +1089,8 @@ class JumpPlanner:
             return None
         if label == "thrust":
             self._maybe_replan(com, vel)
+        if label == "landing":
+            self._maybe_replan_landing(com, vel)
         step = self._step(label)
         g = self.run.gait.g
         p = np.asarray(com, float) - self.offset

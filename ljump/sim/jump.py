@@ -639,6 +639,12 @@ def run_command(args: Any, config: Any) -> int:
 #: Config values of the jump plan the humanoid can execute (see :func:`jump_plan`).
 HUMANOID_JUMP_SETTINGS: dict[str, Any] = {
     "gait.k_s": HUMANOID_LEG_STIFFNESS,
+    # 4 kN (the paper's) saturates the knees and hips through the last third of the thrust; the
+    # robot then leaves with 5-40 kg m²/s of forward pitch momentum and 3 of 8 jittered jumps
+    # tipped over in flight. At 3.5 kN the thrust is tracked (span within ~5% of the re-solved
+    # plan) and 11 of 24 run-jump-runs over the pit completed, against 2 of 8 at 4 kN.
+    "thrust.max_vertical_grf": 3500.0,
+    "landing.max_vertical_grf": 3500.0,
     "thrust.min_com_height": 0.85,
     "landing.min_com_height": 0.85,
     "landing.max_liftoff_leg_length": 1.0,
@@ -756,6 +762,41 @@ def thrust_replanner(
     return replan
 
 
+def landing_replanner(setup: JumpSetup, config: Any = None) -> Callable[[np.ndarray, np.ndarray], PlanStep | None]:
+    """A :attr:`JumpPlanner.replan_landing` callback: the landing NLP re-solved (warm-started
+    from the nominal landing) from the apex of the measured jump flight [template point, m and
+    m/s], re-simulated with the adaptive integrator; a failed solve keeps the previous landing.
+
+    The humanoid's thrust brakes less than its plan (it leaves ~1 m/s faster), so the plan's
+    landing, made for the planned flight, met the robot 1 m/s too fast: it braked hard late in
+    the stance and the body pitched forward over the next step.
+    """
+    from ljump.api import update_config
+    from ljump.jump.pipeline import _compatible, build_landing, check_solution, make_transcription, resimulate
+
+    cfg = setup.result.config if config is None else update_config(config, HUMANOID_JUMP_SETTINGS)
+    gait = setup.result.gait
+    leg = other(setup.gait.leg)
+    state: dict[str, Any] = {}
+
+    def replan(apex: np.ndarray, velocity: np.ndarray) -> PlanStep | None:
+        t0 = time.perf_counter()
+        try:
+            problem = build_landing(apex, velocity, gait, cfg, make_transcription(cfg.transcription, setup.result.transcription))
+            sol = problem.solve(warm_start=_compatible(setup.result, "landing", problem))
+            check_solution(sol)
+            sim = resimulate(sol, problem.spec, cfg.model)
+        except LjumpError as exc:
+            _LOG.warning("landing re-solve failed (%s); keeping the landing of the plan", exc)
+            state.update(ok=False, error=str(exc), wall_time=time.perf_counter() - t0)
+            return None
+        state.update(ok=True, error=None, wall_time=time.perf_counter() - t0, parameters=sol.parameters.as_array().tolist())
+        return PlanStep.from_step(sim, "landing", leg, cfg.model.m, cfg.model.g)
+
+    replan.state = state  # type: ignore[attr-defined]
+    return replan
+
+
 def jump_span(steps: tuple[StepRecord, ...]) -> float | None:
     """Thrust foot centre to landing foot centre along x [m] (None if either is missing)."""
     thrust = [s for s in steps if s.label == "thrust"]
@@ -842,6 +883,8 @@ def simulate_jump(
     planner = JumpPlanner.from_plan(js.plan, SlipRunPlanner(gait), steps_before, plan_offset)
     replanner = thrust_replanner(js, board_x=board_x) if replan else None
     planner.replan = replanner
+    landing_replan = landing_replanner(js) if replan else None
+    planner.replan_landing = landing_replan
     total_steps = steps_before + 2 + steps_after
     if duration is None:
         duration = (total_steps + 2) * gait.step_time + 1.0
@@ -879,6 +922,7 @@ def simulate_jump(
         sp = step_speeds(result.steps)[after_idx[0] + 1 :]
         doc["final_speed"] = float(np.mean(sp)) if sp else None
     doc["replan"] = None if replanner is None else {**replanner.state, "apex": planner.replans}  # type: ignore[attr-defined]
+    doc["landing_replan"] = None if landing_replan is None else dict(landing_replan.state)  # type: ignore[attr-defined]
     if replanner is not None and replanner.state.get("ok"):  # type: ignore[attr-defined]
         # the span to compare with is the re-solved plan's
         doc["template_span"] = replanner.state["span"]  # type: ignore[attr-defined]
