@@ -659,8 +659,13 @@ GAP_MARGIN = 0.15  # [m] take-off board (thrust foot centre) to the pit's near e
 #: plan's stance (measured spans ~2.2-2.6 m vs 1.7-1.9 m at +6 cm, template 2.66 m).
 PLAN_OFFSET = -0.06
 BOARD_MAX_ITER = 80  # IPOPT iterations of the re-solve with the take-off board (see thrust_replanner)
+#: [m] where the re-solved thrust foot may land, relative to the calibrated board. Up to 10 cm
+#: late (the foot centre stays >= 5 cm before the pit, GAP_MARGIN) and 20 cm early. A board of
+#: +-5 cm cost some re-solves up to 1 m of span (1.33 m plans in 2 of 16 jittered runs, both of
+#: which tipped over in the flight).
+BOARD_WINDOW = (-0.2, 0.1)
 JUMP_ANGULAR_SCALE = 2.0  # angular-momentum weight factor in thrust and landing stances (3/3 flat jumps vs 2/3 at 1, spans shorter at 5)
-JUMP_FLIGHT_ORIENTATION = 0.3  # torso/pelvis weight factor in the jump's flight
+JUMP_FLIGHT_ORIENTATION = 0.3  # torso/pelvis weight factor in the jump's flight (1.0: 4 of 16 jittered jumps completed, 0.3: 7)
 
 
 @dataclass(frozen=True, eq=False)
@@ -707,16 +712,18 @@ def jump_plan(speed: float, config: Any = None, plan_path: str | Path | None = N
 
 
 def thrust_replanner(
-    setup: JumpSetup, config: Any = None, board_x: float | None = None, board_half_width: float = 0.05
+    setup: JumpSetup, config: Any = None, board_x: float | None = None,
+    board_window: tuple[float, float] | None = None,
 ) -> Callable[[np.ndarray, np.ndarray], Any]:
     """A :attr:`JumpPlanner.replan` callback: thrust and landing re-optimized (warm-started from
     the nominal result) from a measured apex, i.e. the gait's TOF replaced by it. The solve runs
     while the simulation waits (a few seconds of wall time: far from a real-time controller);
     a failed solve keeps the nominal plan. The callback records its last result and timing.
 
-    ``board_x`` [m, world]: the re-solved thrust puts its foot on the take-off board (the
-    config's ``thrust.terms.board`` term, +- ``board_half_width``), so a run-up that arrives a
-    little early or late still takes off from the board in front of the pit."""
+    ``board_x`` [m, world]: the re-solved thrust puts its foot on the take-off board, i.e.
+    within ``board_x + board_window`` (default :data:`BOARD_WINDOW`; the config's
+    ``thrust.terms.board`` term), so a run-up that arrives late still takes off in front of the
+    pit."""
     from dataclasses import replace as dc_replace
 
     from ljump.api import update_config
@@ -737,7 +744,9 @@ def thrust_replanner(
         if board_x is not None:  # the plan's TOF is at x = 0: the board relative to the apex
             # A board out of reach ran IPOPT to its 500 iterations (24 s); a feasible one
             # converges in < 60, so the board attempt gets BOARD_MAX_ITER.
-            board = {"thrust.terms.board.x": float(board_x - apex[0]), "thrust.terms.board.half_width": board_half_width,
+            lo, hi = BOARD_WINDOW if board_window is None else board_window
+            board = {"thrust.terms.board.x": float(board_x + 0.5 * (lo + hi) - apex[0]),
+                     "thrust.terms.board.half_width": 0.5 * (hi - lo),
                      "solver.max_iter": BOARD_MAX_ITER}
             configs.insert(0, update_config(cfg, board))
         errors = []
