@@ -448,7 +448,7 @@ def run_summary(
     ]
     doc["step_speeds"] = speeds
     # realtime_factor: simulated time / wall time of the control loop and physics, without the
-    # video and the thrust re-solve (whose wall time is this key) [s]
+    # video and the thrust and landing re-solves (whose wall time is this key) [s]
     doc["replan_wall_time"] = float(result.sim.extras.get("replan_time", 0.0))
     doc["pit_contacts"] = int(result.pit_contacts)
     lateral = [s.touchdown_com[1] for s in result.steps]
@@ -618,7 +618,7 @@ def run_command(args: Any, config: Any) -> int:
         f"  peak |torque|/limit {doc['max_torque_ratio']:.2f}; QP failures {doc['qp_failures']}; "
         f"non-foot contacts {doc['non_foot_contacts']}; pit contacts {doc['pit_contacts']}",
         f"  controller tick: median {doc['controller_tick_ms']['median']:.2f} ms, p95 {doc['controller_tick_ms']['p95']:.2f} ms; "
-        f"real-time factor {doc['realtime_factor']:.2f} (control loop + physics; thrust re-solve {doc['replan_wall_time']:.1f} s)",
+        f"real-time factor {doc['realtime_factor']:.2f} (control loop + physics; thrust and landing re-solves {doc['replan_wall_time']:.1f} s)",
     ]
     if jumping:
         lines.append(f"  span: measured {doc['measured_span']}, template {doc['template_span']}; cleared gap: {doc.get('cleared_gap')}")
@@ -656,7 +656,7 @@ GAP_MARGIN = 0.15  # [m] take-off board (thrust foot centre) to the pit's near e
 #: [m] robot CoM above the template point in thrust and landing. At the template's liftoff
 #: (|p_c - p_f| = 1.0 m) a robot CoM 6 cm above the template point puts the hip beyond the
 #: leg's reach and the foot leaves early; 6 cm *below* lets the leg push to the end of the
-#: plan's stance (measured spans ~2.2-2.6 m vs 1.7-1.9 m at +6 cm, template 2.66 m).
+#: plan's stance (measured spans ~2.2-2.6 m vs 1.7-1.9 m at +6 cm, with the 4 kN plan of 2.66 m).
 PLAN_OFFSET = -0.06
 BOARD_MAX_ITER = 80  # IPOPT iterations of the re-solve with the take-off board (see thrust_replanner)
 #: [m] where the re-solved thrust foot may land, relative to the calibrated board. Up to 10 cm
