@@ -13,9 +13,10 @@ Entry points: :func:`running_gait` (the humanoid's template gait), :func:`run_si
 loop), :func:`simulate_run` / :func:`simulate_jump` (scenes, video, sim.json documents),
 :func:`run_command` (``ljump simulate --speed/--gap/--plan``), :func:`robustness_check`.
 Choices made for this humanoid (each explained where it is defined): a 40 kN/m template
-(knee torque), the template point 6 cm below the CoM in running and 6 cm above it in the
-jump's stances (leg reach), the thrust re-solved from the measured apex, a take-off board from
-a calibration approach.
+(knee torque), the template point 3 cm below the CoM in running and 6 cm above it in the
+jump's stances (leg reach), a forward-leaning pelvis (hip range), a 3.5 kN jump plan (knee and
+hip torque), the thrust re-solved from the measured apex and the landing from the measured jump
+flight, a take-off board from a calibration approach.
 """
 from __future__ import annotations
 
