@@ -77,8 +77,10 @@ class GaitSpec:
             template puts the hip at CoM height (p_hip has no vertical part); the humanoid's
             CoM is ~7 cm above its hips, so tracking the template CoM with the robot CoM would
             land on a bent knee and compress it far (knee torque ∝ GRF × knee lever). With an
-            offset the template's point sits at the robot's hips: the robot lands on an extended
-            leg. All template quantities (TOF height, placement, stance) are for ``CoM - offset``.
+            offset the template's point sits between the CoM and the hips: the robot lands on a
+            more extended leg (an offset of the full 7 cm leaves the leg short of reach at
+            liftoff; see ``ljump.sim.jump.HUMANOID_COM_OFFSET``). All template quantities (TOF
+            height, placement, stance) are for ``CoM - offset``.
     """
 
     speed: float
