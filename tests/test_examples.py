@@ -21,7 +21,7 @@ def run(script: str, *args: str) -> str:
 
 def test_every_example_has_a_docstring_and_fast_flag() -> None:
     scripts = sorted(EXAMPLES.glob("[0-9][0-9]_*.py"))
-    assert len(scripts) == 4
+    assert len(scripts) == 5
     for path in scripts:
         text = path.read_text()
         assert text.startswith('"""Example '), path.name
@@ -64,3 +64,9 @@ def test_example4_full_pipeline(tmp_path: Path) -> None:
     for name in ("trajectory.npz", "fig5_sagittal.png", "fig6_velocity.png",
                  "fig7_constraints.png"):
         assert (tmp_path / name).stat().st_size > 1000, name
+
+
+def test_example5_simulation_batches() -> None:
+    out = run("05_simulation_batches.py", "--workers", "1")
+    assert re.search(r"seed +0: completed after \d+ steps", out), out
+    assert re.search(r"completed \d of 2; median step speed \d\.\d\d m/s", out), out

@@ -1,0 +1,112 @@
+"""Example 5: how often the humanoid runs, and jumps the pit, when its start is perturbed.
+
+One run of ``ljump simulate`` follows one trajectory. This script samples many: each run gets
+its own release velocity, the gait's TOF velocity plus N(0, ``--jitter``) in x and y (seeded, so
+a batch repeats), and reports what happened:
+
+1. steady running at 6 m/s for ``--duration`` seconds: completed or fell, steps, step speeds;
+2. the run-jump-run over a pit of (nominal template span - 0.6 m), as in issue 8: completed,
+   or where it failed (before the thrust, in the jump's flight, or k steps after the landing),
+   and the measured span against the re-solved plan's.
+
+Runs go to ``--workers`` processes (each simulation is single-threaded).
+
+Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--workers 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import statistics
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from typing import Any
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+SPEED = 6.0  # [m/s]
+GAP_BELOW_SPAN = 0.6  # [m] the pit is this much narrower than the nominal template span (issue 8)
+
+
+def _release(gait: Any, seed: int, jitter: float) -> Any:
+    import numpy as np
+
+    rng = np.random.default_rng(seed)
+    return gait.tof_velocity(gait.leg) + np.r_[rng.normal(0.0, jitter, 2), 0.0]
+
+
+def steady_run(seed: int, jitter: float, duration: float) -> dict[str, Any]:
+    """One steady run from a perturbed release; its outcome."""
+    logging.disable(logging.WARNING)
+    from ljump.sim.jump import run_simulation, running_gait, step_speeds
+
+    gait = running_gait(SPEED)
+    result = run_simulation(gait, duration=duration, release_velocity=_release(gait, seed, jitter))
+    speeds = step_speeds(result.steps)[2:]  # after the release transient
+    return {"seed": seed, "fell": result.sim.fell, "steps": len(result.steps), "speeds": speeds,
+            "fallback_ticks": result.sim.qp_failures}
+
+
+def jump_run(seed: int, jitter: float) -> dict[str, Any]:
+    """One run-jump-run over the pit from a perturbed release; its outcome."""
+    logging.disable(logging.WARNING)
+    from ljump.sim.jump import jump_plan, simulate_jump
+
+    setup = jump_plan(SPEED)
+    gap = setup.template_span - GAP_BELOW_SPAN
+    result, doc = simulate_jump(SPEED, gap=gap, setup=setup, release_velocity=_release(setup.gait, seed, jitter))
+    labels = [s.label for s in result.steps]
+    if not result.sim.fell:
+        outcome = "completed"
+    elif "thrust" not in labels:
+        outcome = "fell before the thrust"
+    elif "landing" not in labels:
+        outcome = "fell in the jump's flight"
+    else:
+        outcome = f"fell {len(labels) - labels.index('landing') - 1} steps after the landing"
+    return {"seed": seed, "outcome": outcome, "span": doc["measured_span"], "plan": doc["template_span"],
+            "cleared": doc["cleared_gap"], "gap": gap}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=26, help="steady runs")
+    ap.add_argument("--jumps", type=int, default=16, help="run-jump-runs over the pit")
+    ap.add_argument("--duration", type=float, default=6.0, help="steady run length [s]")
+    ap.add_argument("--jitter", type=float, default=0.05, help="release velocity noise, std [m/s]")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--fast", action="store_true", help="2 short steady runs, no jump (for the tests)")
+    args = ap.parse_args(argv)
+    if args.fast:
+        args.runs, args.jumps, args.duration = 2, 0, 1.0
+
+    with ProcessPoolExecutor(max_workers=args.workers) as pool:
+        runs = list(pool.map(steady_run, range(args.runs), [args.jitter] * args.runs, [args.duration] * args.runs))
+        jumps = list(pool.map(jump_run, range(args.jumps), [args.jitter] * args.jumps))
+
+    print(f"steady running at {SPEED:g} m/s for {args.duration:g} s, release jitter {args.jitter:g} m/s")
+    for r in runs:
+        sp = ", ".join(f"{v:.2f}" for v in r["speeds"])
+        print(f"  seed {r['seed']:3d}: {'FELL' if r['fell'] else 'completed'} after {r['steps']} steps; "
+              f"fallback ticks {r['fallback_ticks']}; step speeds [m/s] {sp}")
+    done = [r for r in runs if not r["fell"]]
+    all_speeds = [v for r in runs for v in r["speeds"]]
+    if runs:
+        print(f"  completed {len(done)} of {len(runs)}; median step speed "
+              f"{statistics.median(all_speeds) if all_speeds else float('nan'):.2f} m/s")
+    if jumps:
+        print(f"run-jump-run over a {jumps[0]['gap']:.3f} m pit")
+        for j in jumps:
+            span = "-" if j["span"] is None else f"{j['span']:.3f} m (plan {j['plan']:.3f} m)"
+            print(f"  seed {j['seed']:3d}: {j['outcome']}; span {span}; cleared {j['cleared']}")
+        counts: dict[str, int] = {}
+        for j in jumps:
+            counts[j["outcome"]] = counts.get(j["outcome"], 0) + 1
+        print("  " + "; ".join(f"{n} {k}" for k, n in sorted(counts.items(), key=lambda kv: -kv[1])))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
