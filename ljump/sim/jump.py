@@ -643,7 +643,7 @@ HUMANOID_JUMP_SETTINGS: dict[str, Any] = {
     # 4 kN (the paper's) saturates the knees and hips through the last third of the thrust; the
     # robot then leaves with 5-40 kg m²/s of forward pitch momentum and 3 of 8 jittered jumps
     # tipped over in flight. At 3.5 kN the thrust is tracked (span within ~5% of the re-solved
-    # plan) and 11 of 24 run-jump-runs over the pit completed, against 2 of 8 at 4 kN.
+    # plan) and 10 of 24 run-jump-runs over the pit completed, against 2 of 8 at 4 kN.
     "thrust.max_vertical_grf": 3500.0,
     "landing.max_vertical_grf": 3500.0,
     "thrust.min_com_height": 0.85,
