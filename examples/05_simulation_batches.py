@@ -9,9 +9,13 @@ a batch repeats), and reports what happened:
    or where it failed (before the thrust, in the jump's flight, or k steps after the landing),
    and the measured span against the re-solved plan's.
 
+3. with ``--robustness``: the six cases of :mod:`ljump.sim.robustness` (controller-model
+   masses +-5%, a 30 N s lateral push, +-0.3 m/s at release), for 6 s of running and for the
+   run-jump-run over the pit.
+
 Runs go to ``--workers`` processes (each simulation is single-threaded).
 
-Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--workers 2]
+Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--workers 2] [--robustness]
 """
 
 from __future__ import annotations
@@ -70,6 +74,21 @@ def jump_run(seed: int, jitter: float) -> dict[str, Any]:
             "cleared": doc["cleared_gap"], "gap": gap}
 
 
+def robustness(case: str, jump: bool) -> dict[str, Any]:
+    """One robustness case, steady (6 s) or the run-jump-run over the pit; the key outcomes."""
+    logging.disable(logging.WARNING)
+    from ljump.sim.jump import jump_plan
+    from ljump.sim.robustness import robustness_check
+
+    if jump:
+        setup = jump_plan(SPEED)
+        doc = robustness_check(case, jump=setup, gap=setup.template_span - GAP_BELOW_SPAN, speed=SPEED)
+    else:
+        doc = robustness_check(case, duration=6.0, speed=SPEED)
+    return {"case": case, "jump": jump, "fell": doc["fell"], "steps": len(doc["steps"]),
+            "cleared": doc.get("cleared_gap"), "span": doc.get("measured_span"), "drift": doc["lateral_drift"]}
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=26, help="steady runs")
@@ -77,6 +96,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--duration", type=float, default=6.0, help="steady run length [s]")
     ap.add_argument("--jitter", type=float, default=0.05, help="release velocity noise, std [m/s]")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--robustness", action="store_true", help="also the robustness cases (12 simulations)")
     ap.add_argument("--fast", action="store_true", help="2 short steady runs, no jump (for the tests)")
     args = ap.parse_args(argv)
     if args.fast:
@@ -85,6 +105,12 @@ def main(argv: list[str] | None = None) -> int:
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
         runs = list(pool.map(steady_run, range(args.runs), [args.jitter] * args.runs, [args.duration] * args.runs))
         jumps = list(pool.map(jump_run, range(args.jumps), [args.jitter] * args.jumps))
+        checks: list[dict[str, Any]] = []
+        if args.robustness:
+            from ljump.sim.robustness import ROBUSTNESS_CASES
+
+            cases = [(c, j) for j in (False, True) for c in ROBUSTNESS_CASES]
+            checks = list(pool.map(robustness, [c for c, _ in cases], [j for _, j in cases]))
 
     print(f"steady running at {SPEED:g} m/s for {args.duration:g} s, release jitter {args.jitter:g} m/s")
     for r in runs:
@@ -105,6 +131,11 @@ def main(argv: list[str] | None = None) -> int:
         for j in jumps:
             counts[j["outcome"]] = counts.get(j["outcome"], 0) + 1
         print("  " + "; ".join(f"{n} {k}" for k, n in sorted(counts.items(), key=lambda kv: -kv[1])))
+    for c in checks:
+        what = "run-jump-run" if c["jump"] else "6 s run"
+        span = "" if c["span"] is None else f", span {c['span']:.3f} m, cleared {c['cleared']}"
+        print(f"robustness {c['case']:22s} {what:13s}: {'FELL' if c['fell'] else 'completed'} after {c['steps']} steps"
+              f"{span}, lateral drift {c['drift']:.2f} m")
     return 0
 
 

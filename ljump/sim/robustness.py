@@ -1,0 +1,64 @@
+"""Robustness checks of issue 8: the run (or run-jump-run) with the controller's model, the
+start or the body perturbed; each returns the run's ``sim.json`` document plus ``case``.
+
+The perturbations act only where a real robot would meet them: link masses and inertias wrong
+in the controller's Pinocchio model (the simulated robot keeps its own), a push on the pelvis
+through MuJoCo's ``xfrc_applied``, a release (approach) speed error.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from ljump.errors import ConfigError
+from ljump.sim.jump import JumpSetup, run_simulation, run_summary, running_gait, simulate_jump
+from ljump.sim.scenes import load_runway
+
+def scaled_mass_model(model: pin.Model, factor: float) -> pin.Model:
+    """A copy of ``model`` with every link's mass and rotational inertia scaled by ``factor``
+    (CoM positions kept): the controller's model error of a robustness check."""
+    out = model.copy()
+    for i in range(1, out.njoints):
+        inertia = out.inertias[i]
+        out.inertias[i] = pin.Inertia(inertia.mass * factor, inertia.lever.copy(), inertia.inertia * factor)
+    return out
+
+
+ROBUSTNESS_CASES: dict[str, dict[str, Any]] = {
+    "nominal": {},
+    "mass_plus_5pct": {"mass_factor": 1.05},
+    "mass_minus_5pct": {"mass_factor": 0.95},
+    "lateral_impulse_30Ns": {"lateral_impulse": (1.0, 30.0, 0.1)},
+    "approach_plus_0.3": {"speed_error": 0.3},
+    "approach_minus_0.3": {"speed_error": -0.3},
+}
+"""Robustness checks of issue #8: controller model mass error, a lateral push during the
+approach (30 N s over 0.1 s on the pelvis at t = 1 s), a release speed error."""
+
+
+def robustness_check(
+    case: str, *, duration: float = 4.0, speed: float = 6.0, jump: JumpSetup | None = None, gap: float | None = None
+) -> dict[str, Any]:
+    """Steady running (or, with ``jump``, the run-jump-run, over a pit ``gap`` m wide if given)
+    under one of :data:`ROBUSTNESS_CASES`; returns the sim.json document plus ``case``."""
+    from ljump.control.robot import load_pinocchio
+
+    if case not in ROBUSTNESS_CASES:
+        raise ConfigError(f"case={case!r} is not allowed: expected one of {sorted(ROBUSTNESS_CASES)}")
+    spec = ROBUSTNESS_CASES[case]
+    gait = running_gait(speed) if jump is None else jump.gait
+    pin_model, _ = load_pinocchio()
+    ctrl_model = scaled_mass_model(pin_model, spec["mass_factor"]) if "mass_factor" in spec else None
+    v0 = gait.tof_velocity(gait.leg) + np.array([spec.get("speed_error", 0.0), 0.0, 0.0])
+    kwargs = {"controller_model": ctrl_model, "release_velocity": v0, "lateral_impulse": spec.get("lateral_impulse")}
+    if jump is not None:
+        _, doc = simulate_jump(speed, gap=gap, setup=jump, **kwargs)
+    else:
+        mj_model, mj_data = load_runway(None)
+        result = run_simulation(gait, duration=duration, models=(mj_model, mj_data, pin_model), **kwargs)
+        doc = run_summary(result)
+    doc["case"] = case
+    return doc

@@ -1,0 +1,53 @@
+"""The robustness checks of issue 8 (ljump.sim.robustness): the controller-model mass error is
+what it says, bad case names are one-line errors, and a pushed run is pushed and stays up."""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco")
+pin = pytest.importorskip("pinocchio")
+
+from ljump.errors import ConfigError  # noqa: E402
+
+
+@pytest.fixture(autouse=True)
+def _quiet() -> None:
+    logging.getLogger("ljump.control.controller").setLevel(logging.ERROR)
+
+
+def test_scaled_mass_model_scales_masses_and_inertias_and_keeps_the_com() -> None:
+    from ljump.control.robot import load_pinocchio
+    from ljump.sim.robustness import scaled_mass_model
+
+    model, data = load_pinocchio()
+    heavy = scaled_mass_model(model, 1.05)
+    q = pin.neutral(model)
+    mass = pin.computeTotalMass(model)
+    assert pin.computeTotalMass(heavy) == pytest.approx(1.05 * mass, rel=1e-12)
+    com = pin.centerOfMass(model, data, q).copy()
+    np.testing.assert_allclose(pin.centerOfMass(heavy, heavy.createData(), q), com, atol=1e-12)
+    np.testing.assert_allclose(pin.crba(heavy, heavy.createData(), q)[6:, 6:] - heavy.armature[6:] * np.eye(model.nv - 6),
+                               1.05 * (pin.crba(model, data, q)[6:, 6:] - model.armature[6:] * np.eye(model.nv - 6)),
+                               atol=1e-9)
+    assert pin.computeTotalMass(model) == pytest.approx(mass)  # the original is untouched
+
+
+def test_unknown_case_is_a_config_error() -> None:
+    from ljump.sim.robustness import robustness_check
+
+    with pytest.raises(ConfigError, match="case='somersault'"):
+        robustness_check("somersault")
+
+
+def test_lateral_push_moves_the_run_sideways_and_it_stays_up() -> None:
+    from ljump.sim.robustness import robustness_check
+
+    nominal = robustness_check("nominal", duration=2.0)
+    pushed = robustness_check("lateral_impulse_30Ns", duration=2.0)  # 30 N s at t = 1 s
+    assert pushed["case"] == "lateral_impulse_30Ns"
+    assert not pushed["fell"] and pushed["completed"] and not nominal["fell"]
+    assert pushed["lateral_drift"] > nominal["lateral_drift"] + 0.03, (pushed["lateral_drift"], nominal["lateral_drift"])
