@@ -304,24 +304,16 @@ class WholeBodyController:
         self.ticks += 1
         self.set_stance(reference.stance, state)
         tasks = self.active_tasks(reference)
-        problem = build_qp(
-            state,
-            tasks,
-            self.contacts,
-            torque_limits=self.robot.torque_limits,
-            joint_limits=self.robot.joint_limits,
-        )
+
+        def build(range_slack_weight: float | None) -> QpProblem:
+            return build_qp(state, tasks, self.contacts, torque_limits=self.robot.torque_limits,
+                            joint_limits=self.robot.joint_limits, joint_limit_slack_weight=range_slack_weight)
+
+        problem = build(None)
         t1 = time.perf_counter()
         sol = self.solver.solve(problem)
         if not sol.ok and self.gains.recovery_limit_weight is not None:
-            problem = build_qp(
-                state,
-                tasks,
-                self.contacts,
-                torque_limits=self.robot.torque_limits,
-                joint_limits=self.robot.joint_limits,
-                joint_limit_slack_weight=self.gains.recovery_limit_weight,
-            )
+            problem = build(self.gains.recovery_limit_weight)
             sol = self.solver_recovery(problem)
         t2 = time.perf_counter()
         limits = self.robot.torque_limits
