@@ -9,7 +9,6 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -67,7 +66,6 @@ def run(args: argparse.Namespace, config: Any) -> int:
 
         return run_command(args, config)
     from ljump.control.robot import JOINT_NAMES
-    from ljump.io import write_json
     from ljump.sim.metrics import summary
     from ljump.sim.runner import run_scenario
 
@@ -93,15 +91,8 @@ def run(args: argparse.Namespace, config: Any) -> int:
         lines.append(f"  flights: {len(doc['flights'])}, apex above standing CoM [cm]: {apexes}")
     if args.video:
         lines.append(f"  wrote {args.video}")
-    if args.out:
-        from ljump.sim.plots import save_sim_figures
+    from ljump.sim.plots import save_sim_figures
+    from ljump.sim.runner import finish_simulate
 
-        out = Path(args.out)
-        save_sim_figures(result, out, JOINT_NAMES)
-        write_json(out / "sim.json", doc)  # last: its presence means the run finished
-        lines.append(f"  wrote {out / 'sim.json'} and sim_com.png, sim_grf.png, sim_torques.png")
-    sys.stdout.write("\n".join(lines) + "\n")
-    if result.fell:
-        sys.stderr.write(f"error: the robot fell at t = {result.fall_time:.3f} s\n")
-        return 1
-    return 0
+    return finish_simulate(lines, args.out, lambda out: save_sim_figures(result, out, JOINT_NAMES), doc,
+                           result.fall_time if result.fell else None)

@@ -593,12 +593,8 @@ def _frame_hooks(mj_model: mujoco.MjModel, mj_data: mujoco.MjData, video: Any, v
 def run_command(args: Any, config: Any) -> int:
     """``ljump simulate --speed V [--gap W] [--plan FILE] ...``: simulate, print a summary,
     write sim.json (last) and figures; exit status 0 when the run completed without a fall."""
-    import sys
-
-    from ljump.io import write_json
-
-    # A run has hundreds of single failed QP ticks (each answered by fallback torques and
-    # counted in sim.json); one warning line each would bury the summary.
+    # Each fallback tick (counted in sim.json) logs a warning; a bad run's hundreds of them
+    # would bury the summary.
     logging.getLogger("ljump.control.controller").setLevel(logging.ERROR)
     speed = 6.0 if args.speed is None else float(args.speed)
     jumping = args.gap is not None or args.plan is not None
@@ -626,16 +622,10 @@ def run_command(args: Any, config: Any) -> int:
         lines.append(f"  span: measured {doc['measured_span']}, template {doc['template_span']}; cleared gap: {doc.get('cleared_gap')}")
     if args.video:
         lines.append(f"  wrote {args.video}")
-    if args.out:
-        out = Path(args.out)
-        save_run_figures(result, out)
-        write_json(out / "sim.json", doc)  # last: its presence means the run finished
-        lines.append(f"  wrote {out / 'sim.json'} and {', '.join(RUN_FIGURES)}, sim_com.png, sim_grf.png, sim_torques.png")
-    sys.stdout.write("\n".join(lines) + "\n")
-    if s.fell:
-        sys.stderr.write(f"error: the robot fell at t = {s.fall_time:.3f} s\n")
-        return 1
-    return 0
+    from ljump.sim.runner import finish_simulate
+
+    return finish_simulate(lines, args.out, lambda out: save_run_figures(result, out), doc,
+                           s.fall_time if s.fell else None)
 
 
 #: Config values of the jump plan the humanoid can execute (see :func:`jump_plan`).

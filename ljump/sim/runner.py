@@ -2,10 +2,37 @@
 
 from __future__ import annotations
 
+import sys
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from ljump.sim.mujoco_sim import Push, SimResult, simulate
 from ljump.sim.scenarios import Bounce, Squat, Stand, make_scenario
+
+
+def finish_simulate(
+    lines: list[str],
+    out: str | Path | None,
+    save_figures: Callable[[Path], list[Path]],
+    doc: dict[str, Any],
+    fall_time: float | None,
+) -> int:
+    """The common end of ``ljump simulate``: figures, then ``sim.json`` last (its presence means
+    the run finished), the summary on stdout and the exit status (1 and one ``error:`` line if
+    the robot fell at ``fall_time`` [s], else 0)."""
+    from ljump.io import write_json
+
+    if out is not None:
+        out = Path(out)
+        figures = save_figures(out)
+        write_json(out / "sim.json", doc)
+        lines.append(f"  wrote {out / 'sim.json'} and {', '.join(p.name for p in figures)}")
+    sys.stdout.write("\n".join(lines) + "\n")
+    if fall_time is not None:
+        sys.stderr.write(f"error: the robot fell at t = {fall_time:.3f} s\n")
+        return 1
+    return 0
 
 
 def run_scenario(
