@@ -1029,32 +1029,33 @@ class JumpPlanner:
         self._replanned = False
         self._landing_replanned = False
 
+    def _timed_replan(self, step: str, solve: Callable[[np.ndarray, np.ndarray], object],
+                      apex: np.ndarray, velocity: np.ndarray) -> object:
+        """``solve(apex, velocity)``, recorded in :attr:`replans` with its wall time [s]."""
+        start = time.perf_counter()
+        new = solve(apex, velocity)
+        self.replans.append({"step": step, "apex": apex.tolist(), "velocity": velocity.tolist(),
+                             "ok": new is not None, "wall_time": time.perf_counter() - start})
+        return new
+
     def _maybe_replan(self, com: np.ndarray, vel: np.ndarray) -> None:
         """At the apex before the thrust, re-solve thrust and landing from the measured state."""
         if self.replan is None or self._replanned or float(vel[2]) > 0.0:
             return
         self._replanned = True
-        apex = np.asarray(com, float) - self.offset
-        start = time.perf_counter()
-        new = self.replan(apex, np.asarray(vel, float))
-        self.replans.append({"step": "thrust", "apex": apex.tolist(), "velocity": np.asarray(vel, float).tolist(), "ok": new is not None,
-                             "wall_time": time.perf_counter() - start})
+        new = self._timed_replan("thrust", self.replan, np.asarray(com, float) - self.offset, np.asarray(vel, float))
         if new is not None:
-            self.thrust, self.landing = new
+            self.thrust, self.landing = new  # type: ignore[misc]
 
     def _maybe_replan_landing(self, com: np.ndarray, vel: np.ndarray) -> None:
         """Once, in the jump's flight: re-solve the landing from the apex of the measured flight."""
         if self.replan_landing is None or self._landing_replanned:
             return
         self._landing_replanned = True
-        p = np.asarray(com, float) - self.offset
-        _, apex, apex_velocity = predicted_apex(p, np.asarray(vel, float), self.run.gait.g)
-        start = time.perf_counter()
-        new = self.replan_landing(apex, apex_velocity)
-        self.replans.append({"step": "landing", "apex": apex.tolist(), "velocity": apex_velocity.tolist(),
-                             "ok": new is not None, "wall_time": time.perf_counter() - start})
+        _, apex, apex_velocity = predicted_apex(np.asarray(com, float) - self.offset, np.asarray(vel, float), self.run.gait.g)
+        new = self._timed_replan("landing", self.replan_landing, apex, apex_velocity)
         if new is not None:
-            self.landing = new
+            self.landing = new  # type: ignore[assignment]
 
     @classmethod
     def from_plan(
