@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import math
 import os
 import statistics
 import sys
@@ -32,6 +33,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 SPEED = 6.0  # [m/s]
 GAP_BELOW_SPAN = 0.6  # [m] the pit is this much narrower than the nominal template span (issue 8)
+LANDING_PITCH_SPLIT = 12.0  # [deg] torso pitch at the landing's liftoff that the summary splits on
 
 
 def _release(gait: Any, seed: int, jitter: float) -> Any:
@@ -70,8 +72,14 @@ def jump_run(seed: int, jitter: float) -> dict[str, Any]:
         outcome = "fell in the jump's flight"
     else:
         outcome = f"fell {len(labels) - labels.index('landing') - 1} steps after the landing"
+    # how the body left the ground in the jump's two stances: its torso pitch [deg] and pitch
+    # momentum [kg m²/s] as the flight after the thrust and after the landing began
+    rotation = {}
+    for step in doc["steps"]:
+        if step["label"] in ("thrust", "landing") and "liftoff_torso_pitch" in step:
+            rotation[step["label"]] = (math.degrees(step["liftoff_torso_pitch"]), step["liftoff_angular_momentum"][1])
     return {"seed": seed, "outcome": outcome, "span": doc["measured_span"], "plan": doc["template_span"],
-            "cleared": doc["cleared_gap"], "gap": gap}
+            "cleared": doc["cleared_gap"], "gap": gap, "rotation": rotation}
 
 
 def robustness(case: str, jump: bool) -> dict[str, Any]:
@@ -126,11 +134,18 @@ def main(argv: list[str] | None = None) -> int:
         print(f"run-jump-run over a {jumps[0]['gap']:.3f} m pit")
         for j in jumps:
             span = "-" if j["span"] is None else f"{j['span']:.3f} m (plan {j['plan']:.3f} m)"
-            print(f"  seed {j['seed']:3d}: {j['outcome']}; span {span}; cleared {j['cleared']}")
+            rot = "; ".join(f"{k} liftoff pitch {p:.0f} deg, k_y {ky:.0f} kg m²/s" for k, (p, ky) in j["rotation"].items())
+            print(f"  seed {j['seed']:3d}: {j['outcome']}; span {span}; cleared {j['cleared']}; {rot}")
         counts: dict[str, int] = {}
         for j in jumps:
             counts[j["outcome"]] = counts.get(j["outcome"], 0) + 1
         print("  " + "; ".join(f"{n} {k}" for k, n in sorted(counts.items(), key=lambda kv: -kv[1])))
+        # The landing stance decides most runs: the torso pitch with which the body leaves it.
+        landed = [j for j in jumps if "landing" in j["rotation"]]
+        for name, sel in (("below", lambda p: p < LANDING_PITCH_SPLIT), ("at or above", lambda p: p >= LANDING_PITCH_SPLIT)):
+            group = [j for j in landed if sel(j["rotation"]["landing"][0])]
+            done_jumps = sum(j["outcome"] == "completed" for j in group)
+            print(f"  landing liftoff torso pitch {name} {LANDING_PITCH_SPLIT:g} deg: {done_jumps} of {len(group)} completed")
     for c in checks:
         what = "run-jump-run" if c["jump"] else "6 s run"
         span = "" if c["span"] is None else f", span {c['span']:.3f} m, cleared {c['cleared']}"

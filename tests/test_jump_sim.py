@@ -112,6 +112,34 @@ def test_short_run_takes_steps_at_speed_on_its_feet_only(short_run) -> None:
     assert np.median(misses) < 0.3 and max(misses) < 0.8, misses
 
 
+def test_angular_momentum_is_conserved_in_every_flight(short_run) -> None:
+    # Gravity acts at the CoM: with both feet off the ground only the joints' armature (0.01
+    # kg m² of reflected rotor inertia each, outside the links' momentum) can change the links'
+    # angular momentum about it, by 0.01 kg m² x the joint speed changes: measured <= 0.24
+    # kg m²/s per flight, against 5-20 kg m²/s per stance.
+    r = short_run
+    air = ~(r.sim.touching["left"] | r.sim.touching["right"])
+    edges = np.flatnonzero(np.diff(np.r_[0, air.astype(int), 0]))
+    flights = [(a, b) for a, b in zip(edges[::2], edges[1::2]) if b - a >= 20]
+    assert len(flights) >= 3
+    for a, b in flights:
+        k = r.angular_momentum[a + 1 : b]  # the first airborne tick can still carry a toe's last push
+        assert np.max(np.abs(k - k[0])) < 0.5, (r.sim.t[a], k[0], k[-1])
+    # and it is the body's momentum, not a stand-in: the stance changes it by several kg m²/s
+    assert np.ptp(r.angular_momentum[:, 1]) > 3.0
+
+
+def test_sim_json_steps_give_the_body_rotation_at_touchdown_and_liftoff(short_run) -> None:
+    from ljump.sim.jump import run_summary
+
+    steps = run_summary(short_run)["steps"]
+    for s in steps[:-1]:
+        assert np.isfinite(s["touchdown_torso_pitch"]) and np.isfinite(s["liftoff_torso_pitch"])
+        assert len(s["touchdown_angular_momentum"]) == 3 and len(s["liftoff_angular_momentum"]) == 3
+    # a running torso leans forward, within the fall criterion's 60 degrees
+    assert all(-0.2 < s["liftoff_torso_pitch"] < np.radians(60) for s in steps[:-1])
+
+
 @pytest.fixture(scope="module")
 def short_jump():
     """Run 2 steps, thrust, landing, run 2 steps on a flat runway (thrust re-solved at the apex)."""

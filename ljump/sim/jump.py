@@ -121,6 +121,10 @@ class RunResult:
         pit_contacts: number of controller ticks at which a foot touched the pit floor.
         labels: per tick, the state machine's current step label.
         phase: per tick, ``flight`` or ``stance``.
+        torso_pitch: per tick, the torso's forward pitch about the world y axis [rad], (N,).
+        angular_momentum: per tick, the centroidal angular momentum (world axes, about the
+            CoM) [kg m²/s], (N, 3); its y component is the pitch momentum a jump must not
+            take into its flight.
     """
 
     sim: SimResult
@@ -130,6 +134,20 @@ class RunResult:
     labels: tuple[str, ...] = ()
     phase: tuple[str, ...] = ()
     extras: Mapping[str, Any] = field(default_factory=dict)
+    torso_pitch: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    angular_momentum: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+
+    def tick(self, t: float) -> int:
+        """Index of the last controller tick not after ``t`` [s]."""
+        return min(max(int(np.searchsorted(self.sim.t, t + 1e-9)) - 1, 0), len(self.sim.t) - 1)
+
+    def airborne_tick(self, t: float) -> int | None:
+        """Index of the first tick at or after ``t`` [s] with no foot in contact (a stance
+        reference can end while the toe still touches); ``None`` if the record ends first."""
+        start = self.tick(t)
+        air = ~np.logical_or.reduce([np.asarray(v[start:], bool) for v in self.sim.touching.values()])
+        hits = np.flatnonzero(air)
+        return start + int(hits[0]) if len(hits) else None
 
 
 def _running_robot(robot: ControllerRobot, free: tuple[str, ...] = ("right_ankle_pitch", "left_ankle_pitch")) -> ControllerRobot:
@@ -169,6 +187,22 @@ def running_gains() -> ControllerGains:
         flight_orientation_scale=0.3,
         stance_swing_scale=STANCE_SWING_SCALE,
     )
+
+
+def body_angular_momentum(mj_model: mujoco.MjModel, mj_data: mujoco.MjData, root: int) -> np.ndarray:
+    """Angular momentum of the body under ``root`` about its CoM, world axes [kg m²/s], of the
+    simulated robot at the data's current state.
+
+    The true body's, not the controller model's (which carries the mass errors of the
+    robustness checks). After ``mj_step`` the data's derived quantities are those of the step's
+    start, so kinematics and CoM velocities are brought to the current state first (``mj_step``
+    recomputes them anyway); in flight the result is conserved to ~0.05 kg m²/s.
+    """
+    mujoco.mj_kinematics(mj_model, mj_data)
+    mujoco.mj_comPos(mj_model, mj_data)
+    mujoco.mj_comVel(mj_model, mj_data)
+    mujoco.mj_subtreeVel(mj_model, mj_data)
+    return mj_data.subtree_angmom[root].copy()
 
 
 def run_simulation(
@@ -283,7 +317,7 @@ def run_simulation(
     pelvis_id = int(mj_model.body("pelvis").id)
     torso_id = int(mj_model.body("torso").id)
     limits = np.array(mj_model.actuator_ctrlrange[:, 1], dtype=float)
-    rec: dict[str, list[Any]] = {k: [] for k in ("t", "com", "com_ref", "com_vel", "tau", "pelvis", "tilt", "ok", "tick", "label", "phase")}
+    rec: dict[str, list[Any]] = {k: [] for k in ("t", "com", "com_ref", "com_vel", "tau", "pelvis", "tilt", "ok", "tick", "label", "phase", "pitch", "k")}
     rec_grf: dict[str, list[np.ndarray]] = {s: [] for s in foot_geoms}
     rec_stance: dict[str, list[bool]] = {s: [] for s in foot_geoms}
     rec_touch: dict[str, list[bool]] = {s: [] for s in foot_geoms}
@@ -335,11 +369,15 @@ def run_simulation(
                 rec_stance[s].append(s in ref.stance)
                 rec_touch[s].append(touching[s])
                 rec_feet[s].append(np.array(feet[s]))
-            zz = float(mj_data.xmat[torso_id].reshape(3, 3)[2, 2])
+            torso_r = mj_data.xmat[torso_id].reshape(3, 3)
+            zz = float(torso_r[2, 2])
             rec["tilt"].append(float(np.arccos(np.clip(zz, -1.0, 1.0))))
+            rec["pitch"].append(float(np.arctan2(torso_r[0, 2], torso_r[2, 2])))
+            down = mj_data.xpos[pelvis_id, 2] < fall_height or zz < 0.5 or not np.all(np.isfinite(mj_data.qpos))
+            rec["k"].append(body_angular_momentum(mj_model, mj_data, pelvis_id))
             if not out.qp_ok and len(statuses) < 2000:
                 statuses.append((t, out.status))
-            if mj_data.xpos[pelvis_id, 2] < fall_height or zz < 0.5 or not np.all(np.isfinite(mj_data.qpos)):
+            if down:
                 fell, fall_time = True, t
                 _LOG.warning("robot fell at t = %.3f s", t)
                 break
@@ -367,7 +405,7 @@ def run_simulation(
         non_foot_contacts=non_foot, extras={"hook_time": hook_time, "replan_time": replan_time})
     return RunResult(
         sim, tuple(machine.steps), tuple(machine.events), pit_hits, tuple(rec["label"]), tuple(rec["phase"]),
-        {"qp_failure_status": statuses},
+        {"qp_failure_status": statuses}, np.array(rec["pitch"]), np.array(rec["k"]).reshape(-1, 3),
     )
 
 
@@ -412,6 +450,22 @@ def step_speeds(steps: tuple[StepRecord, ...]) -> list[float]:
     return out
 
 
+def _body_state(result: RunResult, step: StepRecord) -> dict[str, Any]:
+    """sim.json step keys of the body's rotation (empty for a run recorded without them): torso
+    pitch [rad] and centroidal angular momentum [kg m²/s] as the foot lands (the tick before
+    the touchdown was seen) and as the body leaves the ground (the first tick after the
+    stance with both feet off it)."""
+    if len(result.torso_pitch) == 0:
+        return {}
+    ticks = {"touchdown": max(result.tick(step.touchdown_time) - 1, 0), "liftoff": result.airborne_tick(step.liftoff_time)}
+    out: dict[str, Any] = {}
+    for event, i in ticks.items():
+        if i is not None:
+            out[f"{event}_torso_pitch"] = float(result.torso_pitch[i])
+            out[f"{event}_angular_momentum"] = result.angular_momentum[i].tolist()
+    return out
+
+
 def run_summary(
     result: RunResult,
     *,
@@ -445,6 +499,7 @@ def run_summary(
             "planned_position": list(s.planned),
             "touchdown_velocity": list(s.touchdown_velocity),
             "liftoff_velocity": list(s.liftoff_velocity),
+            **_body_state(result, s),
         }
         for s in result.steps
     ]
