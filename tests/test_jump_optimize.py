@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from ljump.config import load_config
-from ljump.jump.pipeline import JumpResult, build_thrust, make_transcription, optimize_jump
+from ljump.jump.pipeline import JumpResult, apex_after, build_thrust, make_transcription, optimize_jump, solve_landing
 from ljump.jump.report import result_dict
 
 
@@ -35,6 +35,19 @@ def result(config, gait) -> JumpResult:  # type: ignore[no-untyped-def]
 def test_landing_returns_to_the_gait_tof(result: JumpResult) -> None:
     assert result.landing.success
     assert result.tof_error <= 1e-6
+
+
+def test_landing_from_an_apex_reproduces_the_jump_and_adapts_to_another(config, gait, result: JumpResult) -> None:  # type: ignore[no-untyped-def]
+    tr = make_transcription(config.transcription, result.transcription)
+    apex_p, apex_v = apex_after(result.thrust_sim, config.model.g)
+    sol, sim, seconds = solve_landing(apex_p, apex_v, gait, config, tr, warm_start=result)
+    assert seconds > 0.0
+    np.testing.assert_allclose(sol.parameters.as_array(), result.landing.parameters.as_array(), rtol=1e-5, atol=1e-6)
+    # 0.3 m/s faster into the landing: a different step, still back to the gait's TOF
+    faster, faster_sim, _ = solve_landing(apex_p, apex_v + np.array([0.3, 0.0, 0.0]), gait, config, tr, warm_start=result)
+    final_p, final_v = apex_after(faster_sim, config.model.g)
+    assert abs(final_p[2] - gait.tof_position[2]) < 1e-4 and abs(final_v[0] - gait.tof_velocity[0]) < 1e-4
+    assert np.max(np.abs(faster.parameters.as_array() - sol.parameters.as_array())) > 1e-3
 
 
 def test_thrust_constraints_active_as_in_the_paper(result: JumpResult) -> None:

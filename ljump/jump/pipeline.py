@@ -242,13 +242,9 @@ def optimize_jump(speed: float, config: Any, *, transcription: str | None = None
     thrust_sim = resimulate(thrust, thrust_problem.spec, config.model)
 
     apex_p, apex_v = apex_after(thrust_sim, config.model.g)
-    start = time.perf_counter()
-    landing_problem = build_landing(apex_p, apex_v, gait, config, tr, landing_hooks)
-    landing = landing_problem.solve(warm_start=_compatible(warm_start, "landing",
-                                                           landing_problem))
-    timings["landing"] = time.perf_counter() - start
-    check_solution(landing)
-    landing_sim = resimulate(landing, landing_problem.spec, config.model)
+    landing, landing_sim, timings["landing"] = solve_landing(apex_p, apex_v, gait, config, tr,
+                                                             hooks=landing_hooks,
+                                                             warm_start=warm_start)
 
     final_p, final_v = apex_after(landing_sim, config.model.g)
     target = np.array([gait.tof_position[2], gait.tof_velocity[0], gait.tof_velocity[1], 0.0])
@@ -269,6 +265,24 @@ def optimize_jump(speed: float, config: Any, *, transcription: str | None = None
                       sensitivities=sens, accuracy=accuracy, tof_error=tof_error,
                       final_tof_position=final_p, final_tof_velocity=final_v,
                       transcription=method, timings=timings)
+
+
+def solve_landing(apex_position: np.ndarray, apex_velocity: np.ndarray, gait: Any, config: Any,
+                  transcription: Any, *, hooks: tuple[StepHook, ...] = (),
+                  warm_start: JumpResult | None = None) -> tuple[StepSolution, SimulatedStep, float]:
+    """The landing step from a flight apex (template point [m], velocity [m/s]) back to
+    ``gait``'s TOF: built, solved (warm-started from ``warm_start``'s landing where the NLP
+    layout fits), checked and re-simulated. Returns the solution, its re-simulation and the
+    build-and-solve wall time [s].
+
+    Raises InfeasibleError / SolverError as :func:`check_solution`.
+    """
+    start = time.perf_counter()
+    problem = build_landing(apex_position, apex_velocity, gait, config, transcription, hooks)
+    solution = problem.solve(warm_start=_compatible(warm_start, "landing", problem))
+    elapsed = time.perf_counter() - start
+    check_solution(solution)
+    return solution, resimulate(solution, problem.spec, config.model), elapsed
 
 
 def _compatible(previous: JumpResult | None, step: str,

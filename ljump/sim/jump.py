@@ -828,7 +828,7 @@ def landing_replanner(setup: JumpSetup, config: Any = None) -> Callable[[np.ndar
     the stance and the body pitched forward over the next step.
     """
     from ljump.api import update_config
-    from ljump.jump.pipeline import _compatible, build_landing, check_solution, make_transcription, resimulate
+    from ljump.jump.pipeline import make_transcription, solve_landing
 
     cfg = setup.result.config if config is None else update_config(config, HUMANOID_JUMP_SETTINGS)
     gait = setup.result.gait
@@ -838,10 +838,8 @@ def landing_replanner(setup: JumpSetup, config: Any = None) -> Callable[[np.ndar
     def replan(apex: np.ndarray, velocity: np.ndarray) -> PlanStep | None:
         t0 = time.perf_counter()
         try:
-            problem = build_landing(apex, velocity, gait, cfg, make_transcription(cfg.transcription, setup.result.transcription))
-            sol = problem.solve(warm_start=_compatible(setup.result, "landing", problem))
-            check_solution(sol)
-            sim = resimulate(sol, problem.spec, cfg.model)
+            transcription = make_transcription(cfg.transcription, setup.result.transcription)
+            sol, sim, _ = solve_landing(apex, velocity, gait, cfg, transcription, warm_start=setup.result)
         except LjumpError as exc:
             _LOG.warning("landing re-solve failed (%s); keeping the landing of the plan", exc)
             state.update(ok=False, error=str(exc), wall_time=time.perf_counter() - t0)
