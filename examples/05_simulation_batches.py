@@ -6,8 +6,9 @@ a batch repeats), and reports what happened:
 
 1. steady running at 6 m/s for ``--duration`` seconds: completed or fell, steps, step speeds;
 2. the run-jump-run over a pit of (nominal template span - 0.6 m), as in issue 8: completed,
-   or where it failed (before the thrust, in the jump's flight, or k steps after the landing),
-   and the measured span against the re-solved plan's.
+   or where it failed (before the thrust, in the jump's flight, in the landing stance, or k
+   steps after the landing), the measured span against the re-solved plan's, and the torso
+   pitch and pitch momentum with which the body left the thrust and the landing.
 
 3. with ``--robustness``: the six cases of :mod:`ljump.sim.robustness` (controller-model
    masses +-5%, a 30 N s lateral push, +-0.3 m/s at release), for 6 s of running and for the
@@ -68,8 +69,9 @@ def jump_run(seed: int, jitter: float) -> dict[str, Any]:
         outcome = "completed"
     elif "thrust" not in labels:
         outcome = "fell before the thrust"
-    elif "landing" not in labels:
-        outcome = "fell in the jump's flight"
+    elif "landing" not in labels:  # a step is recorded at its liftoff
+        in_landing = result.labels[-1] == "landing" and result.phase[-1] == "stance"
+        outcome = "fell in the landing stance" if in_landing else "fell in the jump's flight"
     else:
         outcome = f"fell {len(labels) - labels.index('landing') - 1} steps after the landing"
     # how the body left the ground in the jump's two stances: its torso pitch [deg] and pitch
