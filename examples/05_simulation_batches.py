@@ -77,11 +77,14 @@ def jump_run(seed: int, jitter: float) -> dict[str, Any]:
     # how the body left the ground in the jump's two stances: its torso pitch [deg] and pitch
     # momentum [kg m²/s] as the flight after the thrust and after the landing began
     rotation = {}
+    arrival = None  # the landing's touchdown: forward speed [m/s] and pitch momentum [kg m²/s]
     for step in doc["steps"]:
         if step["label"] in ("thrust", "landing") and "liftoff_torso_pitch" in step:
             rotation[step["label"]] = (math.degrees(step["liftoff_torso_pitch"]), step["liftoff_angular_momentum"][1])
+        if step["label"] == "landing":
+            arrival = (step["touchdown_velocity"][0], step["touchdown_angular_momentum"][1])
     return {"seed": seed, "outcome": outcome, "span": doc["measured_span"], "plan": doc["template_span"],
-            "cleared": doc["cleared_gap"], "gap": gap, "rotation": rotation}
+            "cleared": doc["cleared_gap"], "gap": gap, "rotation": rotation, "arrival": arrival}
 
 
 def robustness(case: str, jump: bool) -> dict[str, Any]:
@@ -148,6 +151,13 @@ def main(argv: list[str] | None = None) -> int:
             group = [j for j in landed if sel(j["rotation"]["landing"][0])]
             done_jumps = sum(j["outcome"] == "completed" for j in group)
             print(f"  landing liftoff torso pitch {name} {LANDING_PITCH_SPLIT:g} deg: {done_jumps} of {len(group)} completed")
+        for name, group in (("completed", [j for j in landed if j["outcome"] == "completed"]),
+                            ("fell after the landing", [j for j in landed if j["outcome"] != "completed"])):
+            if group:
+                mean = lambda xs: sum(xs) / len(xs)  # noqa: E731
+                print(f"  {name} ({len(group)}): at the landing touchdown {mean([j['arrival'][0] for j in group]):.2f} m/s, "
+                      f"k_y {mean([j['arrival'][1] for j in group]):.1f} kg m²/s; "
+                      f"at its liftoff k_y {mean([j['rotation']['landing'][1] for j in group]):.1f} kg m²/s (means)")
     for c in checks:
         what = "run-jump-run" if c["jump"] else "6 s run"
         span = "" if c["span"] is None else f", span {c['span']:.3f} m, cleared {c['cleared']}"
