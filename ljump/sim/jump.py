@@ -196,7 +196,8 @@ def body_angular_momentum(mj_model: mujoco.MjModel, mj_data: mujoco.MjData, root
     The true body's, not the controller model's (which carries the mass errors of the
     robustness checks). After ``mj_step`` the data's derived quantities are those of the step's
     start, so kinematics and CoM velocities are brought to the current state first (``mj_step``
-    recomputes them anyway); in flight the result is conserved to ~0.05 kg m²/s.
+    recomputes them anyway). In flight it is conserved up to the joints' armature (reflected
+    rotor inertia outside the links): drifts of <= 0.24 kg m²/s per running flight, measured.
     """
     mujoco.mj_kinematics(mj_model, mj_data)
     mujoco.mj_comPos(mj_model, mj_data)
