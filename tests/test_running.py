@@ -202,6 +202,28 @@ def test_state_machine_switches_on_contact_and_reference_end(gait) -> None:
     assert sm.steps[0].touchdown_time == pytest.approx(0.15)
 
 
+@pytest.mark.parametrize(("error", "after_start", "after_one_step"), [(-0.3, 5.7, 5.85), (0.3, 6.3, 6.15), (-0.1, None, None)])
+def test_a_release_off_the_gait_speed_is_ramped_back(gait, error, after_start, after_one_step) -> None:
+    # aiming at 6 m/s from the first step after a 5.7 m/s release, 15 of 32 six-second runs
+    # completed; with the aim ramped at recovery_rate per step, 25 of 32 (RunningStateMachine.start)
+    g, spec = gait
+    sm = RunningStateMachine(spec, SlipRunPlanner(spec, energy_matching=False), placement=FootPlacement(spec))
+    com, vel = np.array(g.tof_position), np.array(g.tof_velocity) + np.array([error, 0.0, 0.0])
+    feet = {"right": com + np.array([0.3, -0.09, -0.85]), "left": com + np.array([-0.6, 0.09, -0.5])}
+    sm.start(0.0, com, vel, feet)
+    target = sm.placement.speed_target
+    assert (target is None) if after_start is None else target == pytest.approx(after_start)
+    t_td = sm.current_placement.touchdown_time
+    td_com, td_vel = ballistic(com, vel, t_td)
+    feet["right"] = np.array([td_com[0] + 0.3, -0.09, 0.0])
+    sm.reference(t_td, td_com, td_vel, feet, {"right": True, "left": False})
+    assert sm.phase == "stance"
+    sm.reference(t_td + sm.stance_ref.duration + 1e-3, td_com, td_vel, feet, {"right": True, "left": False})
+    assert sm.phase == "flight" and sm.steps[-1].label == "run"
+    target = sm.placement.speed_target
+    assert (target is None) if after_one_step is None else target == pytest.approx(after_one_step)
+
+
 def _fake_plan() -> SimpleNamespace:
     """A two-stance plan: thrust (right) on [0.2, 0.35], landing (left) on [0.8, 0.95]."""
     t = np.linspace(0.0, 1.0, 1001)

@@ -1137,10 +1137,11 @@ class RunnerSettings:
             template's does; a stance that goes on after that makes the QP push a foot that is
             in the air, and the foot slams back: at 6 m/s that ghost stance gave the body half
             of its liftoff pitch momentum (~8 of ~18 kg m²/s).
-        recovery_rate: after a jump's landing the run aims at the landing's liftoff speed and
-            raises that aim by this much per step back to the gait's [m/s per step]: asking for
-            the full speed at once places the foot far under the body (bounded correction) and
-            the next steps stumble.
+        recovery_rate: after a jump's landing (if slower than the gait) and after a release
+            off the gait's speed by more than this, the run aims at the speed it has and moves
+            that aim this much per step towards the gait's [m/s per step]: asking for the full
+            speed at once places the foot far under the body (bounded correction) and the next
+            steps stumble.
     """
 
     swing_height: float = 0.35
@@ -1231,6 +1232,13 @@ class RunningStateMachine:
         s = self.settings
         self.t_phase = t
         self.phase = "flight"
+        release_speed = float(com_velocity[0])
+        if abs(release_speed - gs.speed) > s.recovery_rate:
+            # Released off the gait's speed: start at the release speed and ramp (see
+            # RunnerSettings.recovery_rate). Aiming at the gait's speed from the first step,
+            # 9 and 6 of 16 six-second runs released 0.3 m/s slow completed (two batches; the
+            # falls at steps 5-6); ramped, 11 and 14 of 16. 0.3 m/s fast: 15 of 16 either way.
+            self._set_speed_target(release_speed)
         pl = self._plan(t, com, com_velocity)
         lead, trail = self.next_leg, other(self.next_leg)
         zero = np.zeros(2)
@@ -1258,6 +1266,15 @@ class RunningStateMachine:
         setter = getattr(self.planner, "set_speed_target", None)
         if setter is not None:
             setter(speed)
+
+    def _ramp_speed_target(self, speed: float) -> None:
+        """Aim the next steps at ``speed`` [m/s] moved ``recovery_rate`` towards the gait's
+        speed; within one rate of it, at the gait's own (speed target ``None``)."""
+        rate, gait_speed = self.settings.recovery_rate, self.gait.speed
+        if abs(speed - gait_speed) <= rate:
+            self._set_speed_target(None)
+        else:
+            self._set_speed_target(speed + math.copysign(rate, gait_speed - speed))
 
     def arm_targets(self, com: np.ndarray, feet: Mapping[str, np.ndarray]) -> np.ndarray:
         """Shoulder pitch against the opposite foot's lead (positive pitch = arm back)."""
@@ -1387,8 +1404,7 @@ class RunningStateMachine:
         if finished == "landing":
             self._set_speed_target(min(float(vel[0]), self.gait.speed))
         elif finished == "run" and self.placement.speed_target is not None:  # type: ignore[union-attr]
-            target = self.placement.speed_target + self.settings.recovery_rate  # type: ignore[union-attr]
-            self._set_speed_target(None if target >= self.gait.speed else target)
+            self._ramp_speed_target(self.placement.speed_target)  # type: ignore[union-attr]
         pl = self._plan(t, com, vel)
         self.current_placement = pl
         lo = np.asarray(feet[leg], float)
