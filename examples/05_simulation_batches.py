@@ -17,6 +17,7 @@ a batch repeats), and reports what happened:
 Runs go to ``--workers`` processes (each simulation is single-threaded).
 
 Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--workers 2] [--robustness]
+      [--release-offset -0.3]
 """
 
 from __future__ import annotations
@@ -37,20 +38,20 @@ GAP_BELOW_SPAN = 0.6  # [m] the pit is this much narrower than the nominal templ
 LANDING_PITCH_SPLIT = 12.0  # [deg] torso pitch at the landing's liftoff that the summary splits on
 
 
-def _release(gait: Any, seed: int, jitter: float) -> Any:
+def _release(gait: Any, seed: int, jitter: float, offset: float = 0.0) -> Any:
     import numpy as np
 
     rng = np.random.default_rng(seed)
-    return gait.tof_velocity(gait.leg) + np.r_[rng.normal(0.0, jitter, 2), 0.0]
+    return gait.tof_velocity(gait.leg) + np.r_[rng.normal(0.0, jitter, 2), 0.0] + np.r_[offset, 0.0, 0.0]
 
 
-def steady_run(seed: int, jitter: float, duration: float) -> dict[str, Any]:
-    """One steady run from a perturbed release; its outcome."""
+def steady_run(seed: int, jitter: float, duration: float, offset: float = 0.0) -> dict[str, Any]:
+    """One steady run from a perturbed release (``offset`` [m/s] added to its forward speed)."""
     logging.disable(logging.WARNING)
     from ljump.sim.jump import run_simulation, running_gait, step_speeds
 
     gait = running_gait(SPEED)
-    result = run_simulation(gait, duration=duration, release_velocity=_release(gait, seed, jitter))
+    result = run_simulation(gait, duration=duration, release_velocity=_release(gait, seed, jitter, offset))
     speeds = step_speeds(result.steps)[2:]  # after the release transient
     return {"seed": seed, "fell": result.sim.fell, "steps": len(result.steps), "speeds": speeds,
             "fallback_ticks": result.sim.qp_failures}
@@ -108,6 +109,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--jumps", type=int, default=16, help="run-jump-runs over the pit")
     ap.add_argument("--duration", type=float, default=6.0, help="steady run length [s]")
     ap.add_argument("--jitter", type=float, default=0.05, help="release velocity noise, std [m/s]")
+    ap.add_argument("--release-offset", type=float, default=0.0,
+                    help="added to the steady runs' release speed [m/s] (e.g. -0.3: a slow start)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--robustness", action="store_true", help="also the robustness cases (12 simulations)")
     ap.add_argument("--fast", action="store_true", help="2 short steady runs, no jump (for the tests)")
@@ -116,7 +119,8 @@ def main(argv: list[str] | None = None) -> int:
         args.runs, args.jumps, args.duration = 2, 0, 1.0
 
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
-        runs = list(pool.map(steady_run, range(args.runs), [args.jitter] * args.runs, [args.duration] * args.runs))
+        runs = list(pool.map(steady_run, range(args.runs), [args.jitter] * args.runs, [args.duration] * args.runs,
+                             [args.release_offset] * args.runs))
         jumps = list(pool.map(jump_run, range(args.jumps), [args.jitter] * args.jumps))
         checks: list[dict[str, Any]] = []
         if args.robustness:
@@ -125,7 +129,8 @@ def main(argv: list[str] | None = None) -> int:
             cases = [(c, j) for j in (False, True) for c in ROBUSTNESS_CASES]
             checks = list(pool.map(robustness, [c for c, _ in cases], [j for _, j in cases]))
 
-    print(f"steady running at {SPEED:g} m/s for {args.duration:g} s, release jitter {args.jitter:g} m/s")
+    print(f"steady running at {SPEED:g} m/s for {args.duration:g} s, release jitter {args.jitter:g} m/s, "
+          f"release offset {args.release_offset:+g} m/s")
     for r in runs:
         sp = ", ".join(f"{v:.2f}" for v in r["speeds"])
         print(f"  seed {r['seed']:3d}: {'FELL' if r['fell'] else 'completed'} after {r['steps']} steps; "
