@@ -159,10 +159,10 @@ def main(argv: list[str] | None = None) -> int:
         for name, group in (("completed", [j for j in landed if j["outcome"] == "completed"]),
                             ("fell after the landing", [j for j in landed if j["outcome"] != "completed"])):
             if group:
-                mean = lambda xs: sum(xs) / len(xs)  # noqa: E731
-                print(f"  {name} ({len(group)}): at the landing touchdown {mean([j['arrival'][0] for j in group]):.2f} m/s, "
-                      f"k_y {mean([j['arrival'][1] for j in group]):.1f} kg m²/s; "
-                      f"at its liftoff k_y {mean([j['rotation']['landing'][1] for j in group]):.1f} kg m²/s (means)")
+                mean = statistics.mean
+                print(f"  {name} ({len(group)}): at the landing touchdown {mean(j['arrival'][0] for j in group):.2f} m/s, "
+                      f"k_y {mean(j['arrival'][1] for j in group):.1f} kg m²/s; "
+                      f"at its liftoff k_y {mean(j['rotation']['landing'][1] for j in group):.1f} kg m²/s (means)")
     for c in checks:
         what = "run-jump-run" if c["jump"] else "6 s run"
         span = "" if c["span"] is None else f", span {c['span']:.3f} m, cleared {c['cleared']}"
