@@ -224,6 +224,32 @@ def test_a_release_off_the_gait_speed_is_ramped_back(gait, error, after_start, a
     assert (target is None) if after_one_step is None else target == pytest.approx(after_one_step)
 
 
+@pytest.mark.parametrize(("liftoff_speed", "aim"), [(6.45, 6.45), (5.6, 5.6), (6.1, None)])
+def test_the_run_after_a_landing_aims_at_the_landing_speed_either_way(gait, liftoff_speed, aim) -> None:
+    # braking from a 6.3-6.6 m/s landing to 6 m/s in one step: 8 and 8 of 32 jittered
+    # run-jump-runs completed; with the aim ramped down from the landing speed, 11 and 12 of 32
+    g, spec = gait
+
+    class LandingFirst(SlipRunPlanner):
+        def next_label(self, index: int) -> str:
+            return "landing" if index == 0 else "run"
+
+    sm = RunningStateMachine(spec, LandingFirst(spec, energy_matching=False), placement=FootPlacement(spec))
+    com, vel = np.array(g.tof_position), np.array(g.tof_velocity)
+    feet = {"right": com + np.array([0.3, -0.09, -0.85]), "left": com + np.array([-0.6, 0.09, -0.5])}
+    sm.start(0.0, com, vel, feet)
+    assert sm.placement.speed_target is None  # released at the gait's speed
+    t_td = sm.current_placement.touchdown_time
+    td_com, td_vel = ballistic(com, vel, t_td)
+    feet["right"] = np.array([td_com[0] + 0.3, -0.09, 0.0])
+    sm.reference(t_td, td_com, td_vel, feet, {"right": True, "left": False})
+    lo_vel = np.array([liftoff_speed, 0.0, 1.0])
+    sm.reference(t_td + sm.stance_ref.duration + 1e-3, td_com, lo_vel, feet, {"right": True, "left": False})
+    assert sm.steps[-1].label == "landing" and sm.phase == "flight"
+    target = sm.placement.speed_target
+    assert (target is None) if aim is None else target == pytest.approx(aim)
+
+
 def _fake_plan() -> SimpleNamespace:
     """A two-stance plan: thrust (right) on [0.2, 0.35], landing (left) on [0.8, 0.95]."""
     t = np.linspace(0.0, 1.0, 1001)

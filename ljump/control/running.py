@@ -1137,11 +1137,12 @@ class RunnerSettings:
             template's does; a stance that goes on after that makes the QP push a foot that is
             in the air, and the foot slams back: at 6 m/s that ghost stance gave the body half
             of its liftoff pitch momentum (~8 of ~18 kg m²/s).
-        recovery_rate: after a jump's landing (if slower than the gait) and after a release
-            off the gait's speed by more than this, the run aims at the speed it has and moves
-            that aim this much per step towards the gait's [m/s per step]: asking for the full
-            speed at once places the foot far under the body (bounded correction) and the next
-            steps stumble.
+        recovery_rate: after a jump's landing or a release more than this off the gait's
+            speed, the run aims at the speed it has and moves that aim this much per step
+            towards the gait's [m/s per step]. Asking for the gait's speed at once places the
+            foot far under the body (or far ahead, braking) and the next steps stumble: after
+            a landing at 6.3-6.6 m/s, braking to 6 m/s at once completed 8 and 8 of 32 jittered
+            run-jump-runs over the pit, ramped down 11 and 12 of 32.
     """
 
     swing_height: float = 0.35
@@ -1232,13 +1233,11 @@ class RunningStateMachine:
         s = self.settings
         self.t_phase = t
         self.phase = "flight"
-        release_speed = float(com_velocity[0])
-        if abs(release_speed - gs.speed) > s.recovery_rate:
-            # Released off the gait's speed: start at the release speed and ramp (see
-            # RunnerSettings.recovery_rate). Aiming at the gait's speed from the first step,
-            # 9 and 6 of 16 six-second runs released 0.3 m/s slow completed (two batches; the
-            # falls at steps 5-6); ramped, 11 and 14 of 16. 0.3 m/s fast: 15 of 16 either way.
-            self._set_speed_target(release_speed)
+        # Released off the gait's speed: start at the release speed and ramp (see
+        # RunnerSettings.recovery_rate). Aiming at the gait's speed from the first step, 9 and
+        # 6 of 16 six-second runs released 0.3 m/s slow completed (two batches; the falls at
+        # steps 5-6); ramped, 11 and 14 of 16. 0.3 m/s fast: 15 of 16 either way.
+        self._aim_at_speed_had(float(com_velocity[0]))
         pl = self._plan(t, com, com_velocity)
         lead, trail = self.next_leg, other(self.next_leg)
         zero = np.zeros(2)
@@ -1266,6 +1265,13 @@ class RunningStateMachine:
         setter = getattr(self.planner, "set_speed_target", None)
         if setter is not None:
             setter(speed)
+
+    def _aim_at_speed_had(self, speed: float) -> None:
+        """After a release or a landing at ``speed`` [m/s]: aim the next steps at it if it is
+        more than ``recovery_rate`` off the gait's (then :meth:`_ramp_speed_target` brings the
+        aim back step by step), else at the gait's own."""
+        off = abs(speed - self.gait.speed) > self.settings.recovery_rate
+        self._set_speed_target(speed if off else None)
 
     def _ramp_speed_target(self, speed: float) -> None:
         """Aim the next steps at ``speed`` [m/s] moved ``recovery_rate`` towards the gait's
@@ -1402,7 +1408,7 @@ class RunningStateMachine:
         finished = self._label
         self._label = self.planner.next_label(len(self.steps))
         if finished == "landing":
-            self._set_speed_target(min(float(vel[0]), self.gait.speed))
+            self._aim_at_speed_had(float(vel[0]))
         elif finished == "run" and self.placement.speed_target is not None:  # type: ignore[union-attr]
             self._ramp_speed_target(self.placement.speed_target)  # type: ignore[union-attr]
         pl = self._plan(t, com, vel)
