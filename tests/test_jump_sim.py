@@ -158,7 +158,7 @@ def test_short_jump_goes_through_thrust_and_landing_and_runs_on(short_jump) -> N
     assert r.sim.non_foot_contacts == 0
     # the thrust was re-solved from the measured apex (its span is the one to compare with),
     # then the landing from the apex of the measured jump flight
-    assert doc["replan"]["ok"] is True
+    assert doc["replan"]["ok"] is True and doc["replan"]["board_x"] is None  # a flat runway has no board
     assert [e["step"] for e in doc["replan"]["apex"]] == ["thrust", "landing"]
     assert all(e["ok"] for e in doc["replan"]["apex"])
     assert doc["landing_replan"]["ok"] is True and len(doc["landing_replan"]["parameters"]) == 5

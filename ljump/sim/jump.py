@@ -812,6 +812,7 @@ def thrust_replanner(
         state.update(
             ok=True, span=float(res.span["total"]), wall_time=time.perf_counter() - t0,
             on_board=len(errors) == 0 and board_x is not None, error="; ".join(errors) or None,
+            board_x=board_x,  # with the apex in the replan record: enough to repeat the re-solve
         )
         return PlanStep.from_plan(plan, "thrust"), PlanStep.from_plan(plan, "landing")
 
