@@ -1237,7 +1237,7 @@ class RunningStateMachine:
         # RunnerSettings.recovery_rate). Aiming at the gait's speed from the first step, 9 and
         # 6 of 16 six-second runs released 0.3 m/s slow completed (two batches; the falls at
         # steps 5-6); ramped, 11 and 14 of 16. 0.3 m/s fast: 15 of 16 either way.
-        self._aim_at_speed_had(float(com_velocity[0]))
+        self._aim_at_measured_speed(float(com_velocity[0]))
         pl = self._plan(t, com, com_velocity)
         lead, trail = self.next_leg, other(self.next_leg)
         zero = np.zeros(2)
@@ -1266,21 +1266,23 @@ class RunningStateMachine:
         if setter is not None:
             setter(speed)
 
-    def _aim_at_speed_had(self, speed: float) -> None:
+    def _near_gait_speed(self, speed: float) -> bool:
+        """``speed`` [m/s] is within one ``recovery_rate`` of the gait's."""
+        return abs(speed - self.gait.speed) <= self.settings.recovery_rate
+
+    def _aim_at_measured_speed(self, speed: float) -> None:
         """After a release or a landing at ``speed`` [m/s]: aim the next steps at it if it is
         more than ``recovery_rate`` off the gait's (then :meth:`_ramp_speed_target` brings the
         aim back step by step), else at the gait's own."""
-        off = abs(speed - self.gait.speed) > self.settings.recovery_rate
-        self._set_speed_target(speed if off else None)
+        self._set_speed_target(None if self._near_gait_speed(speed) else speed)
 
     def _ramp_speed_target(self, speed: float) -> None:
         """Aim the next steps at ``speed`` [m/s] moved ``recovery_rate`` towards the gait's
         speed; within one rate of it, at the gait's own (speed target ``None``)."""
-        rate, gait_speed = self.settings.recovery_rate, self.gait.speed
-        if abs(speed - gait_speed) <= rate:
+        if self._near_gait_speed(speed):
             self._set_speed_target(None)
         else:
-            self._set_speed_target(speed + math.copysign(rate, gait_speed - speed))
+            self._set_speed_target(speed + math.copysign(self.settings.recovery_rate, self.gait.speed - speed))
 
     def arm_targets(self, com: np.ndarray, feet: Mapping[str, np.ndarray]) -> np.ndarray:
         """Shoulder pitch against the opposite foot's lead (positive pitch = arm back)."""
@@ -1408,7 +1410,7 @@ class RunningStateMachine:
         finished = self._label
         self._label = self.planner.next_label(len(self.steps))
         if finished == "landing":
-            self._aim_at_speed_had(float(vel[0]))
+            self._aim_at_measured_speed(float(vel[0]))
         elif finished == "run" and self.placement.speed_target is not None:  # type: ignore[union-attr]
             self._ramp_speed_target(self.placement.speed_target)  # type: ignore[union-attr]
         pl = self._plan(t, com, vel)
