@@ -392,8 +392,8 @@ def run_simulation(
             h0 = time.perf_counter()
             on_step(mj_model, mj_data)
             hook_time += time.perf_counter() - h0
-    # The thrust re-solve (seconds of IPOPT while the simulation waits) is not part of the
-    # control loop's real-time budget; it is reported on its own.
+    # The thrust and landing re-solves (seconds of IPOPT while the simulation waits) are not
+    # part of the control loop's real-time budget; they are reported on their own.
     replan_time = float(sum(r.get("wall_time", 0.0) for r in getattr(planner, "replans", [])))
     wall = time.perf_counter() - wall0 - hook_time - replan_time
     sim_time = (step + 1) * dt
