@@ -141,12 +141,19 @@ def test_sim_json_steps_give_the_body_rotation_at_touchdown_and_liftoff(short_ru
 
 
 @pytest.fixture(scope="module")
-def short_jump():
-    """Run 2 steps, thrust, landing, run 2 steps on a flat runway (thrust re-solved at the apex)."""
-    from ljump.sim.jump import jump_plan, simulate_jump
+def jump_setup():
+    """The humanoid's nominal jump plan at 6 m/s."""
+    from ljump.sim.jump import jump_plan
 
-    setup = jump_plan(6.0)
-    return setup, simulate_jump(6.0, steps_before=2, steps_after=2, setup=setup)
+    return jump_plan(6.0)
+
+
+@pytest.fixture(scope="module")
+def short_jump(jump_setup):
+    """Run 2 steps, thrust, landing, run 2 steps on a flat runway (thrust re-solved at the apex)."""
+    from ljump.sim.jump import simulate_jump
+
+    return jump_setup, simulate_jump(6.0, steps_before=2, steps_after=2, setup=jump_setup)
 
 
 def test_short_jump_goes_through_thrust_and_landing_and_runs_on(short_jump) -> None:
@@ -169,6 +176,44 @@ def test_short_jump_goes_through_thrust_and_landing_and_runs_on(short_jump) -> N
     thrust, landing = r.steps[2], r.steps[3]
     assert landing.touchdown_time - thrust.liftoff_time > 0.15
     assert thrust.liftoff_velocity[2] > 0.8
+
+
+@pytest.mark.parametrize(("board_after_free_foot", "free_taken"), [(0.05, True), (-0.15, False)])
+def test_a_short_plan_on_the_board_gives_way_to_the_free_plan_unless_its_foot_is_late(
+        jump_setup, monkeypatch, board_after_free_foot, free_taken) -> None:
+    """A done-when run got a 1.143 m on-board plan (nominal 2.2 m) and fell into the pit. The
+    short plan is faked here (the real one could not be repeated offline): the re-solve then
+    also solves without the board, and takes that plan if its foot lands before the window's end."""
+    import dataclasses
+
+    import ljump.jump.pipeline as pipeline
+    from ljump.sim.jump import BOARD_WINDOW, thrust_replanner
+
+    setup = jump_setup
+    solve = pipeline.optimize_jump
+    calls = []
+
+    def shortened_on_board(speed, config, **kw):
+        res = solve(speed, config, **kw)
+        calls.append(config.thrust.terms.board.x is not None)
+        if calls[-1]:
+            res = dataclasses.replace(res, span={**res.span, "total": 1.1})
+        return res
+
+    monkeypatch.setattr(pipeline, "optimize_jump", shortened_on_board)
+    gait = setup.result.gait
+    apex, velocity = np.array(gait.tof_position), np.array(gait.tof_velocity)
+    free_foot = float(setup.result.thrust_sim.foot_position[0] + apex[0])
+    board_x = free_foot + board_after_free_foot - BOARD_WINDOW[1]
+    replan = thrust_replanner(setup, board_x=board_x)
+    assert replan(apex, velocity) is not None
+    assert calls == [True, False]  # the board, then the check without it
+    assert replan.state["on_board"] is not free_taken
+    if free_taken:
+        assert replan.state["short_board_span"] == 1.1
+        assert replan.state["span"] == pytest.approx(setup.template_span, rel=1e-3)
+    else:  # the free foot would land 15 cm past the window's end: 10 cm into the pit
+        assert replan.state["short_board_span"] is None and replan.state["span"] == 1.1
 
 
 def test_short_jump_span_is_within_ten_percent_of_the_resolved_template(short_jump) -> None:

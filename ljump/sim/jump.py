@@ -712,6 +712,11 @@ BOARD_MAX_ITER = 80  # IPOPT iterations of the re-solve with the take-off board 
 #: +-5 cm cost some re-solves up to 1 m of span (1.33 m plans in 2 of 16 jittered runs, both of
 #: which tipped over in the flight).
 BOARD_WINDOW = (-0.2, 0.1)
+#: An on-board re-solve shorter than this fraction of the nominal span is checked against the
+#: re-solve without the board (see :func:`prefer_free_plan`). One run of the done-when command
+#: got a 1.143 m plan on the board (nominal 2.2 m), took off at vz 1.0 m/s and fell into the pit;
+#: on-board plans inside the window are 2.19-2.21 m, a board 29 cm early gives 1.89 m (86%).
+SHORT_PLAN_FRACTION = 0.8
 JUMP_ANGULAR_SCALE = 2.0  # angular-momentum weight factor in thrust and landing stances (3/3 flat jumps vs 2/3 at 1, spans shorter at 5)
 JUMP_FLIGHT_ORIENTATION = 0.3  # torso/pelvis weight factor in the jump's flight (1.0: 4 of 16 jittered jumps completed, 0.3: 7)
 
@@ -771,7 +776,9 @@ def thrust_replanner(
     ``board_x`` [m, world]: the re-solved thrust puts its foot on the take-off board, i.e.
     within ``board_x + board_window`` (default :data:`BOARD_WINDOW`; the config's
     ``thrust.terms.board`` term), so a run-up that arrives late still takes off in front of the
-    pit."""
+    pit. An on-board plan shorter than :data:`SHORT_PLAN_FRACTION` of the nominal span is
+    re-solved without the board, and that plan is taken if its foot is not late
+    (:func:`prefer_free_plan`; ``state['short_board_span']`` keeps the span set aside)."""
     from dataclasses import replace as dc_replace
 
     from ljump.api import update_config
@@ -788,36 +795,61 @@ def thrust_replanner(
             tof_position=(0.0, float(apex[1]), float(apex[2])),
             tof_velocity=(float(velocity[0]), float(velocity[1]), 0.0),
         )
-        configs = [cfg]
+        errors: list[str] = []
+
+        def solve(step_cfg: Any) -> Any:
+            try:
+                return optimize_jump(setup.result.speed, step_cfg, gait=gait, warm_start=setup.result)
+            except LjumpError as exc:
+                errors.append(str(exc))
+                return None
+
+        res, short_board_span = None, None
         if board_x is not None:  # the plan's TOF is at x = 0: the board relative to the apex
             # A board out of reach ran IPOPT to its 500 iterations (24 s); a feasible one
             # converges in < 60, so the board attempt gets BOARD_MAX_ITER.
             lo, hi = BOARD_WINDOW if board_window is None else board_window
-            board = {"thrust.terms.board.x": float(board_x + 0.5 * (lo + hi) - apex[0]),
-                     "thrust.terms.board.half_width": 0.5 * (hi - lo),
-                     "solver.max_iter": BOARD_MAX_ITER}
-            configs.insert(0, update_config(cfg, board))
-        errors = []
-        for step_cfg in configs:  # with the board first; without it if the board is out of reach
-            try:
-                res = optimize_jump(setup.result.speed, step_cfg, gait=gait, warm_start=setup.result)
-                plan = build_plan(res, steps_before=0, steps_after=0)
-                break
-            except LjumpError as exc:
-                errors.append(str(exc))
-        else:
+            res = solve(update_config(cfg, {"thrust.terms.board.x": float(board_x + 0.5 * (lo + hi) - apex[0]),
+                                            "thrust.terms.board.half_width": 0.5 * (hi - lo),
+                                            "solver.max_iter": BOARD_MAX_ITER}))
+        on_board = res is not None
+        if res is None or res.span["total"] < SHORT_PLAN_FRACTION * setup.template_span:
+            free = solve(cfg)  # without the board: the board is out of reach, or its plan is short
+            if res is None:
+                res = free
+            elif free is not None and prefer_free_plan(
+                    res.span["total"], free.span["total"],
+                    float(free.thrust_sim.foot_position[0] + apex[0]), float(board_x) + hi):
+                short_board_span, res, on_board = float(res.span["total"]), free, False
+        if res is None:
             _LOG.warning("thrust re-solve failed (%s); keeping the nominal plan", errors)
             state.update(ok=False, error="; ".join(errors), wall_time=time.perf_counter() - t0)
             return None
+        plan = build_plan(res, steps_before=0, steps_after=0)
         state.update(
             ok=True, span=float(res.span["total"]), wall_time=time.perf_counter() - t0,
-            on_board=len(errors) == 0 and board_x is not None, error="; ".join(errors) or None,
+            on_board=on_board,
+            error="; ".join(errors) or None,
             board_x=board_x,  # with the apex in the replan record: enough to repeat the re-solve
+            short_board_span=short_board_span,  # [m] an on-board plan set aside for the free one
         )
         return PlanStep.from_plan(plan, "thrust"), PlanStep.from_plan(plan, "landing")
 
     replan.state = state  # type: ignore[attr-defined]
     return replan
+
+
+def prefer_free_plan(board_span: float, free_span: float, free_foot_x: float, latest_foot_x: float) -> bool:
+    """Whether the re-solve without the take-off board replaces a short one on it.
+
+    ``board_span``, ``free_span``: the two plans' spans [m]; ``free_foot_x``: where the free
+    plan's thrust foot lands [m, world]; ``latest_foot_x``: the latest safe foot position (the
+    board window's end, :data:`GAP_MARGIN` minus 5 cm before the pit) [m, world].
+
+    The board is there to keep a late run-up out of the pit, not to shorten the jump: when the
+    free plan's foot is not late, its longer span is taken.
+    """
+    return free_foot_x <= latest_foot_x and free_span > board_span
 
 
 def landing_replanner(setup: JumpSetup, config: Any = None) -> Callable[[np.ndarray, np.ndarray], PlanStep | None]:
