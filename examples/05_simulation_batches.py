@@ -48,7 +48,8 @@ def _release(gait: Any, seed: int, jitter: float, offset: float = 0.0) -> Any:
 def steady_run(seed: int, jitter: float, duration: float, offset: float = 0.0) -> dict[str, Any]:
     """One steady run from a perturbed release (``offset`` [m/s] added to its forward speed)."""
     logging.disable(logging.WARNING)
-    from ljump.sim.jump import run_simulation, running_gait, step_speeds
+    from ljump.sim.jump import run_simulation, step_speeds
+    from ljump.sim.plans import running_gait
 
     gait = running_gait(SPEED)
     result = run_simulation(gait, duration=duration, release_velocity=_release(gait, seed, jitter, offset))
@@ -60,7 +61,8 @@ def steady_run(seed: int, jitter: float, duration: float, offset: float = 0.0) -
 def jump_run(seed: int, jitter: float) -> dict[str, Any]:
     """One run-jump-run over the pit from a perturbed release; its outcome."""
     logging.disable(logging.WARNING)
-    from ljump.sim.jump import jump_plan, simulate_jump
+    from ljump.sim.jump import simulate_jump
+    from ljump.sim.plans import jump_plan
 
     setup = jump_plan(SPEED)
     gap = setup.template_span - GAP_BELOW_SPAN
@@ -91,7 +93,7 @@ def jump_run(seed: int, jitter: float) -> dict[str, Any]:
 def robustness(case: str, jump: bool) -> dict[str, Any]:
     """One robustness case, steady (6 s) or the run-jump-run over the pit; the key outcomes."""
     logging.disable(logging.WARNING)
-    from ljump.sim.jump import jump_plan
+    from ljump.sim.plans import jump_plan
     from ljump.sim.robustness import robustness_check
 
     if jump:

@@ -57,7 +57,7 @@ def test_bad_gaps_are_config_errors(start, width, depth) -> None:
 
 @pytest.fixture(scope="module")
 def gait():
-    from ljump.sim.jump import running_gait
+    from ljump.sim.plans import running_gait
 
     return running_gait(6.0)
 
@@ -143,7 +143,7 @@ def test_sim_json_steps_give_the_body_rotation_at_touchdown_and_liftoff(short_ru
 @pytest.fixture(scope="module")
 def jump_setup():
     """The humanoid's nominal jump plan at 6 m/s."""
-    from ljump.sim.jump import jump_plan
+    from ljump.sim.plans import jump_plan
 
     return jump_plan(6.0)
 
@@ -187,7 +187,7 @@ def test_a_short_plan_on_the_board_gives_way_to_the_free_plan_unless_its_foot_is
     import dataclasses
 
     import ljump.jump.pipeline as pipeline
-    from ljump.sim.jump import BOARD_WINDOW, thrust_replanner
+    from ljump.sim.plans import BOARD_WINDOW, thrust_replanner
 
     setup = jump_setup
     solve = pipeline.optimize_jump

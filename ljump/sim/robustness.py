@@ -14,7 +14,8 @@ import numpy as np
 import pinocchio as pin
 
 from ljump.errors import ConfigError
-from ljump.sim.jump import JumpSetup, run_simulation, run_summary, running_gait, simulate_jump
+from ljump.sim.jump import run_simulation, run_summary, simulate_jump
+from ljump.sim.plans import JumpSetup, running_gait
 from ljump.sim.scenes import load_runway
 
 def scaled_mass_model(model: pin.Model, factor: float) -> pin.Model:

@@ -1,0 +1,251 @@
+"""The template plans the humanoid executes: its running gait, its jump plan, and the thrust
+and landing re-solved from measured flight apexes during a run-jump-run.
+
+The humanoid's choices are here, each explained where it is defined: a 40 kN/m template (knee
+torque), a 3.5 kN jump plan that keeps the CoM above 0.85 m (knee and hip torque), the thrust
+re-solved on a take-off board (:func:`thrust_replanner`), the landing re-solved from the
+measured jump flight (:func:`landing_replanner`). The simulation that uses them is
+:mod:`ljump.sim.jump`.
+"""
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ljump.control.running import GaitSpec, PlanStep, other
+from ljump.errors import ConfigError, LjumpError
+
+_LOG = logging.getLogger(__name__)
+
+HUMANOID_LEG_STIFFNESS = 40e3  # [N/m] template stiffness the humanoid runs on (see running_gait)
+#: [m] robot CoM above the template point (see GaitSpec.com_offset). 3 cm, not the 7 cm
+#: from the CoM to the hips: with the template point at the hips the robot's leg ran out of
+#: reach before the template's liftoff (contact lost at a template leg of ~0.91 m with the knee
+#: still bent and saturated), lifted off slow and fell in 3 of 8 six-second runs; at 3 cm: 8/8.
+HUMANOID_COM_OFFSET = 0.03
+
+
+def running_gait(
+    speed: float,
+    config: Any = None,
+    *,
+    leg_stiffness: float | None = HUMANOID_LEG_STIFFNESS,
+    com_offset: float = HUMANOID_COM_OFFSET,
+) -> GaitSpec:
+    """The gait the humanoid runs at ``speed`` [m/s]: a periodic 3D-SLIP gait and its dead-beat
+    foot-placement gain (:func:`ljump.gait.feedback.foot_placement_gain`).
+
+    ``leg_stiffness`` [N/m] replaces ``config.gait.k_s`` (``None``: keep it). The humanoid's
+    knees (700 N m) cannot compress a 20 kN/m template leg at 6 m/s: its ~3.5 kN peak with
+    ~17 cm of compression needs a knee bent ~90 deg and ~1000 N m. A 40 kN/m template has the
+    same peak force with ~9 cm of compression, which the knee can hold.
+    """
+    from dataclasses import replace as dc_replace
+
+    from ljump.config import load_config
+    from ljump.gait.feedback import foot_placement_gain
+    from ljump.gait.running import solve_gait
+
+    cfg = load_config() if config is None else config
+    settings = cfg.gait if leg_stiffness is None else dc_replace(cfg.gait, k_s=float(leg_stiffness))
+    gait = solve_gait(speed, settings, cfg.model)
+    gain = foot_placement_gain(gait, settings, cfg.model)
+    return GaitSpec.from_gait(gait, gain, cfg.model.m, cfg.model.g, com_offset=com_offset)
+
+
+HUMANOID_JUMP_SETTINGS: dict[str, Any] = {
+    "gait.k_s": HUMANOID_LEG_STIFFNESS,
+    # 4 kN (the paper's) saturates the knees and hips through the last third of the thrust; the
+    # robot then leaves with 5-40 kg m²/s of forward pitch momentum and 3 of 8 jittered jumps
+    # tipped over in flight. At 3.5 kN the thrust is tracked (span within ~5% of the re-solved
+    # plan) and 10 of 24 run-jump-runs over the pit completed, against 2 of 8 at 4 kN.
+    "thrust.max_vertical_grf": 3500.0,
+    "landing.max_vertical_grf": 3500.0,
+    "thrust.min_com_height": 0.85,
+    "landing.min_com_height": 0.85,
+    "landing.max_liftoff_leg_length": 1.0,
+    "landing.return_mode": "least_squares",
+}
+
+
+BOARD_MAX_ITER = 80  # IPOPT iterations of the re-solve with the take-off board (see thrust_replanner)
+#: [m] where the re-solved thrust foot may land, relative to the calibrated board. Up to 10 cm
+#: late (the foot centre stays >= 5 cm before the pit, GAP_MARGIN) and 20 cm early. A board of
+#: +-5 cm cost some re-solves up to 1 m of span (1.33 m plans in 2 of 16 jittered runs, both of
+#: which tipped over in the flight).
+BOARD_WINDOW = (-0.2, 0.1)
+#: An on-board re-solve shorter than this fraction of the nominal span is checked against the
+#: re-solve without the board (see :func:`prefer_free_plan`). One run of the done-when command
+#: got a 1.143 m plan on the board (nominal 2.2 m), took off at vz 1.0 m/s and fell into the pit;
+#: on-board plans inside the window are 2.19-2.21 m, a board 29 cm early gives 1.89 m (86%).
+SHORT_PLAN_FRACTION = 0.8
+
+
+@dataclass(frozen=True, eq=False)
+class JumpSetup:
+    """What a run-jump-run needs: the optimized jump, its plan, the running gait, the span."""
+
+    result: Any  # ljump.jump.pipeline.JumpResult
+    plan: Any  # ljump.jump.plan.JumpPlan
+    gait: GaitSpec
+    template_span: float
+
+
+def jump_plan(speed: float, config: Any = None, plan_path: str | Path | None = None) -> JumpSetup:
+    """The thrust/landing plan and the running gait of a run-jump-run at ``speed``.
+
+    With ``plan_path`` (a ``result.json`` of ``ljump optimize``) the plan is re-optimized from
+    that file's speed and config (deterministic, a few seconds). Otherwise ``config`` (default:
+    the default config) with :data:`HUMANOID_JUMP_SETTINGS` on top: the paper's thrust (CoM down to 0.72 m, 4 kN through a
+    deeply bent leg) needs ~1000 N m at the humanoid's 700 N m knees, so the humanoid's plan keeps
+    the CoM above 0.85 m, runs on the 40 kN/m template and lands with a reachable leg (no exact
+    return to the gait; the running feedback recovers).
+    """
+    import json
+
+    from ljump.api import update_config
+    from ljump.config import config_from_dict, load_config
+    from ljump.jump.pipeline import optimize_jump
+    from ljump.jump.plan import build_plan
+
+    if plan_path is not None:
+        doc = json.loads(Path(plan_path).read_text())
+        if "config" not in doc or "speed" not in doc:
+            raise ConfigError(f"plan={str(plan_path)!r} is not a result.json of 'ljump optimize' (no speed/config)")
+        cfg = config_from_dict(doc["config"])
+        speed = float(doc["speed"])
+    else:
+        cfg = update_config(load_config() if config is None else config, HUMANOID_JUMP_SETTINGS)
+    result = optimize_jump(speed, cfg)
+    plan = build_plan(result, steps_before=2, steps_after=0)
+    # The approach always runs on the humanoid's template stiffness (see running_gait), also
+    # for a --plan optimized with another gait: thrust and landing come from the plan.
+    gait = running_gait(speed, cfg)
+    return JumpSetup(result, plan, gait, float(result.span["total"]))
+
+
+def thrust_replanner(
+    setup: JumpSetup, config: Any = None, board_x: float | None = None,
+    board_window: tuple[float, float] | None = None,
+) -> Callable[[np.ndarray, np.ndarray], Any]:
+    """A :attr:`JumpPlanner.replan` callback: thrust and landing re-optimized (warm-started from
+    the nominal result) from a measured apex, i.e. the gait's TOF replaced by it. The solve runs
+    while the simulation waits (a few seconds of wall time: far from a real-time controller);
+    a failed solve keeps the nominal plan. The callback records its last result and timing.
+
+    ``board_x`` [m, world]: the re-solved thrust puts its foot on the take-off board, i.e.
+    within ``board_x + board_window`` (default :data:`BOARD_WINDOW`; the config's
+    ``thrust.terms.board`` term), so a run-up that arrives late still takes off in front of the
+    pit. An on-board plan shorter than :data:`SHORT_PLAN_FRACTION` of the nominal span is
+    re-solved without the board, and that plan is taken if its foot is not late
+    (:func:`prefer_free_plan`; ``state['short_board_span']`` keeps the span set aside)."""
+    from dataclasses import replace as dc_replace
+
+    from ljump.api import update_config
+    from ljump.jump.pipeline import optimize_jump
+    from ljump.jump.plan import build_plan
+
+    cfg = setup.result.config if config is None else update_config(config, HUMANOID_JUMP_SETTINGS)
+    state: dict[str, Any] = {}
+
+    def replan(apex: np.ndarray, velocity: np.ndarray) -> tuple[PlanStep, PlanStep] | None:
+        t0 = time.perf_counter()
+        gait = dc_replace(
+            setup.result.gait,
+            tof_position=(0.0, float(apex[1]), float(apex[2])),
+            tof_velocity=(float(velocity[0]), float(velocity[1]), 0.0),
+        )
+        errors: list[str] = []
+
+        def solve(step_cfg: Any) -> Any:
+            try:
+                return optimize_jump(setup.result.speed, step_cfg, gait=gait, warm_start=setup.result)
+            except LjumpError as exc:
+                errors.append(str(exc))
+                return None
+
+        res, short_board_span = None, None
+        if board_x is not None:  # the plan's TOF is at x = 0: the board relative to the apex
+            # A board out of reach ran IPOPT to its 500 iterations (24 s); a feasible one
+            # converges in < 60, so the board attempt gets BOARD_MAX_ITER.
+            lo, hi = BOARD_WINDOW if board_window is None else board_window
+            res = solve(update_config(cfg, {"thrust.terms.board.x": float(board_x + 0.5 * (lo + hi) - apex[0]),
+                                            "thrust.terms.board.half_width": 0.5 * (hi - lo),
+                                            "solver.max_iter": BOARD_MAX_ITER}))
+        on_board = res is not None
+        if res is None or res.span["total"] < SHORT_PLAN_FRACTION * setup.template_span:
+            free = solve(cfg)  # without the board: the board is out of reach, or its plan is short
+            if res is None:
+                res = free
+            elif free is not None and prefer_free_plan(
+                    res.span["total"], free.span["total"],
+                    float(free.thrust_sim.foot_position[0] + apex[0]), float(board_x) + hi):
+                short_board_span, res, on_board = float(res.span["total"]), free, False
+        if res is None:
+            _LOG.warning("thrust re-solve failed (%s); keeping the nominal plan", errors)
+            state.update(ok=False, error="; ".join(errors), wall_time=time.perf_counter() - t0)
+            return None
+        plan = build_plan(res, steps_before=0, steps_after=0)
+        state.update(
+            ok=True, span=float(res.span["total"]), wall_time=time.perf_counter() - t0,
+            on_board=on_board,
+            error="; ".join(errors) or None,
+            board_x=board_x,  # with the apex in the replan record: enough to repeat the re-solve
+            short_board_span=short_board_span,  # [m] an on-board plan set aside for the free one
+        )
+        return PlanStep.from_plan(plan, "thrust"), PlanStep.from_plan(plan, "landing")
+
+    replan.state = state  # type: ignore[attr-defined]
+    return replan
+
+
+def prefer_free_plan(board_span: float, free_span: float, free_foot_x: float, latest_foot_x: float) -> bool:
+    """Whether the re-solve without the take-off board replaces a short one on it.
+
+    ``board_span``, ``free_span``: the two plans' spans [m]; ``free_foot_x``: where the free
+    plan's thrust foot lands [m, world]; ``latest_foot_x``: the latest safe foot position (the
+    board window's end, :data:`GAP_MARGIN` minus 5 cm before the pit) [m, world].
+
+    The board is there to keep a late run-up out of the pit, not to shorten the jump: when the
+    free plan's foot is not late, its longer span is taken.
+    """
+    return free_foot_x <= latest_foot_x and free_span > board_span
+
+
+def landing_replanner(setup: JumpSetup, config: Any = None) -> Callable[[np.ndarray, np.ndarray], PlanStep | None]:
+    """A :attr:`JumpPlanner.replan_landing` callback: the landing NLP re-solved (warm-started
+    from the nominal landing) from the apex of the measured jump flight [template point, m and
+    m/s], re-simulated with the adaptive integrator; a failed solve keeps the previous landing.
+
+    The humanoid's thrust brakes less than its plan (it leaves ~1 m/s faster), so the plan's
+    landing, made for the planned flight, met the robot 1 m/s too fast: it braked hard late in
+    the stance and the body pitched forward over the next step.
+    """
+    from ljump.api import update_config
+    from ljump.jump.pipeline import make_transcription, solve_landing
+
+    cfg = setup.result.config if config is None else update_config(config, HUMANOID_JUMP_SETTINGS)
+    gait = setup.result.gait
+    leg = other(setup.gait.leg)
+    state: dict[str, Any] = {}
+
+    def replan(apex: np.ndarray, velocity: np.ndarray) -> PlanStep | None:
+        t0 = time.perf_counter()
+        try:
+            transcription = make_transcription(cfg.transcription, setup.result.transcription)
+            sol, sim, _ = solve_landing(apex, velocity, gait, cfg, transcription, warm_start=setup.result)
+        except LjumpError as exc:
+            _LOG.warning("landing re-solve failed (%s); keeping the landing of the plan", exc)
+            state.update(ok=False, error=str(exc), wall_time=time.perf_counter() - t0)
+            return None
+        state.update(ok=True, error=None, wall_time=time.perf_counter() - t0, parameters=sol.parameters.as_array().tolist())
+        return PlanStep.from_step(sim, "landing", leg, cfg.model.m, cfg.model.g)
+
+    replan.state = state  # type: ignore[attr-defined]
+    return replan
