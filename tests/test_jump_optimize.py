@@ -50,6 +50,33 @@ def test_landing_from_an_apex_reproduces_the_jump_and_adapts_to_another(config, 
     assert np.max(np.abs(faster.parameters.as_array() - sol.parameters.as_array())) > 1e-3
 
 
+def test_landing_builds_from_a_low_apex_when_the_bounds_clip_the_guess(config, gait, result: JumpResult) -> None:  # type: ignore[no-untyped-def]
+    """theta <= 0.06 rad clips the guess (the gait's 0.33 rad) to a near-vertical 0.97 m leg whose
+    touchdown (~0.96 m) is above an apex at 0.95 m: the build used to fail on a NaN guess state
+    (a scipy ValueError inside a humanoid run). Now l_td's guess is lowered and the step solves
+    (least-squares return, as the humanoid's plan: no exact return to the gait from this apex)."""
+    from ljump.api import update_config
+
+    cfg = update_config(config, {"landing.bounds.theta": [0.0, 0.06], "landing.return_mode": "least_squares"})
+    tr = make_transcription(cfg.transcription, result.transcription)
+    apex_p, apex_v = apex_after(result.thrust_sim, config.model.g)
+    low = np.array([apex_p[0], apex_p[1], 0.95])
+    sol, sim, _ = solve_landing(low, apex_v, gait, cfg, tr)
+    assert sol.parameters.theta <= 0.06 + 1e-6
+    assert sim.touchdown_position[2] < 0.95
+
+
+def test_a_flight_below_every_allowed_touchdown_is_infeasible_in_one_line(config, gait, result: JumpResult) -> None:  # type: ignore[no-untyped-def]
+    from ljump.api import update_config
+    from ljump.errors import InfeasibleError
+
+    cfg = update_config(config, {"landing.bounds.l_td": [0.95, 0.97], "landing.bounds.theta": [0.0, 0.1]})
+    tr = make_transcription(cfg.transcription, result.transcription)
+    apex_p, apex_v = apex_after(result.thrust_sim, config.model.g)
+    with pytest.raises(InfeasibleError, match=r"landing step: the flight's apex \(0\.800 m\) is below"):
+        solve_landing(np.array([apex_p[0], apex_p[1], 0.8]), apex_v, gait, cfg, tr)
+
+
 def test_thrust_constraints_active_as_in_the_paper(result: JumpResult) -> None:
     active = set(result.thrust.active)
     assert {"max_vertical_grf", "min_com_height", "liftoff_leg_length",

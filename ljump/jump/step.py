@@ -22,7 +22,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from ljump.errors import ConfigError, LjumpError
+from ljump.errors import ConfigError, InfeasibleError, LjumpError
 from ljump.jump.simulate import StepParameters, simulate_step, stance_function
 from ljump.templates.params import ModelParams
 from ljump.transcription.phase import Phase
@@ -135,6 +135,36 @@ class StepSpec:
     m2_touchdown_velocity: str = "com"
 
 
+#: [m] the guessed touchdown height stays this far below the flight's apex (bounded_guess)
+GUESS_TOUCHDOWN_MARGIN = 0.01
+
+
+def bounded_guess(spec: StepSpec, g: float) -> StepParameters:
+    """``spec.guess`` clipped to ``spec.bounds``, with a touchdown the flight reaches.
+
+    Clipping can put the touchdown above the flight's apex (e.g. theta <= 0.06 rad from an apex
+    at 0.95 m: the foot of a near-vertical 0.97 m leg touches down only above 0.97 m); then
+    ``l_td`` is lowered, within its bounds, to GUESS_TOUCHDOWN_MARGIN below the apex. Without
+    this the guess's touchdown state was NaN and the build failed with a NaN error on a term.
+    g: gravity [m/s²].
+    """
+    b = spec.bounds
+    clipped = {name: float(np.clip(getattr(spec.guess, name), *getattr(b, name)))
+               for name in ("theta", "phi", "l_td", "k_s", "b_a")}
+    apex_z = spec.start_position[2] + spec.start_velocity[2] ** 2 / (2 * g)
+    reach = apex_z - GUESS_TOUCHDOWN_MARGIN + spec.p_hip[2]  # leg length x cos(theta) that still touches down
+    if clipped["l_td"] * math.cos(clipped["theta"]) > reach:
+        clipped["l_td"] = float(np.clip(reach / math.cos(clipped["theta"]), *b.l_td))
+    if clipped["l_td"] * math.cos(clipped["theta"]) > reach:  # the shortest leg: tilt it
+        lowest = b.l_td[0] * math.cos(b.theta[1]) - spec.p_hip[2]
+        if lowest > apex_z - GUESS_TOUCHDOWN_MARGIN:
+            raise InfeasibleError(
+                f"{spec.name} step: the flight's apex ({apex_z:.3f} m) is below the lowest touchdown "
+                f"height the bounds allow ({lowest:.3f} m, l_td >= {b.l_td[0]} m at theta <= {b.theta[1]:.3f} rad)")
+        clipped["theta"] = float(np.clip(math.acos(reach / clipped["l_td"]), *b.theta))
+    return replace(spec.guess, **clipped)
+
+
 @dataclass(frozen=True)
 class TermReport:
     """A named term of a solved step: value (worst over points for path terms), bounds,
@@ -197,8 +227,9 @@ class StepProblem:
         self.nlp = NlpProblem(spec.name)
         self._terms: dict[str, Term] = {}
         self._term_exprs: dict[str, ca.MX] = {}
+        self.guess = bounded_guess(spec, params.g)
         self.guess_step = simulate_step("long_jump", spec.start_position, spec.start_velocity,
-                                        spec.guess, spec.p_hip, params, leg_twist=spec.leg_twist,
+                                        self.guess, spec.p_hip, params, leg_twist=spec.leg_twist,
                                         m2_touchdown_velocity=spec.m2_touchdown_velocity,
                                         rtol=1e-7, atol=1e-9)
         self.var = self._declare_variables()
@@ -209,13 +240,13 @@ class StepProblem:
     # -- construction ---------------------------------------------------------------------
     def _declare_variables(self) -> dict[str, ca.MX]:
         b = self.spec.bounds
-        g = self.spec.guess
+        g = self.guess
         guesses = {"theta": g.theta, "phi": g.phi, "l_td": g.l_td, "k_s": g.k_s, "b_a": g.b_a,
                    "stance_time": self.guess_step.stance_time}
         out = {}
         for name in STEP_VARIABLES:
             lo, hi = getattr(b, name)
-            guess = float(np.clip(guesses[name], lo, hi))
+            guess = float(np.clip(guesses[name], lo, hi))  # the stance time's guess is not clipped yet
             out[name] = self.nlp.variable(name, lower=lo, upper=hi, scale=VARIABLE_SCALES[name],
                                           guess=guess)
         return out
