@@ -216,6 +216,39 @@ def test_a_short_plan_on_the_board_gives_way_to_the_free_plan_unless_its_foot_is
         assert replan.state["short_board_span"] is None and replan.state["span"] == 1.1
 
 
+@pytest.mark.parametrize("failing_builds", [1, 2])
+def test_a_plan_that_cannot_be_built_is_a_failed_re_solve_not_a_crash(jump_setup, monkeypatch, failing_builds) -> None:
+    """A jittered run's on-board re-solve gave a plan whose gait step could not be built
+    (InfeasibleError from build_plan) and the exception ended the run. It now counts as a failed
+    solve: the free re-solve is tried, and if that fails too the nominal plan is kept."""
+    import ljump.jump.plan as plan_module
+    from ljump.errors import InfeasibleError
+    from ljump.sim.plans import thrust_replanner
+
+    build = plan_module.build_plan
+    calls = []
+
+    def fails_first(result, **kw):
+        calls.append(1)
+        if len(calls) <= failing_builds:
+            raise InfeasibleError("plan: gait step 1 cannot continue (faked)")
+        return build(result, **kw)
+
+    monkeypatch.setattr(plan_module, "build_plan", fails_first)
+    setup = jump_setup
+    gait = setup.result.gait
+    apex, velocity = np.array(gait.tof_position), np.array(gait.tof_velocity)
+    board_x = float(setup.result.thrust_sim.foot_position[0])
+    replan = thrust_replanner(setup, board_x=board_x)
+    out = replan(apex, velocity)
+    assert len(calls) == 2 and "faked" in replan.state["error"]
+    if failing_builds == 1:  # the board's plan failed: the free one is taken
+        assert out is not None and replan.state["ok"] is True and replan.state["on_board"] is False
+        assert replan.state["span"] == pytest.approx(setup.template_span, rel=1e-3)
+    else:
+        assert out is None and replan.state["ok"] is False
+
+
 def test_short_jump_span_is_within_ten_percent_of_the_resolved_template(short_jump) -> None:
     _, (r, doc) = short_jump
     assert abs(doc["span_error"]) <= 0.10, (doc["measured_span"], doc["template_span"])

@@ -163,37 +163,43 @@ def thrust_replanner(
         )
         errors: list[str] = []
 
-        def solve(step_cfg: Any) -> Any:
+        def solve(step_cfg: Any) -> tuple[Any, Any] | None:
+            """(result, plan), or None with the error recorded: a plan that cannot be built
+            (e.g. its landing's flight never reaches the gait's touchdown) counts as a failure."""
             try:
-                return optimize_jump(setup.result.speed, step_cfg, gait=gait, warm_start=setup.result)
+                res = optimize_jump(setup.result.speed, step_cfg, gait=gait, warm_start=setup.result)
+                return res, build_plan(res, steps_before=0, steps_after=0)
             except LjumpError as exc:
                 errors.append(str(exc))
                 return None
 
-        res, short_board_span = None, None
+        def span(solved: tuple[Any, Any]) -> float:
+            return float(solved[0].span["total"])
+
+        chosen, short_board_span = None, None
         if board_x is not None:  # the plan's TOF is at x = 0: the board relative to the apex
             # A board out of reach ran IPOPT to its 500 iterations (24 s); a feasible one
             # converges in < 60, so the board attempt gets BOARD_MAX_ITER.
             lo, hi = BOARD_WINDOW if board_window is None else board_window
-            res = solve(update_config(cfg, {"thrust.terms.board.x": float(board_x + 0.5 * (lo + hi) - apex[0]),
-                                            "thrust.terms.board.half_width": 0.5 * (hi - lo),
-                                            "solver.max_iter": BOARD_MAX_ITER}))
-        on_board = res is not None
-        if res is None or res.span["total"] < SHORT_PLAN_FRACTION * setup.template_span:
+            chosen = solve(update_config(cfg, {"thrust.terms.board.x": float(board_x + 0.5 * (lo + hi) - apex[0]),
+                                               "thrust.terms.board.half_width": 0.5 * (hi - lo),
+                                               "solver.max_iter": BOARD_MAX_ITER}))
+        on_board = chosen is not None
+        if chosen is None or span(chosen) < SHORT_PLAN_FRACTION * setup.template_span:
             free = solve(cfg)  # without the board: the board is out of reach, or its plan is short
-            if res is None:
-                res = free
+            if chosen is None:
+                chosen = free
             elif free is not None and prefer_free_plan(
-                    res.span["total"], free.span["total"],
-                    float(free.thrust_sim.foot_position[0] + apex[0]), float(board_x) + hi):
-                short_board_span, res, on_board = float(res.span["total"]), free, False
-        if res is None:
+                    span(chosen), span(free),
+                    float(free[0].thrust_sim.foot_position[0] + apex[0]), float(board_x) + hi):
+                short_board_span, chosen, on_board = span(chosen), free, False
+        if chosen is None:
             _LOG.warning("thrust re-solve failed (%s); keeping the nominal plan", errors)
             state.update(ok=False, error="; ".join(errors), wall_time=time.perf_counter() - t0)
             return None
-        plan = build_plan(res, steps_before=0, steps_after=0)
+        plan = chosen[1]
         state.update(
-            ok=True, span=float(res.span["total"]), wall_time=time.perf_counter() - t0,
+            ok=True, span=span(chosen), wall_time=time.perf_counter() - t0,
             on_board=on_board,
             error="; ".join(errors) or None,
             board_x=board_x,  # with the apex in the replan record: enough to repeat the re-solve
