@@ -31,6 +31,8 @@ import sys
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
+from ljump.errors import LjumpError
+
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 SPEED = 6.0  # [m/s]
@@ -66,7 +68,11 @@ def jump_run(seed: int, jitter: float) -> dict[str, Any]:
 
     setup = jump_plan(SPEED)
     gap = setup.template_span - GAP_BELOW_SPAN
-    result, doc = simulate_jump(SPEED, gap=gap, setup=setup, release_velocity=_release(setup.gait, seed, jitter))
+    try:
+        result, doc = simulate_jump(SPEED, gap=gap, setup=setup, release_velocity=_release(setup.gait, seed, jitter))
+    except LjumpError as exc:  # recorded as this run's outcome; the batch goes on
+        return {"seed": seed, "outcome": "stopped by an error", "error": f"{type(exc).__name__}: {exc}", "span": None,
+                "plan": None, "cleared": None, "gap": gap, "rotation": {}, "arrival": None}
     labels = [s.label for s in result.steps]
     if not result.sim.fell:
         outcome = "completed"
@@ -147,7 +153,8 @@ def main(argv: list[str] | None = None) -> int:
         for j in jumps:
             span = "-" if j["span"] is None else f"{j['span']:.3f} m (plan {j['plan']:.3f} m)"
             rot = "; ".join(f"{k} liftoff pitch {p:.0f} deg, k_y {ky:.0f} kg m²/s" for k, (p, ky) in j["rotation"].items())
-            print(f"  seed {j['seed']:3d}: {j['outcome']}; span {span}; cleared {j['cleared']}; {rot}")
+            error = f"; {j['error']}" if "error" in j else ""
+            print(f"  seed {j['seed']:3d}: {j['outcome']}; span {span}; cleared {j['cleared']}; {rot}{error}")
         counts: dict[str, int] = {}
         for j in jumps:
             counts[j["outcome"]] = counts.get(j["outcome"], 0) + 1
