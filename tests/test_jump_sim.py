@@ -138,6 +138,10 @@ def test_sim_json_steps_give_the_body_rotation_at_touchdown_and_liftoff(short_ru
         assert len(s["touchdown_angular_momentum"]) == 3 and len(s["liftoff_angular_momentum"]) == 3
     # a running torso leans forward, within the fall criterion's 60 degrees
     assert all(-0.2 < s["liftoff_torso_pitch"] < np.radians(60) for s in steps[:-1])
+    # the CoM as the foot lands: above the foot by about a bent leg, behind it by a step's reach
+    for s in steps:
+        height, behind = s["touchdown_com"][2] - s["position"][2], s["position"][0] - s["touchdown_com"][0]
+        assert 0.7 < height < 1.0 and 0.0 < behind < 0.5, (height, behind)
 
 
 @pytest.fixture(scope="module")

@@ -462,6 +462,7 @@ def run_summary(
             "position": list(s.foot),
             "label": s.label,
             "planned_position": list(s.planned),
+            "touchdown_com": list(s.touchdown_com),  # [m] the robot's CoM as the foot landed
             "touchdown_velocity": list(s.touchdown_velocity),
             "liftoff_velocity": list(s.liftoff_velocity),
             **_body_state(result, s),
