@@ -139,30 +139,43 @@ class StepSpec:
 GUESS_TOUCHDOWN_MARGIN = 0.01
 
 
+def apex_height(z: Any, vz: Any, g: float) -> Any:
+    """Highest CoM height [m] of a flight from height ``z`` [m] at vertical speed ``vz`` [m/s]
+    (numbers or CasADi expressions)."""
+    return z + vz ** 2 / (2 * g)
+
+
 def bounded_guess(spec: StepSpec, g: float) -> StepParameters:
     """``spec.guess`` clipped to ``spec.bounds``, with a touchdown the flight reaches.
 
     Clipping can put the touchdown above the flight's apex (e.g. theta <= 0.06 rad from an apex
     at 0.95 m: the foot of a near-vertical 0.97 m leg touches down only above 0.97 m); then
-    ``l_td`` is lowered, within its bounds, to GUESS_TOUCHDOWN_MARGIN below the apex. Without
-    this the guess's touchdown state was NaN and the build failed with a NaN error on a term.
-    g: gravity [m/s²].
+    ``l_td`` is lowered, within its bounds, to GUESS_TOUCHDOWN_MARGIN below the apex, and if the
+    shortest leg is still too long, ``theta`` is raised. Without this the guess's touchdown
+    state was NaN and the build failed with a NaN error on a term. g: gravity [m/s²].
     """
+    from ljump.templates.touchdown import touchdown_height
+
     b = spec.bounds
-    clipped = {name: float(np.clip(getattr(spec.guess, name), *getattr(b, name)))
-               for name in ("theta", "phi", "l_td", "k_s", "b_a")}
-    apex_z = spec.start_position[2] + spec.start_velocity[2] ** 2 / (2 * g)
-    reach = apex_z - GUESS_TOUCHDOWN_MARGIN + spec.p_hip[2]  # leg length x cos(theta) that still touches down
-    if clipped["l_td"] * math.cos(clipped["theta"]) > reach:
-        clipped["l_td"] = float(np.clip(reach / math.cos(clipped["theta"]), *b.l_td))
-    if clipped["l_td"] * math.cos(clipped["theta"]) > reach:  # the shortest leg: tilt it
-        lowest = b.l_td[0] * math.cos(b.theta[1]) - spec.p_hip[2]
-        if lowest > apex_z - GUESS_TOUCHDOWN_MARGIN:
+    guess = {name: float(np.clip(getattr(spec.guess, name), *getattr(b, name)))
+             for name in ("theta", "phi", "l_td", "k_s", "b_a")}
+    apex_z = apex_height(spec.start_position[2], spec.start_velocity[2], g)
+    highest = apex_z - GUESS_TOUCHDOWN_MARGIN  # the highest touchdown the guess may have [m]
+
+    def too_high() -> bool:
+        return float(touchdown_height(guess["theta"], guess["l_td"], spec.p_hip)) > highest
+
+    reach = highest + spec.p_hip[2]  # l_td cos(theta) of a touchdown at that height [m]
+    if too_high():
+        guess["l_td"] = float(np.clip(reach / math.cos(guess["theta"]), *b.l_td))
+    if too_high():  # the shortest leg: tilt it
+        lowest = float(touchdown_height(b.theta[1], b.l_td[0], spec.p_hip))
+        if lowest > highest:
             raise InfeasibleError(
                 f"{spec.name} step: the flight's apex ({apex_z:.3f} m) is below the lowest touchdown "
                 f"height the bounds allow ({lowest:.3f} m, l_td >= {b.l_td[0]} m at theta <= {b.theta[1]:.3f} rad)")
-        clipped["theta"] = float(np.clip(math.acos(reach / clipped["l_td"]), *b.theta))
-    return replace(spec.guess, **clipped)
+        guess["theta"] = float(np.clip(math.acos(reach / guess["l_td"]), *b.theta))
+    return replace(spec.guess, **guess)
 
 
 @dataclass(frozen=True)
@@ -246,7 +259,7 @@ class StepProblem:
         out = {}
         for name in STEP_VARIABLES:
             lo, hi = getattr(b, name)
-            guess = float(np.clip(guesses[name], lo, hi))  # the stance time's guess is not clipped yet
+            guess = float(np.clip(guesses[name], lo, hi))  # the five parameters are already (bounded_guess)
             out[name] = self.nlp.variable(name, lower=lo, upper=hi, scale=VARIABLE_SCALES[name],
                                           guess=guess)
         return out
@@ -261,7 +274,7 @@ class StepProblem:
         p_hip = ca.DM(self.spec.p_hip)
         # The CoM must still be above the touchdown height, or the flight never touches down.
         z_td = touchdown_height(v["theta"], v["l_td"], p_hip)
-        apex_z = self.start_position[2] + self.start_velocity[2] ** 2 / (2 * p.g)
+        apex_z = apex_height(self.start_position[2], self.start_velocity[2], p.g)
         self.nlp.constraint("touchdown_reachable", apex_z - z_td, lower=1e-3, kind="point")
         td = tof_to_touchdown(self.start_position, self.start_velocity, v["theta"], v["phi"],
                               v["l_td"], p_hip, p.g)

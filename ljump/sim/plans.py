@@ -177,10 +177,10 @@ def thrust_replanner(
             return float(solved[0].span["total"])
 
         chosen, short_board_span = None, None
+        lo, hi = BOARD_WINDOW if board_window is None else board_window
         if board_x is not None:  # the plan's TOF is at x = 0: the board relative to the apex
             # A board out of reach ran IPOPT to its 500 iterations (24 s); a feasible one
             # converges in < 60, so the board attempt gets BOARD_MAX_ITER.
-            lo, hi = BOARD_WINDOW if board_window is None else board_window
             chosen = solve(update_config(cfg, {"thrust.terms.board.x": float(board_x + 0.5 * (lo + hi) - apex[0]),
                                                "thrust.terms.board.half_width": 0.5 * (hi - lo),
                                                "solver.max_iter": BOARD_MAX_ITER}))
