@@ -253,6 +253,25 @@ def test_a_plan_that_cannot_be_built_is_a_failed_re_solve_not_a_crash(jump_setup
         assert out is None and replan.state["ok"] is False
 
 
+def test_landing_re_solve_from_a_low_flight_retries_without_the_warm_start(jump_setup) -> None:
+    """From a flight peaking at 0.92 m the nominal landing's touchdown is out of reach: warm-
+    started, IPOPT stops at iteration 0 (Invalid_Number_Detected, 21 of 656 re-solves in the
+    issue-8 batches) and the run kept a landing planned for another flight. From the NLP's own
+    guess it solves."""
+    from ljump.jump.pipeline import apex_after
+    from ljump.sim.plans import landing_replanner
+
+    setup = jump_setup
+    apex, velocity = apex_after(setup.result.thrust_sim, setup.result.config.model.g)
+    replan = landing_replanner(setup)
+    step = replan(np.array([apex[0], apex[1], 0.92]), velocity + np.array([1.0, 0.0, 0.0]))
+    assert step is not None and replan.state["ok"] is True
+    assert replan.state["warm_started"] is False and "Invalid_Number_Detected" in replan.state["error"]
+    # from the nominal apex the warm start works and nothing is retried
+    assert replan(apex, velocity) is not None and replan.state["warm_started"] is True
+    assert replan.state["error"] is None
+
+
 def test_short_jump_span_is_within_ten_percent_of_the_resolved_template(short_jump) -> None:
     _, (r, doc) = short_jump
     assert abs(doc["span_error"]) <= 0.10, (doc["measured_span"], doc["template_span"])

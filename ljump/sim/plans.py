@@ -243,14 +243,23 @@ def landing_replanner(setup: JumpSetup, config: Any = None) -> Callable[[np.ndar
 
     def replan(apex: np.ndarray, velocity: np.ndarray) -> PlanStep | None:
         t0 = time.perf_counter()
-        try:
-            transcription = make_transcription(cfg.transcription, setup.result.transcription)
-            sol, sim, _ = solve_landing(apex, velocity, gait, cfg, transcription, warm_start=setup.result)
-        except LjumpError as exc:
-            _LOG.warning("landing re-solve failed (%s); keeping the landing of the plan", exc)
-            state.update(ok=False, error=str(exc), wall_time=time.perf_counter() - t0)
+        errors: list[str] = []
+        # Warm-started first; then from the NLP's own guess. A low flight can leave the nominal
+        # landing's touchdown out of reach: IPOPT then stops at iteration 0 with
+        # Invalid_Number_Detected (21 of 656 landing re-solves in the issue-8 batches).
+        for warm_start in (setup.result, None):
+            try:
+                transcription = make_transcription(cfg.transcription, setup.result.transcription)
+                sol, sim, _ = solve_landing(apex, velocity, gait, cfg, transcription, warm_start=warm_start)
+                break
+            except LjumpError as exc:
+                errors.append(str(exc))
+        else:
+            _LOG.warning("landing re-solve failed (%s); keeping the landing of the plan", errors)
+            state.update(ok=False, error="; ".join(errors), wall_time=time.perf_counter() - t0)
             return None
-        state.update(ok=True, error=None, wall_time=time.perf_counter() - t0, parameters=sol.parameters.as_array().tolist())
+        state.update(ok=True, error="; ".join(errors) or None, wall_time=time.perf_counter() - t0,
+                     warm_started=not errors, parameters=sol.parameters.as_array().tolist())
         return PlanStep.from_step(sim, "landing", leg, cfg.model.m, cfg.model.g)
 
     replan.state = state  # type: ignore[attr-defined]
