@@ -72,7 +72,7 @@ def jump_run(seed: int, jitter: float) -> dict[str, Any]:
         result, doc = simulate_jump(SPEED, gap=gap, setup=setup, release_velocity=_release(setup.gait, seed, jitter))
     except LjumpError as exc:  # recorded as this run's outcome; the batch goes on
         return {"seed": seed, "outcome": "stopped by an error", "error": f"{type(exc).__name__}: {exc}", "span": None,
-                "plan": None, "cleared": None, "gap": gap, "rotation": {}, "arrival": None, "touchdown": {}}
+                "plan": None, "cleared": None, "gap": gap, "rotation": {}, "touchdown": {}}
     labels = [s.label for s in result.steps]
     if not result.sim.fell:
         outcome = "completed"
@@ -86,18 +86,19 @@ def jump_run(seed: int, jitter: float) -> dict[str, Any]:
     # how the body left the ground in the jump's two stances: its torso pitch [deg] and pitch
     # momentum [kg m²/s] as the flight after the thrust and after the landing began
     rotation = {}
-    arrival = None  # the landing's touchdown: forward speed [m/s] and pitch momentum [kg m²/s]
-    touchdown = {}  # each jump stance's touchdown: torso pitch [deg], foot ahead of / CoM above it [m]
+    touchdown = {}  # how each jump stance began
     for step in doc["steps"]:
         if step["label"] in ("thrust", "landing") and "liftoff_torso_pitch" in step:
             rotation[step["label"]] = (math.degrees(step["liftoff_torso_pitch"]), step["liftoff_angular_momentum"][1])
-            touchdown[step["label"]] = (math.degrees(step["touchdown_torso_pitch"]),
-                                        step["position"][0] - step["touchdown_com"][0],
-                                        step["touchdown_com"][2] - step["position"][2])
-        if step["label"] == "landing":
-            arrival = (step["touchdown_velocity"][0], step["touchdown_angular_momentum"][1])
+            touchdown[step["label"]] = {
+                "pitch": math.degrees(step["touchdown_torso_pitch"]),  # torso [deg]
+                "k_y": step["touchdown_angular_momentum"][1],  # pitch momentum [kg m²/s]
+                "speed": step["touchdown_velocity"][0],  # forward [m/s]
+                "reach": step["position"][0] - step["touchdown_com"][0],  # foot ahead of the CoM [m]
+                "height": step["touchdown_com"][2] - step["position"][2],  # CoM above the foot [m]
+            }
     return {"seed": seed, "outcome": outcome, "span": doc["measured_span"], "plan": doc["template_span"],
-            "cleared": doc["cleared_gap"], "gap": gap, "rotation": rotation, "arrival": arrival, "touchdown": touchdown}
+            "cleared": doc["cleared_gap"], "gap": gap, "rotation": rotation, "touchdown": touchdown}
 
 
 def robustness(case: str, jump: bool) -> dict[str, Any]:
@@ -172,20 +173,20 @@ def main(argv: list[str] | None = None) -> int:
         for name, group in (("completed", [j for j in landed if j["outcome"] == "completed"]),
                             ("fell after the landing", [j for j in landed if j["outcome"] != "completed"])):
             if group:
-                mean = statistics.mean
-                print(f"  {name} ({len(group)}): at the landing touchdown {mean(j['arrival'][0] for j in group):.2f} m/s, "
-                      f"k_y {mean(j['arrival'][1] for j in group):.1f} kg m²/s, "
-                      f"CoM {mean(j['touchdown']['landing'][2] for j in group):.3f} m above the foot; "
-                      f"at its liftoff k_y {mean(j['rotation']['landing'][1] for j in group):.1f} kg m²/s (means)")
+                def mean(key: str, group: list[dict[str, Any]] = group) -> float:
+                    return statistics.mean(j["touchdown"]["landing"][key] for j in group)
+                print(f"  {name} ({len(group)}): at the landing touchdown {mean('speed'):.2f} m/s, "
+                      f"k_y {mean('k_y'):.1f} kg m²/s, CoM {mean('height'):.3f} m above the foot; "
+                      f"at its liftoff k_y {statistics.mean(j['rotation']['landing'][1] for j in group):.1f} kg m²/s (means)")
         # The thrust's touchdown of the runs that tipped over in the jump's flight
         thrusts = [j for j in jumps if "thrust" in j["touchdown"]]
         for name, group in (("completed", [j for j in thrusts if j["outcome"] == "completed"]),
                             ("fell in the jump's flight", [j for j in thrusts if j["outcome"] == "fell in the jump's flight"])):
             if group:
-                pitches = [j["touchdown"]["thrust"][0] for j in group]
+                pitches = [j["touchdown"]["thrust"]["pitch"] for j in group]
+                reach = statistics.mean(j["touchdown"]["thrust"]["reach"] for j in group)
                 print(f"  {name} ({len(group)}): at the thrust touchdown the torso pitched {statistics.mean(pitches):.0f} deg "
-                      f"({min(pitches):.0f}-{max(pitches):.0f}), the foot {statistics.mean(j['touchdown']['thrust'][1] for j in group):.3f} m "
-                      f"ahead of the CoM (means)")
+                      f"({min(pitches):.0f}-{max(pitches):.0f}), the foot {reach:.3f} m ahead of the CoM (means)")
     for c in checks:
         what = "run-jump-run" if c["jump"] else "6 s run"
         span = "" if c["span"] is None else f", span {c['span']:.3f} m, cleared {c['cleared']}"

@@ -239,6 +239,8 @@ def landing_replanner(setup: JumpSetup, config: Any = None) -> Callable[[np.ndar
     cfg = setup.result.config if config is None else update_config(config, HUMANOID_JUMP_SETTINGS)
     gait = setup.result.gait
     leg = other(setup.gait.leg)
+    # the nominal plan was built with this config, so its transcription is known to be valid
+    transcription = make_transcription(cfg.transcription, setup.result.transcription)
     state: dict[str, Any] = {}
 
     def replan(apex: np.ndarray, velocity: np.ndarray) -> PlanStep | None:
@@ -249,7 +251,6 @@ def landing_replanner(setup: JumpSetup, config: Any = None) -> Callable[[np.ndar
         # Invalid_Number_Detected (21 of 656 landing re-solves in the issue-8 batches).
         for warm_start in (setup.result, None):
             try:
-                transcription = make_transcription(cfg.transcription, setup.result.transcription)
                 sol, sim, _ = solve_landing(apex, velocity, gait, cfg, transcription, warm_start=warm_start)
                 break
             except LjumpError as exc:
