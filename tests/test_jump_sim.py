@@ -144,6 +144,43 @@ def test_sim_json_steps_give_the_body_rotation_at_touchdown_and_liftoff(short_ru
         assert 0.7 < height < 1.0 and 0.0 < behind < 0.5, (height, behind)
 
 
+def _stance_ankle_stop_impulse(result) -> float:
+    stops = result.sim.extras["joint_stops"]
+    return sum(stops.get(f"{side}_ankle_pitch", {"impulse": 0.0})["impulse"] for side in ("right", "left"))
+
+
+def test_sim_json_reports_the_joint_range_stops(short_run) -> None:
+    """Flat feet: late in every stance the shank leans past the ankle's 0.6 rad of
+    dorsiflexion and MuJoCo's range stop holds it, with hundreds of N m the QP does not plan."""
+    from ljump.sim.jump import run_summary
+
+    stops = run_summary(short_run)["joint_stops"]
+    assert set(stops) <= _joint_names()
+    for d in stops.values():
+        assert 0.0 < d["peak_torque"] and 0.0 < d["impulse"]
+        assert d["impulse"] <= d["peak_torque"] * short_run.sim.sim_time + 1e-9
+    assert max(stops[f"{side}_ankle_pitch"]["peak_torque"] for side in ("right", "left")) > 100.0
+
+
+def _joint_names() -> set[str]:
+    from ljump.sim.model import load_mujoco
+
+    model, _ = load_mujoco()
+    return {model.joint(j).name for j in range(model.njnt)}
+
+
+def test_toe_off_takes_load_off_the_ankle_stops(gait, short_run) -> None:
+    """With ``toe_off_margin`` the stance foot rolls onto its toes at the ankle's stop instead
+    of leaning on it: in 6-s runs the stops' impulse fell from 105 + 85 to 36 + 43 N m s."""
+    from dataclasses import replace
+
+    from ljump.sim.jump import run_simulation, running_gains
+
+    rolled = run_simulation(gait, duration=1.0, gains=replace(running_gains(), toe_off_margin=-0.05))
+    assert not rolled.sim.fell and len(rolled.steps) >= 3
+    assert _stance_ankle_stop_impulse(rolled) < 0.6 * _stance_ankle_stop_impulse(short_run)
+
+
 @pytest.fixture(scope="module")
 def jump_setup():
     """The humanoid's nominal jump plan at 6 m/s."""

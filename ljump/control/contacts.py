@@ -11,6 +11,10 @@ vector holds ``3 k`` numbers per active contact. The contact contributes
 - the rigid-contact motion constraint ``J q̈ + J̇ v = -Kd J v`` on the sole frame's 6-D
   acceleration (the damping term bleeds off any slip velocity instead of letting it integrate).
 
+A :class:`ToeContact` is the same foot rolled onto its toe line (heel raised, as at push-off):
+only the toe points carry force, and the motion constraint leaves the foot free to pitch about
+the sole's y axis (5 rows instead of 6).
+
 The ground normal is world +z; the sim's floor is flat.
 """
 
@@ -143,6 +147,42 @@ class FootContact:
         """``(J, rhs)`` of the rigid-contact rows ``J q̈ = rhs`` (6 rows)."""
         fs = state.frame(self.frame)
         return fs.jacobian, -fs.drift - self.motion_damping * fs.velocity
+
+
+class ToeContact(FootContact):
+    """A foot on its toe line: the points of largest sole-frame x of a flat contact.
+
+    The rows keep the toe line's midpoint fixed (3) and the sole's roll and yaw rates at zero
+    (the angular rates about the sole's x and z axes, 2); the pitch about the toe line is free,
+    so the heel can rise while the ankle stays inside its range.
+    """
+
+    @classmethod
+    def from_flat(cls, flat: FootContact, tolerance: float = 1e-6) -> ToeContact:
+        """The toe line of ``flat``: its points within ``tolerance`` [m] of the largest x."""
+        x = flat.points[:, 0]
+        toes = flat.points[x >= x.max() - tolerance]
+        return cls(
+            flat.name, flat.frame, toes, flat.mu, facets=flat.facets,
+            min_normal_force=flat.min_normal_force, max_normal_force=flat.max_normal_force,
+            min_point_force=flat.min_point_force, motion_damping=flat.motion_damping,
+        )
+
+    def motion_constraint(self, state: RobotState) -> tuple[np.ndarray, np.ndarray]:
+        """``(J, rhs)`` of the toe-line rows ``J q̈ = rhs`` (5 rows)."""
+        fs = state.frame(self.frame)
+        r = self.points.mean(axis=0) @ fs.rotation.T  # toe-line midpoint - sole origin, world
+        jl, ja = fs.jacobian[:3], fs.jacobian[3:]
+        vl, w = fs.velocity[:3], fs.velocity[3:]
+        dl, da = fs.drift[:3], fs.drift[3:]
+        # Classical acceleration of a body point: a_o + alpha x r + w x (w x r).
+        j_point = jl - _skew(r) @ ja
+        drift_point = dl + np.cross(da, r) + np.cross(w, np.cross(w, r))
+        v_point = vl + np.cross(w, r)
+        axes = fs.rotation[:, [0, 2]].T  # the sole's x (roll) and z (yaw) axes, world
+        jac = np.vstack([j_point, axes @ ja])
+        rhs = np.r_[-drift_point - self.motion_damping * v_point, -(axes @ da) - self.motion_damping * (axes @ w)]
+        return jac, rhs
 
 
 class ContactSet:

@@ -29,8 +29,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import pinocchio as pin
 
-from ljump.control.contacts import ContactSet, FootContact
-from ljump.control.qp import N_BASE, QpProblem, QpSolution, QpSolver, build_qp
+from ljump.control.contacts import ContactSet, FootContact, ToeContact
+from ljump.control.qp import LIMIT_HORIZON, N_BASE, QpProblem, QpSolution, QpSolver, build_qp
 from ljump.control.robot import mujoco_to_pinocchio
 from ljump.control.state import RobotState
 from ljump.control.tasks import (
@@ -67,6 +67,9 @@ class ControllerRobot:
         joint_damping: passive viscous damping per dof [N m s/rad], shape (nv,) or ``None``.
         joint_limits: ``(lower, upper)`` of the actuated joints [rad], Pinocchio order, each
             (nv - 6,), already shrunk by a safety margin; ``None``: unlimited.
+        toe_off: contact name -> (actuated index of that foot's ankle pitch, its dorsiflexion
+            bound [rad]) for the feet that may roll onto their toes (see
+            :attr:`ControllerGains.toe_off_margin`); ``None``: flat feet only.
     """
 
     model: pin.Model
@@ -81,6 +84,7 @@ class ControllerRobot:
     q_nominal: np.ndarray
     joint_damping: np.ndarray | None = None
     joint_limits: tuple[np.ndarray, np.ndarray] | None = None
+    toe_off: Mapping[str, tuple[int, float]] | None = None
 
 
 @dataclass(frozen=True)
@@ -119,6 +123,16 @@ class ControllerGains:
     min_normal_force: float = 5.0  # per stance foot, keeps the foot loaded [N]
     # Weight of the joint-range slacks in the recovery QP [1/(rad/s²)²]; None: no recovery QP.
     recovery_limit_weight: float | None = 1e2
+    # Toe-off: a flat stance foot rolls onto its toes (ToeContact; the ankle's dorsiflexion
+    # bound back in the QP, at the angle it has then if past it) once its ankle pitch, now and
+    # predicted LIMIT_HORIZON ahead, is within this of the QP's bound [rad] (negative: past it;
+    # the bound sits 0.05 inside MuJoCo's stop, so -0.05 rolls at the stop). None: flat feet,
+    # and late in every running stance MuJoCo's stop holds the leaning shank with up to ~750
+    # N m that the QP does not plan. Jittered 6-s runs: -0.05 completed 29 of 32 (flat: 27)
+    # with the stops' impulse 79 instead of 190 N m s; 0.0 completed 4 of 8; +0.04 fell
+    # (rolling under the full load saturates the ankle's 450 N m). Off by default: the
+    # run-jump-run is tuned on flat feet and completed 0 of 32 with toe-off at -0.05.
+    toe_off_margin: float | None = None
     fallback_ticks: int = 20  # ticks of decayed last-good torques before the PD fallback
     fallback_decay: float = 0.9
     fallback_kp: float = 200.0  # PD fallback on the actuated joints [N m/rad]
@@ -234,6 +248,7 @@ class WholeBodyController:
         self.qp_failures = 0
         self.ticks = 0
         self._swing_hold: dict[str, FootTarget] = {}
+        self._toe_off: dict[str, float] = {}  # stance feet on their toe line -> their ankle bound [rad]
         self._swing_weights: dict[str, np.ndarray] | None = None  # read at the first tick
 
     # -- per tick ---------------------------------------------------------------------------
@@ -261,12 +276,52 @@ class WholeBodyController:
                 self.contacts.add(self._foot_contacts[name])
             elif name not in stance and name in self.contacts:
                 self.contacts.remove(name)
+                self._toe_off.pop(name, None)
                 if state is not None:
                     fs = state.frame(self.robot.feet[name])
                     self._swing_hold[name] = FootTarget(fs.position.copy(), fs.rotation.copy())
         unknown = set(stance) - set(self._foot_contacts)
         if unknown:
             raise ConfigError(f"unknown stance feet {sorted(unknown)}; known: {sorted(self._foot_contacts)}")
+
+    @property
+    def toe_off(self) -> frozenset[str]:
+        """The stance feet on their toe line this tick."""
+        return frozenset(self._toe_off)
+
+    def update_toe_off(self, state: RobotState) -> None:
+        """Roll a flat stance foot onto its toes when its ankle nears the dorsiflexion bound.
+
+        The switch lasts until the foot leaves stance. The test uses the QP's own joint-range
+        prediction (``q + v h`` with ``h = LIMIT_HORIZON``); from then on the ankle's range row
+        (:meth:`joint_limits`) holds the shank and the foot pitches about its toe line.
+        """
+        margin = self.gains.toe_off_margin
+        if margin is None or not self.robot.toe_off:
+            return
+        na = state.nv - N_BASE
+        qa, va = state.q[state.model.nq - na :], state.v[N_BASE:]
+        for name, (idx, lower) in self.robot.toe_off.items():
+            if name in self._toe_off or name not in self.contacts:
+                continue
+            # Both now and predicted: at touchdown the foot slaps flat with the ankle turning
+            # at up to ~10 rad/s far from its bound, which the prediction alone mistakes.
+            if qa[idx] <= lower + margin and qa[idx] + va[idx] * LIMIT_HORIZON <= lower + margin:
+                # A foot that rolls with its ankle already past the bound keeps that angle as
+                # its bound: asked back inside at once, the heel kicks up.
+                self._toe_off[name] = min(lower, float(qa[idx]))
+                self.contacts.add(ToeContact.from_flat(self._foot_contacts[name]))
+
+    def joint_limits(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """The QP's joint ranges this tick: the robot's, with the dorsiflexion bound of every
+        foot on its toes put back (a flat foot may have it freed, see :attr:`ControllerRobot.toe_off`)."""
+        limits = self.robot.joint_limits
+        if limits is None or not self._toe_off or not self.robot.toe_off:
+            return limits
+        lo = np.array(limits[0], dtype=float)
+        for name, bound in self._toe_off.items():
+            lo[self.robot.toe_off[name][0]] = bound
+        return lo, limits[1]
 
     def active_tasks(self, reference: ControlReference) -> list[Task]:
         """The tasks of this tick with their targets set from ``reference``."""
@@ -303,11 +358,13 @@ class WholeBodyController:
         t0 = time.perf_counter()
         self.ticks += 1
         self.set_stance(reference.stance, state)
+        self.update_toe_off(state)
         tasks = self.active_tasks(reference)
+        joint_limits = self.joint_limits()
 
         def build(range_slack_weight: float | None) -> QpProblem:
             return build_qp(state, tasks, self.contacts, torque_limits=self.robot.torque_limits,
-                            joint_limits=self.robot.joint_limits, joint_limit_slack_weight=range_slack_weight)
+                            joint_limits=joint_limits, joint_limit_slack_weight=range_slack_weight)
 
         problem = build(None)
         t1 = time.perf_counter()

@@ -27,6 +27,9 @@ from ljump.control.state import RobotState
 from ljump.control.tasks import LeastSquaresTerm, Task
 from ljump.errors import ConfigError
 
+#: [s] look-ahead of the joint-range rows: constant q̈ over it keeps a joint inside its range.
+LIMIT_HORIZON = 0.05
+
 _LOG = logging.getLogger(__name__)
 
 N_BASE = 6  # floating-base dofs (unactuated rows of the dynamics)
@@ -89,7 +92,7 @@ def build_qp(
     *,
     torque_limits: np.ndarray,
     joint_limits: tuple[np.ndarray, np.ndarray] | None = None,
-    limit_horizon: float = 0.05,
+    limit_horizon: float = LIMIT_HORIZON,
     acceleration_regularization: float = 1e-6,
     force_regularization: float = 1e-6,
     joint_limit_slack_weight: float | None = None,

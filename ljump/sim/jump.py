@@ -47,7 +47,7 @@ from ljump.control.running import (
 from ljump.errors import ConfigError, SimulationError
 from ljump.sim.bridge import FEET, controller_robot
 from ljump.sim.model import FOOT_CONTACT_GEOMS
-from ljump.sim.mujoco_sim import CONTACT_FORCE_THRESHOLD, SimResult, foot_forces, records_to_result
+from ljump.sim.mujoco_sim import CONTACT_FORCE_THRESHOLD, SimResult, foot_forces, joint_stop_torques, records_to_result
 from ljump.sim.plans import JumpSetup, jump_plan, landing_replanner, running_gait, thrust_replanner
 from ljump.sim.scenarios import nominal_qpos
 from ljump.sim.scenes import Gap, load_runway, pit_geom_ids
@@ -156,10 +156,16 @@ def _running_robot(robot: ControllerRobot, free: tuple[str, ...] = ("right_ankle
     if robot.joint_limits is None or not free:
         return robot
     lo, hi = (np.array(a, dtype=float) for a in robot.joint_limits)
+    # Each foot's ankle-pitch bound, for the controller to restore when the foot is on its toes.
+    toe_off = {
+        foot: (JOINT_NAMES.index(f"{foot}_ankle_pitch"), float(lo[JOINT_NAMES.index(f"{foot}_ankle_pitch")]))
+        for foot in robot.feet
+        if f"{foot}_ankle_pitch" in free
+    }
     for i, name in enumerate(JOINT_NAMES):
         if name in free:
             lo[i], hi[i] = -1e3, 1e3
-    return replace(robot, joint_limits=(lo, hi))
+    return replace(robot, joint_limits=(lo, hi), toe_off=toe_off)
 
 
 def running_gains() -> ControllerGains:
@@ -316,6 +322,8 @@ def run_simulation(
     rec_touch: dict[str, list[bool]] = {s: [] for s in foot_geoms}
     rec_feet: dict[str, list[np.ndarray]] = {s: [] for s in foot_geoms}
     fell, fall_time, non_foot, pit_hits = False, None, 0, 0
+    stop_peak: dict[int, float] = {}  # joint id -> peak range-stop torque [N m]
+    stop_impulse: dict[int, float] = {}  # joint id -> its time integral [N m s], at the tick rate
     hook_time = 0.0
     statuses: list[tuple[float, str]] = []
     push_t, push_imp, push_dur = lateral_impulse if lateral_impulse is not None else (np.inf, 0.0, 0.0)
@@ -326,6 +334,11 @@ def run_simulation(
         if step % steps_per_tick == 0:
             grf, others = foot_forces(mj_model, mj_data, foot_geoms)
             non_foot += others
+            for joint, torque in joint_stop_torques(mj_data).items():
+                if torque <= 0.0:  # a row MuJoCo keeps open near the stop, carrying nothing
+                    continue
+                stop_peak[joint] = max(stop_peak.get(joint, 0.0), torque)
+                stop_impulse[joint] = stop_impulse.get(joint, 0.0) + torque / control_rate
             if pit_ids and any(int(c.geom1) in pit_ids or int(c.geom2) in pit_ids for c in mj_data.contact[: mj_data.ncon]):
                 pit_hits += 1
             touching = {s: bool(f[2] > CONTACT_FORCE_THRESHOLD) for s, f in grf.items()}
@@ -395,7 +408,13 @@ def run_simulation(
         "run", rec, {"grf": rec_grf, "stance": rec_stance, "touching": rec_touch, "feet": rec_feet},
         nu=mj_model.nu, torque_limits=limits, fell=fell, fall_time=fall_time, completed=completed,
         sim_time=sim_time, wall_time=wall, qp_failures=controller.qp_failures,
-        non_foot_contacts=non_foot, extras={"hook_time": hook_time, "replan_time": replan_time})
+        non_foot_contacts=non_foot, extras={
+            "hook_time": hook_time, "replan_time": replan_time,
+            "joint_stops": {
+                mj_model.joint(j).name: {"peak_torque": stop_peak[j], "impulse": stop_impulse[j]}
+                for j in sorted(stop_peak)
+            },
+        })
     return RunResult(
         sim, tuple(machine.steps), tuple(machine.events), pit_hits, tuple(rec["label"]), tuple(rec["phase"]),
         {"qp_failure_status": statuses}, np.array(rec["pitch"]), np.array(rec["k"]).reshape(-1, 3),
@@ -474,6 +493,7 @@ def run_summary(
     # video and the thrust and landing re-solves (whose wall time is this key) [s]
     doc["replan_wall_time"] = float(result.sim.extras.get("replan_time", 0.0))
     doc["pit_contacts"] = int(result.pit_contacts)
+    doc["joint_stops"] = result.sim.extras.get("joint_stops", {})
     lateral = [s.touchdown_com[1] for s in result.steps]
     doc["lateral_drift"] = float(np.max(np.abs(lateral))) if lateral else None
     return doc
@@ -611,6 +631,14 @@ def _frame_hooks(mj_model: mujoco.MjModel, mj_data: mujoco.MjData, video: Any, v
         h.close()
 
 
+def _stops_line(stops: dict[str, dict[str, float]], top: int = 2) -> str:
+    """The ``top`` joints whose range stops did the most (by impulse), for the summary."""
+    if not stops:
+        return "none engaged"
+    ranked = sorted(stops.items(), key=lambda kv: -kv[1]["impulse"])[:top]
+    return "; ".join(f"{name} peak {d['peak_torque']:.0f} N m, {d['impulse']:.1f} N m s" for name, d in ranked)
+
+
 def run_command(args: Any, config: Any) -> int:
     """``ljump simulate --speed V [--gap W] [--plan FILE] ...``: simulate, print a summary,
     write sim.json (last) and figures; exit status 0 when the run completed without a fall."""
@@ -636,6 +664,7 @@ def run_command(args: Any, config: Any) -> int:
         f"  approach speed {doc['approach_speed']}, final speed {doc['final_speed']}, lateral drift {doc['lateral_drift']}",
         f"  peak |torque|/limit {doc['max_torque_ratio']:.2f}; QP failures {doc['qp_failures']}; "
         f"non-foot contacts {doc['non_foot_contacts']}; pit contacts {doc['pit_contacts']}",
+        f"  joint range stops (not actuators): {_stops_line(doc['joint_stops'])}",
         f"  controller tick: median {doc['controller_tick_ms']['median']:.2f} ms, p95 {doc['controller_tick_ms']['p95']:.2f} ms; "
         f"real-time factor {doc['realtime_factor']:.2f} (control loop + physics; thrust and landing re-solves {doc['replan_wall_time']:.1f} s)",
     ]

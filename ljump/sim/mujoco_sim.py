@@ -173,6 +173,18 @@ def foot_forces(model: mujoco.MjModel, data: mujoco.MjData, foot_geoms: Mapping[
     return out, others
 
 
+def joint_stop_torques(data: mujoco.MjData) -> dict[int, float]:
+    """|torque| [N m] of each joint whose range stop (MuJoCo's joint-limit constraint) is
+    active in ``data``, by joint id. Not an actuator: the robot's mechanics, which the
+    controller's QP may not know of (see ``ControllerGains.toe_off_margin``)."""
+    out: dict[int, float] = {}
+    for i in range(data.nefc):
+        if data.efc_type[i] == mujoco.mjtConstraint.mjCNSTR_LIMIT_JOINT:
+            j = int(data.efc_id[i])
+            out[j] = out.get(j, 0.0) + abs(float(data.efc_force[i]))
+    return out
+
+
 def _tilt(data: mujoco.MjData, body_id: int) -> float:
     """Angle between the body's z axis and the world's [rad]."""
     zz = float(data.xmat[body_id].reshape(3, 3)[2, 2])
