@@ -1128,8 +1128,8 @@ class RunnerSettings:
             thrust brakes too little and the span is 70-85% of the plan's); 3 cm: 96-98%.
         early_touchdown: a contact more than this long before the planned touchdown is a
             stumble (toe drag), not a touchdown: the swing goes on [s].
-        jump_tuck_forward, jump_tuck_height: where the thrust leg is at the landing touchdown:
-            this far ahead of the CoM [m] and its sole this high above the ground [m].
+        jump_tuck_height: the thrust leg's sole height above the ground at the end of its
+            swing in the jump's flight [m] (its horizontal path is the running schedule's).
         contact_loss_time, min_stance_fraction: the stance ends early when the stance foot has
             reported no contact for ``contact_loss_time`` [s] after ``min_stance_fraction`` of
             the reference's duration with the CoM rising (the foot plant's bounce also opens
@@ -1159,7 +1159,6 @@ class RunnerSettings:
     touchdown_clearance: float = 0.0
     jump_touchdown_clearance: float = 0.03
     contact_loss_time: float = 0.008
-    jump_tuck_forward: float = 0.05
     jump_tuck_height: float = 0.3
     min_stance_fraction: float = 0.6
 
@@ -1419,15 +1418,16 @@ class RunningStateMachine:
         ground = self.placement.ground_height + self.settings.touchdown_clearance  # type: ignore[union-attr]
         s = self.settings
         if finished == "thrust":
-            # The jump's long flight: the thrust leg comes forward under the body by the
-            # landing and stays up there (a long jumper's knee drive). Left to the running
-            # schedule it was still ~1 m behind at the landing, and the first running step
-            # after the landing came late.
-            tuck = np.array([s.jump_tuck_forward, self.nominal_touchdown_rel(leg)[1]])
+            # The jump's long flight: the thrust leg swings on the running schedule (it is
+            # still 0.7-0.8 m behind the CoM as the landing foot strikes) and ends its swing
+            # high, clear of the far edge. Brought forward under the body by the landing
+            # instead (a long jumper's knee drive), it pitched the body forward in the flight
+            # (angular momentum is conserved): landing liftoff at 44 deg, 0 of 32 jittered
+            # run-jump-runs completed against 15 of 32.
             self.swing[leg] = SwingTrajectory(
-                (lo - com)[:2], -vel[:2], float(lo[2]), t, tuck, np.zeros(2), pl.touchdown_time,
-                ground + s.jump_tuck_height, apex_z=ground + s.swing_height, descent_speed=0.0,
-                pitch_start=s.liftoff_pitch,
+                (lo - com)[:2], -vel[:2], float(lo[2]), t, self.nominal_touchdown_rel(leg)[:2], np.zeros(2),
+                pl.touchdown_time + gs.step_time, ground + s.jump_tuck_height, apex_z=ground + s.swing_height,
+                descent_speed=0.0, pitch_start=s.liftoff_pitch,
             )
         else:
             self.swing[leg] = SwingTrajectory(
