@@ -17,7 +17,7 @@ a batch repeats), and reports what happened:
 Runs go to ``--workers`` processes (each simulation is single-threaded).
 
 Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--workers 2] [--robustness]
-      [--release-offset -0.3]
+      [--release-offset -0.3] [--toe-off]
 """
 
 from __future__ import annotations
@@ -47,17 +47,23 @@ def _release(gait: Any, seed: int, jitter: float, offset: float = 0.0) -> Any:
     return gait.tof_velocity(gait.leg) + np.r_[rng.normal(0.0, jitter, 2), 0.0] + np.r_[offset, 0.0, 0.0]
 
 
-def steady_run(seed: int, jitter: float, duration: float, offset: float = 0.0) -> dict[str, Any]:
-    """One steady run from a perturbed release (``offset`` [m/s] added to its forward speed)."""
+def steady_run(seed: int, jitter: float, duration: float, offset: float = 0.0, toe_off: bool = False) -> dict[str, Any]:
+    """One steady run from a perturbed release (``offset`` [m/s] added to its forward speed);
+    with ``toe_off`` the stance feet roll onto their toes at the ankle's stop."""
     logging.disable(logging.WARNING)
-    from ljump.sim.jump import run_simulation, step_speeds
+    from dataclasses import replace
+
+    from ljump.sim.jump import TOE_OFF_MARGIN, run_simulation, running_gains, step_speeds
     from ljump.sim.plans import running_gait
 
     gait = running_gait(SPEED)
-    result = run_simulation(gait, duration=duration, release_velocity=_release(gait, seed, jitter, offset))
+    gains = replace(running_gains(), toe_off_margin=TOE_OFF_MARGIN) if toe_off else None
+    result = run_simulation(gait, duration=duration, release_velocity=_release(gait, seed, jitter, offset), gains=gains)
     speeds = step_speeds(result.steps)[2:]  # after the release transient
+    stops = result.sim.extras.get("joint_stops", {})
     return {"seed": seed, "fell": result.sim.fell, "steps": len(result.steps), "speeds": speeds,
-            "fallback_ticks": result.sim.qp_failures}
+            "fallback_ticks": result.sim.qp_failures,
+            "ankle_stop_impulse": sum(stops.get(f"{side}_ankle_pitch", {}).get("impulse", 0.0) for side in ("right", "left"))}
 
 
 def jump_run(seed: int, jitter: float) -> dict[str, Any]:
@@ -124,6 +130,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--jitter", type=float, default=0.05, help="release velocity noise, std [m/s]")
     ap.add_argument("--release-offset", type=float, default=0.0,
                     help="added to the steady runs' release speed [m/s] (e.g. -0.3: a slow start)")
+    ap.add_argument("--toe-off", action="store_true",
+                    help="steady runs roll the stance foot onto its toes at the ankle's stop (ljump simulate --toe-off)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--robustness", action="store_true", help="also the robustness cases (12 simulations)")
     ap.add_argument("--fast", action="store_true", help="2 short steady runs, no jump (for the tests)")
@@ -133,7 +141,7 @@ def main(argv: list[str] | None = None) -> int:
 
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
         runs = list(pool.map(steady_run, range(args.runs), [args.jitter] * args.runs, [args.duration] * args.runs,
-                             [args.release_offset] * args.runs))
+                             [args.release_offset] * args.runs, [args.toe_off] * args.runs))
         jumps = list(pool.map(jump_run, range(args.jumps), [args.jitter] * args.jumps))
         checks: list[dict[str, Any]] = []
         if args.robustness:
@@ -143,16 +151,18 @@ def main(argv: list[str] | None = None) -> int:
             checks = list(pool.map(robustness, [c for c, _ in cases], [j for _, j in cases]))
 
     print(f"steady running at {SPEED:g} m/s for {args.duration:g} s, release jitter {args.jitter:g} m/s, "
-          f"release offset {args.release_offset:+g} m/s")
+          f"release offset {args.release_offset:+g} m/s, {'toe-off' if args.toe_off else 'flat feet'}")
     for r in runs:
         sp = ", ".join(f"{v:.2f}" for v in r["speeds"])
         print(f"  seed {r['seed']:3d}: {'FELL' if r['fell'] else 'completed'} after {r['steps']} steps; "
-              f"fallback ticks {r['fallback_ticks']}; step speeds [m/s] {sp}")
+              f"fallback ticks {r['fallback_ticks']}; ankle stops {r['ankle_stop_impulse']:.0f} N m s; "
+              f"step speeds [m/s] {sp}")
     done = [r for r in runs if not r["fell"]]
     all_speeds = [v for r in runs for v in r["speeds"]]
     if runs:
         print(f"  completed {len(done)} of {len(runs)}; median step speed "
-              f"{statistics.median(all_speeds) if all_speeds else float('nan'):.2f} m/s")
+              f"{statistics.median(all_speeds) if all_speeds else float('nan'):.2f} m/s; median ankle-stop "
+              f"impulse {statistics.median(r['ankle_stop_impulse'] for r in runs):.0f} N m s per run")
     if jumps:
         print(f"run-jump-run over a {jumps[0]['gap']:.3f} m pit")
         for j in jumps:

@@ -337,6 +337,17 @@ def test_simulate_speed_command_writes_sim_json_and_figures(tmp_path, capsys) ->
     assert set(doc["controller_tick_ms"]) == {"median", "p95"}
     for name in ("run_com_xz.png", "run_velocity.png", "sim_grf.png", "sim_torques.png"):
         assert (out / name).stat().st_size > 1000
+    assert doc["toe_off"] is False and "right_ankle_pitch" in doc["joint_stops"]
+
+
+def test_simulate_toe_off_records_it(tmp_path, capsys) -> None:
+    from ljump.cli import main
+
+    out = tmp_path / "toe"
+    rc = main(["simulate", "--speed", "6", "--duration", "0.5", "--toe-off", "--out", str(out)])
+    assert rc == 0, capsys.readouterr()
+    doc = json.loads((out / "sim.json").read_text())
+    assert doc["toe_off"] is True and doc["completed"] is True
 
 
 @pytest.mark.parametrize(

@@ -56,6 +56,9 @@ _LOG = logging.getLogger(__name__)
 
 RUN_ELBOW = -1.2  # [rad] elbow flexion while running
 SPEED_GAIN = 0.2  # [rad s/m] Raibert-style speed term of the foot placement (FootPlacement)
+#: [rad] ``ControllerGains.toe_off_margin`` of ``ljump simulate --toe-off``: the stance foot
+#: rolls onto its toes at the ankle's stop (the QP's bound is 0.05 rad inside it).
+TOE_OFF_MARGIN = -0.05
 STANCE_SWING_SCALE = 0.3  # swing-foot weight factor in stance (ControllerGains.stance_swing_scale)
 #: per-step integral gain on the forward speed error (FootPlacement.speed_integral_gain): the
 #: proportional placement term alone left the run at 5.74 m/s median (-4.3%); with it: 6.01.
@@ -588,10 +591,13 @@ def simulate_run(
     viewer: bool = False,
     config: Any = None,
     fps: float = 30.0,
+    toe_off: bool = False,
 ) -> tuple[RunResult, dict[str, Any]]:
     """Steady running at ``speed`` [m/s] for ``duration`` [s], optionally over a runway with a
     pit (``gap`` [m] wide, starting 200 m ahead so a plain run never reaches it), optionally
-    recorded (``video``) or shown (``viewer``). Returns the result and its sim.json document."""
+    recorded (``video``) or shown (``viewer``); with ``toe_off`` the stance feet roll onto their
+    toes at the ankle's stop (:data:`TOE_OFF_MARGIN`). Returns the result and its sim.json
+    document."""
     gait = running_gait(speed, config)
     scene_gap = Gap(200.0 - 20.0 - 10.0, gap) if gap is not None else None
     from ljump.control.robot import load_pinocchio
@@ -599,9 +605,12 @@ def simulate_run(
     mj_model, mj_data = load_runway(scene_gap)
     pin_model, _ = load_pinocchio()
     with _frame_hooks(mj_model, mj_data, video, viewer, fps) as on_step:
+        gains = replace(running_gains(), toe_off_margin=TOE_OFF_MARGIN) if toe_off else None
         result = run_simulation(gait, duration=duration, models=(mj_model, mj_data, pin_model),
-                                on_step=on_step)
-    return result, run_summary(result)
+                                on_step=on_step, gains=gains)
+    doc = run_summary(result)
+    doc["toe_off"] = bool(toe_off)
+    return result, doc
 
 
 @contextmanager
@@ -654,7 +663,8 @@ def run_command(args: Any, config: Any) -> int:
         )
     else:
         duration = 6.0 if args.duration is None else float(args.duration)
-        result, doc = simulate_run(speed, duration=duration, video=args.video, viewer=args.viewer, config=config)
+        result, doc = simulate_run(speed, duration=duration, video=args.video, viewer=args.viewer, config=config,
+                                   toe_off=bool(getattr(args, "toe_off", False)))
     s = result.sim
     speeds = ", ".join(f"{v:.2f}" for v in doc["step_speeds"])
     status = f"FELL at t = {s.fall_time:.3f} s" if s.fell else ("completed" if s.completed else "stopped")
@@ -748,8 +758,6 @@ def simulate_jump(
     jump_flight_orientation: float | None = None,
     **run_kwargs: Any,
 ) -> tuple[RunResult, dict[str, Any]]:
-    if plan_offset is None:
-        plan_offset = PLAN_OFFSET
     """Run, thrust, flight, landing, run on (the humanoid in MuJoCo), optionally over a pit.
 
     The pit's near edge is :data:`GAP_MARGIN` after the predicted thrust foot centre; ``gap``
@@ -765,6 +773,8 @@ def simulate_jump(
     """
     from ljump.control.robot import load_pinocchio
 
+    if plan_offset is None:
+        plan_offset = PLAN_OFFSET
     js = setup or jump_plan(speed, config, plan_path)
     gait = js.gait
     scene_gap = None
