@@ -51,14 +51,12 @@ def steady_run(seed: int, jitter: float, duration: float, offset: float = 0.0, t
     """One steady run from a perturbed release (``offset`` [m/s] added to its forward speed);
     with ``toe_off`` the stance feet roll onto their toes at the ankle's stop."""
     logging.disable(logging.WARNING)
-    from dataclasses import replace
-
-    from ljump.sim.jump import TOE_OFF_MARGIN, run_simulation, running_gains, step_speeds
+    from ljump.sim.jump import run_simulation, running_gains, step_speeds
     from ljump.sim.plans import running_gait
 
     gait = running_gait(SPEED)
-    gains = replace(running_gains(), toe_off_margin=TOE_OFF_MARGIN) if toe_off else None
-    result = run_simulation(gait, duration=duration, release_velocity=_release(gait, seed, jitter, offset), gains=gains)
+    result = run_simulation(gait, duration=duration, release_velocity=_release(gait, seed, jitter, offset),
+                            gains=running_gains(toe_off))
     speeds = step_speeds(result.steps)[2:]  # after the release transient
     stops = result.sim.extras.get("joint_stops", {})
     return {"seed": seed, "fell": result.sim.fell, "steps": len(result.steps), "speeds": speeds,

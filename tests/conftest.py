@@ -6,3 +6,22 @@ import os
 
 # Offscreen rendering on CPU for every test that touches MuJoCo's renderer.
 os.environ.setdefault("MUJOCO_GL", "egl")
+
+
+import pytest  # noqa: E402
+
+
+@pytest.fixture(scope="session")
+def humanoid_robot():
+    """The controller's view of ``models/humanoid.xml`` and its nominal MuJoCo ``qpos``."""
+    pytest.importorskip("pinocchio")
+    pytest.importorskip("mujoco")
+    from ljump.control.robot import load_pinocchio
+    from ljump.sim.bridge import controller_robot
+    from ljump.sim.model import load_mujoco
+    from ljump.sim.scenarios import nominal_qpos
+
+    mj_model, _ = load_mujoco()
+    pin_model, _ = load_pinocchio()
+    qpos = nominal_qpos(mj_model)
+    return controller_robot(mj_model, pin_model, qpos), qpos

@@ -10,18 +10,12 @@ pytest.importorskip("mujoco")
 
 from ljump.control.contacts import FootContact  # noqa: E402
 from ljump.control.controller import ControlReference, ControllerGains, WholeBodyController  # noqa: E402
-from ljump.control.robot import load_pinocchio, mujoco_to_pinocchio  # noqa: E402
-from ljump.sim.bridge import controller_robot  # noqa: E402
-from ljump.sim.model import load_mujoco  # noqa: E402
-from ljump.sim.scenarios import nominal_qpos  # noqa: E402
+from ljump.control.robot import mujoco_to_pinocchio  # noqa: E402
 
 
 @pytest.fixture(scope="module")
-def setup():
-    mj_model, _ = load_mujoco()
-    pin_model, _ = load_pinocchio()
-    qpos = nominal_qpos(mj_model)
-    return controller_robot(mj_model, pin_model, qpos), qpos
+def setup(humanoid_robot):
+    return humanoid_robot
 
 
 def _poison(ctrl: WholeBodyController) -> None:

@@ -81,19 +81,14 @@ def test_toe_rows_match_finite_differences_of_the_toe_line_motion(model) -> None
 pytest.importorskip("mujoco")
 
 from ljump.control.controller import ControlReference, ControllerGains, WholeBodyController  # noqa: E402
-from ljump.control.robot import JOINT_NAMES, load_pinocchio, mujoco_to_pinocchio  # noqa: E402
-from ljump.sim.bridge import controller_robot  # noqa: E402
+from ljump.control.robot import JOINT_NAMES, mujoco_to_pinocchio  # noqa: E402
 from ljump.sim.jump import _running_robot  # noqa: E402
-from ljump.sim.model import load_mujoco  # noqa: E402
-from ljump.sim.scenarios import nominal_qpos  # noqa: E402
 
 
 @pytest.fixture(scope="module")
-def running_robot():
-    mj_model, _ = load_mujoco()
-    pin_model, _ = load_pinocchio()
-    qpos = nominal_qpos(mj_model)
-    return _running_robot(controller_robot(mj_model, pin_model, qpos)), qpos
+def running_robot(humanoid_robot):
+    robot, qpos = humanoid_robot
+    return _running_robot(robot), qpos
 
 
 def _standing_state(ctrl: WholeBodyController, qpos: np.ndarray, right_ankle: float, right_ankle_rate: float):

@@ -172,11 +172,10 @@ def _joint_names() -> set[str]:
 def test_toe_off_takes_load_off_the_ankle_stops(gait, short_run) -> None:
     """With ``toe_off_margin`` the stance foot rolls onto its toes at the ankle's stop instead
     of leaning on it: in 6-s runs the stops' impulse fell from 105 + 85 to 36 + 43 N m s."""
-    from dataclasses import replace
-
     from ljump.sim.jump import run_simulation, running_gains
 
-    rolled = run_simulation(gait, duration=1.0, gains=replace(running_gains(), toe_off_margin=-0.05))
+    rolled = run_simulation(gait, duration=1.0, gains=running_gains(toe_off=True))
+    assert rolled.sim.extras["toe_off"] is True and short_run.sim.extras["toe_off"] is False
     assert not rolled.sim.fell and len(rolled.steps) >= 3
     assert _stance_ankle_stop_impulse(rolled) < 0.6 * _stance_ankle_stop_impulse(short_run)
 

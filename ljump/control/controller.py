@@ -128,10 +128,11 @@ class ControllerGains:
     # predicted LIMIT_HORIZON ahead, is within this of the QP's bound [rad] (negative: past it;
     # the bound sits 0.05 inside MuJoCo's stop, so -0.05 rolls at the stop). None: flat feet,
     # and late in every running stance MuJoCo's stop holds the leaning shank with up to ~750
-    # N m that the QP does not plan. Jittered 6-s runs: -0.05 completed 29 of 32 (flat: 27)
-    # with the stops' impulse 79 instead of 190 N m s; 0.0 completed 4 of 8; +0.04 fell
-    # (rolling under the full load saturates the ankle's 450 N m). Off by default: the
-    # run-jump-run is tuned on flat feet and completed 0 of 32 with toe-off at -0.05.
+    # N m that the QP does not plan. Jittered 6-s runs (examples/05 --toe-off): -0.05
+    # completed 28 of 32 (flat: 26) with a median stop impulse of 79 instead of 183 N m s per
+    # run; 0.0 completed 4 of 8; +0.04 fell (rolling under the full load saturates the ankle's
+    # 450 N m). Off by default: the run-jump-run is tuned on flat feet and completed 0 of 32
+    # with toe-off at -0.05.
     toe_off_margin: float | None = None
     fallback_ticks: int = 20  # ticks of decayed last-good torques before the PD fallback
     fallback_decay: float = 0.9

@@ -160,19 +160,17 @@ def _running_robot(robot: ControllerRobot, free: tuple[str, ...] = ("right_ankle
         return robot
     lo, hi = (np.array(a, dtype=float) for a in robot.joint_limits)
     # Each foot's ankle-pitch bound, for the controller to restore when the foot is on its toes.
-    toe_off = {
-        foot: (JOINT_NAMES.index(f"{foot}_ankle_pitch"), float(lo[JOINT_NAMES.index(f"{foot}_ankle_pitch")]))
-        for foot in robot.feet
-        if f"{foot}_ankle_pitch" in free
-    }
+    ankles = {foot: JOINT_NAMES.index(f"{foot}_ankle_pitch") for foot in robot.feet if f"{foot}_ankle_pitch" in free}
+    toe_off = {foot: (i, float(lo[i])) for foot, i in ankles.items()}
     for i, name in enumerate(JOINT_NAMES):
         if name in free:
             lo[i], hi[i] = -1e3, 1e3
     return replace(robot, joint_limits=(lo, hi), toe_off=toe_off)
 
 
-def running_gains() -> ControllerGains:
-    """Controller gains for running (stiffer CoM tracking: the stance lasts ~0.15 s)."""
+def running_gains(toe_off: bool = False) -> ControllerGains:
+    """Controller gains for running (stiffer CoM tracking: the stance lasts ~0.15 s); with
+    ``toe_off`` the stance feet roll onto their toes at the ankle's stop (:data:`TOE_OFF_MARGIN`)."""
     return ControllerGains(
         com_kp=400.0,
         com_kd=40.0,
@@ -187,6 +185,7 @@ def running_gains() -> ControllerGains:
         weight_pelvis=2.0,
         flight_orientation_scale=0.3,
         stance_swing_scale=STANCE_SWING_SCALE,
+        toe_off_margin=TOE_OFF_MARGIN if toe_off else None,
     )
 
 
@@ -413,6 +412,7 @@ def run_simulation(
         sim_time=sim_time, wall_time=wall, qp_failures=controller.qp_failures,
         non_foot_contacts=non_foot, extras={
             "hook_time": hook_time, "replan_time": replan_time,
+            "toe_off": base_gains.toe_off_margin is not None,
             "joint_stops": {
                 mj_model.joint(j).name: {"peak_torque": stop_peak[j], "impulse": stop_impulse[j]}
                 for j in sorted(stop_peak)
@@ -497,6 +497,7 @@ def run_summary(
     doc["replan_wall_time"] = float(result.sim.extras.get("replan_time", 0.0))
     doc["pit_contacts"] = int(result.pit_contacts)
     doc["joint_stops"] = result.sim.extras.get("joint_stops", {})
+    doc["toe_off"] = bool(result.sim.extras.get("toe_off", False))
     lateral = [s.touchdown_com[1] for s in result.steps]
     doc["lateral_drift"] = float(np.max(np.abs(lateral))) if lateral else None
     return doc
@@ -605,12 +606,9 @@ def simulate_run(
     mj_model, mj_data = load_runway(scene_gap)
     pin_model, _ = load_pinocchio()
     with _frame_hooks(mj_model, mj_data, video, viewer, fps) as on_step:
-        gains = replace(running_gains(), toe_off_margin=TOE_OFF_MARGIN) if toe_off else None
         result = run_simulation(gait, duration=duration, models=(mj_model, mj_data, pin_model),
-                                on_step=on_step, gains=gains)
-    doc = run_summary(result)
-    doc["toe_off"] = bool(toe_off)
-    return result, doc
+                                on_step=on_step, gains=running_gains(toe_off))
+    return result, run_summary(result)
 
 
 @contextmanager
