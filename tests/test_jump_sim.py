@@ -160,6 +160,14 @@ def test_sim_json_reports_the_joint_range_stops(short_run) -> None:
         assert 0.0 < d["peak_torque"] and 0.0 < d["impulse"]
         assert d["impulse"] <= d["peak_torque"] * short_run.sim.sim_time + 1e-9
     assert max(stops[f"{side}_ankle_pitch"]["peak_torque"] for side in ("right", "left")) > 100.0
+    # per step, the stance ankle's share: some stance leans on it, and no step's share exceeds
+    # the run's total for that ankle
+    steps = run_summary(short_run)["steps"]
+    assert max(st["ankle_stop_peak"] for st in steps) > 100.0
+    for st in steps:
+        total = stops.get(f"{st['foot']}_ankle_pitch", {"impulse": 0.0, "peak_torque": 0.0})
+        assert 0.0 <= st["ankle_stop_impulse"] <= total["impulse"] + 1e-9
+        assert st["ankle_stop_peak"] <= total["peak_torque"] + 1e-9
 
 
 def _joint_names() -> set[str]:

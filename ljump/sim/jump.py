@@ -120,6 +120,8 @@ class RunResult:
         angular_momentum: per tick, the centroidal angular momentum (world axes, about the
             CoM) [kg m²/s], (N, 3); its y component is the pitch momentum a jump must not
             take into its flight.
+        ankle_stop_torque: per tick, |torque| of the right and left ankle-pitch range stops
+            [N m], (N, 2) (:func:`ljump.sim.mujoco_sim.joint_stop_torques`).
     """
 
     sim: SimResult
@@ -131,6 +133,7 @@ class RunResult:
     extras: Mapping[str, Any] = field(default_factory=dict)
     torso_pitch: np.ndarray = field(default_factory=lambda: np.zeros(0))
     angular_momentum: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    ankle_stop_torque: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
 
     def tick(self, t: float) -> int:
         """Index of the last controller tick not after ``t`` [s]."""
@@ -318,7 +321,8 @@ def run_simulation(
     pelvis_id = int(mj_model.body("pelvis").id)
     torso_id = int(mj_model.body("torso").id)
     limits = np.array(mj_model.actuator_ctrlrange[:, 1], dtype=float)
-    rec: dict[str, list[Any]] = {k: [] for k in ("t", "com", "com_ref", "com_vel", "tau", "pelvis", "tilt", "ok", "tick", "label", "phase", "pitch", "k")}
+    rec: dict[str, list[Any]] = {k: [] for k in ("t", "com", "com_ref", "com_vel", "tau", "pelvis", "tilt", "ok", "tick", "label", "phase", "pitch", "k", "ankle_stop")}
+    ankle_ids = [int(mj_model.joint(f"{side}_ankle_pitch").id) for side in ("right", "left")]
     rec_grf: dict[str, list[np.ndarray]] = {s: [] for s in foot_geoms}
     rec_stance: dict[str, list[bool]] = {s: [] for s in foot_geoms}
     rec_touch: dict[str, list[bool]] = {s: [] for s in foot_geoms}
@@ -336,7 +340,8 @@ def run_simulation(
         if step % steps_per_tick == 0:
             grf, others = foot_forces(mj_model, mj_data, foot_geoms)
             non_foot += others
-            for joint, torque in joint_stop_torques(mj_data).items():
+            stops = joint_stop_torques(mj_data)
+            for joint, torque in stops.items():
                 if torque <= 0.0:  # a row MuJoCo keeps open near the stop, carrying nothing
                     continue
                 stop_peak[joint] = max(stop_peak.get(joint, 0.0), torque)
@@ -383,6 +388,7 @@ def run_simulation(
             rec["pitch"].append(float(np.arctan2(torso_r[0, 2], torso_r[2, 2])))
             down = mj_data.xpos[pelvis_id, 2] < fall_height or zz < 0.5 or not np.all(np.isfinite(mj_data.qpos))
             rec["k"].append(body_angular_momentum(mj_model, mj_data, pelvis_id))
+            rec["ankle_stop"].append([stops.get(j, 0.0) for j in ankle_ids])
             if not out.qp_ok and len(statuses) < 2000:
                 statuses.append((t, out.status))
             if down:
@@ -421,6 +427,7 @@ def run_simulation(
     return RunResult(
         sim, tuple(machine.steps), tuple(machine.events), pit_hits, tuple(rec["label"]), tuple(rec["phase"]),
         {"qp_failure_status": statuses}, np.array(rec["pitch"]), np.array(rec["k"]).reshape(-1, 3),
+        np.array(rec["ankle_stop"], dtype=float).reshape(-1, 2),
     )
 
 
@@ -451,6 +458,17 @@ def _body_state(result: RunResult, step: StepRecord) -> dict[str, Any]:
             out[f"{event}_torso_pitch"] = float(result.torso_pitch[i])
             out[f"{event}_angular_momentum"] = result.angular_momentum[i].tolist()
     return out
+
+
+def _ankle_stop(result: RunResult, step: StepRecord) -> dict[str, Any]:
+    """sim.json step keys of the stance ankle's range stop from touchdown to liftoff: its peak
+    torque [N m] and impulse [N m s] (empty for a run recorded without them)."""
+    if len(result.ankle_stop_torque) == 0:
+        return {}
+    i0, i1 = result.tick(step.touchdown_time), result.tick(step.liftoff_time)
+    torque = result.ankle_stop_torque[i0 : i1 + 1, 0 if step.leg == "right" else 1]
+    dt = float(np.median(np.diff(result.sim.t))) if len(result.sim.t) > 1 else 0.0
+    return {"ankle_stop_peak": float(torque.max(initial=0.0)), "ankle_stop_impulse": float(torque.sum() * dt)}
 
 
 def run_summary(
@@ -488,6 +506,7 @@ def run_summary(
             "touchdown_velocity": list(s.touchdown_velocity),
             "liftoff_velocity": list(s.liftoff_velocity),
             **_body_state(result, s),
+            **_ankle_stop(result, s),
         }
         for s in result.steps
     ]
