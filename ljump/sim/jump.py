@@ -321,15 +321,13 @@ def run_simulation(
     pelvis_id = int(mj_model.body("pelvis").id)
     torso_id = int(mj_model.body("torso").id)
     limits = np.array(mj_model.actuator_ctrlrange[:, 1], dtype=float)
-    rec: dict[str, list[Any]] = {k: [] for k in ("t", "com", "com_ref", "com_vel", "tau", "pelvis", "tilt", "ok", "tick", "label", "phase", "pitch", "k", "ankle_stop")}
+    rec: dict[str, list[Any]] = {k: [] for k in ("t", "com", "com_ref", "com_vel", "tau", "pelvis", "tilt", "ok", "tick", "label", "phase", "pitch", "k", "stops")}
     ankle_ids = [int(mj_model.joint(f"{side}_ankle_pitch").id) for side in ("right", "left")]
     rec_grf: dict[str, list[np.ndarray]] = {s: [] for s in foot_geoms}
     rec_stance: dict[str, list[bool]] = {s: [] for s in foot_geoms}
     rec_touch: dict[str, list[bool]] = {s: [] for s in foot_geoms}
     rec_feet: dict[str, list[np.ndarray]] = {s: [] for s in foot_geoms}
     fell, fall_time, non_foot, pit_hits = False, None, 0, 0
-    stop_peak: dict[int, float] = {}  # joint id -> peak range-stop torque [N m]
-    stop_impulse: dict[int, float] = {}  # joint id -> its time integral [N m s], at the tick rate
     hook_time = 0.0
     statuses: list[tuple[float, str]] = []
     push_t, push_imp, push_dur = lateral_impulse if lateral_impulse is not None else (np.inf, 0.0, 0.0)
@@ -340,12 +338,9 @@ def run_simulation(
         if step % steps_per_tick == 0:
             grf, others = foot_forces(mj_model, mj_data, foot_geoms)
             non_foot += others
-            stops = joint_stop_torques(mj_data)
-            for joint, torque in stops.items():
-                if torque <= 0.0:  # a row MuJoCo keeps open near the stop, carrying nothing
-                    continue
-                stop_peak[joint] = max(stop_peak.get(joint, 0.0), torque)
-                stop_impulse[joint] = stop_impulse.get(joint, 0.0) + torque / control_rate
+            stops = np.zeros(mj_model.njnt)  # [N m] per joint id
+            for joint, torque in joint_stop_torques(mj_data).items():
+                stops[joint] = torque
             if pit_ids and any(int(c.geom1) in pit_ids or int(c.geom2) in pit_ids for c in mj_data.contact[: mj_data.ncon]):
                 pit_hits += 1
             touching = {s: bool(f[2] > CONTACT_FORCE_THRESHOLD) for s, f in grf.items()}
@@ -388,7 +383,7 @@ def run_simulation(
             rec["pitch"].append(float(np.arctan2(torso_r[0, 2], torso_r[2, 2])))
             down = mj_data.xpos[pelvis_id, 2] < fall_height or zz < 0.5 or not np.all(np.isfinite(mj_data.qpos))
             rec["k"].append(body_angular_momentum(mj_model, mj_data, pelvis_id))
-            rec["ankle_stop"].append([stops.get(j, 0.0) for j in ankle_ids])
+            rec["stops"].append(stops)
             if not out.qp_ok and len(statuses) < 2000:
                 statuses.append((t, out.status))
             if down:
@@ -411,6 +406,8 @@ def run_simulation(
     wall = time.perf_counter() - wall0 - hook_time - replan_time
     sim_time = (step + 1) * dt
 
+    stop_torque = np.array(rec["stops"], dtype=float).reshape(-1, mj_model.njnt)
+    stop_peak = stop_torque.max(axis=0, initial=0.0)
     completed = not fell and (step == n_steps - 1 or (stop_after_steps is not None and len(machine.steps) >= stop_after_steps))
     sim = records_to_result(
         "run", rec, {"grf": rec_grf, "stance": rec_stance, "touching": rec_touch, "feet": rec_feet},
@@ -419,15 +416,16 @@ def run_simulation(
         non_foot_contacts=non_foot, extras={
             "hook_time": hook_time, "replan_time": replan_time,
             "toe_off": base_gains.toe_off_margin is not None,
+            # joints whose stop carried load (MuJoCo also keeps rows open near a stop at 0 N m)
             "joint_stops": {
-                mj_model.joint(j).name: {"peak_torque": stop_peak[j], "impulse": stop_impulse[j]}
-                for j in sorted(stop_peak)
+                mj_model.joint(j).name: {"peak_torque": float(stop_peak[j]), "impulse": float(stop_torque[:, j].sum() / control_rate)}
+                for j in np.flatnonzero(stop_peak > 0.0)
             },
         })
     return RunResult(
         sim, tuple(machine.steps), tuple(machine.events), pit_hits, tuple(rec["label"]), tuple(rec["phase"]),
         {"qp_failure_status": statuses}, np.array(rec["pitch"]), np.array(rec["k"]).reshape(-1, 3),
-        np.array(rec["ankle_stop"], dtype=float).reshape(-1, 2),
+        stop_torque[:, ankle_ids],
     )
 
 
