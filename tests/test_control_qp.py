@@ -106,7 +106,7 @@ def test_dynamics_equation_against_pinocchio_rnea(model, state) -> None:
 
 
 def test_solver_warm_starts_and_reinitialises_on_contact_switch(model, state) -> None:
-    solver = QpSolver()
+    solver = QpSolver(warm_start=True)
     first = solver.solve(_problem(model, state, 2))
     again = solver.solve(_problem(model, state, 2))
     switched = solver.solve(_problem(model, state, 1))
@@ -114,6 +114,17 @@ def test_solver_warm_starts_and_reinitialises_on_contact_switch(model, state) ->
     assert again.ok and switched.ok
     assert again.iterations <= first.iterations
     np.testing.assert_allclose(again.x, first.x, atol=1e-5)
+
+
+def test_solver_starts_cold_by_default(model, state) -> None:
+    """Without ``warm_start`` an update solves from ProxSuite's default point: as many
+    iterations as the first solve, the same solution (to rounding)."""
+    solver = QpSolver()
+    first = solver.solve(_problem(model, state, 2))
+    again = solver.solve(_problem(model, state, 2))
+    assert not again.reinitialized and again.ok
+    assert again.iterations == first.iterations > 1
+    np.testing.assert_allclose(again.x, first.x, rtol=1e-9, atol=1e-9)
 
 
 def test_infeasible_qp_is_reported_not_raised(model, state) -> None:

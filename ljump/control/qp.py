@@ -1,4 +1,4 @@
-"""The whole-body QP: a pure builder (:func:`build_qp`) and a warm-started ProxSuite backend.
+"""The whole-body QP: a pure builder (:func:`build_qp`) and a ProxSuite backend (:class:`QpSolver`).
 
 Decision vector ``x = [q̈ (nv); f (3 k per active contact, world axes)]``. With ``S`` selecting the
 actuated rows (all but the 6 floating-base rows) the problem is
@@ -227,7 +227,7 @@ class QpSolution:
         x: primal solution (may be garbage when not ``ok``).
         iterations: solver iterations.
         reinitialized: the QP was (re-)``init``ed this call (new dimensions, first call, or
-            after a failure) instead of ``update``d and warm-started.
+            after a failure) instead of ``update``d (and, with ``warm_start``, warm-started).
     """
 
     ok: bool
@@ -238,25 +238,39 @@ class QpSolution:
 
 
 class QpSolver:
-    """One ``proxsuite.proxqp.dense.QP`` reused across ticks and warm-started from the last solution.
+    """One ``proxsuite.proxqp.dense.QP`` reused across ticks.
 
     The object is rebuilt only when ``(n, n_eq, n_in)`` change (a contact switch); otherwise the
-    matrices are passed with ``update`` and the previous primal/dual solution seeds the solve.
+    matrices are passed with ``update``. Each solve starts from ProxSuite's default point unless
+    ``warm_start``, which seeds it with the previous primal/dual solution.
+
+    Why not warm-started by default: ProxSuite's dense solve is not bit-reproducible between
+    processes (the same data give solutions that differ by ~1e-13 in about half the ticks of
+    a run). From a cold start that stays in the last bits, which the controller's torque
+    rounding absorbs. From a warm start the difference is carried into the next tick's start,
+    and sooner or later (0.15-2 s into a run) one tick's solve stops an iteration earlier than
+    in the other process: two runs of the same command part ways (one completed the issue-8
+    jump while the other fell). The cold start costs ~0.05 ms of median solve time (0.18
+    against 0.13 ms in a 3-s run; 14 against 5 iterations on average).
 
     Args:
         eps_abs: absolute tolerance of the primal/dual residuals.
         max_iter: outer iteration cap; a capped solve is reported as not ``ok``.
         max_iter_in: inner iteration cap per outer iteration. ProxSuite's default (1500) lets
             an infeasible problem run for seconds; a bound keeps a bad tick short.
+        warm_start: seed each solve with the previous tick's solution (faster, not
+            reproducible between processes; see above).
     """
 
-    def __init__(self, *, eps_abs: float = 1e-6, max_iter: int = 100, max_iter_in: int = 50) -> None:
+    def __init__(self, *, eps_abs: float = 1e-6, max_iter: int = 100, max_iter_in: int = 50,
+                 warm_start: bool = False) -> None:
         from proxsuite import proxqp  # heavy import kept local to the backend
 
         self._proxqp = proxqp
         self._eps_abs = eps_abs
         self._max_iter = max_iter
         self._max_iter_in = max_iter_in
+        self.warm_start = warm_start
         self._qp: object | None = None
         self._dims: tuple[int, int, int] | None = None
         self._needs_init = True
@@ -274,7 +288,8 @@ class QpSolver:
         # at 1e-6, 1 (and 41 of 47 truly infeasible ones are still detected at once).
         qp.settings.eps_primal_inf = 1e-6
         qp.settings.verbose = False
-        qp.settings.initial_guess = self._proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+        guess = self._proxqp.InitialGuess
+        qp.settings.initial_guess = guess.WARM_START_WITH_PREVIOUS_RESULT if self.warm_start else guess.NO_INITIAL_GUESS
         return qp
 
     def solve(self, problem: QpProblem, *, cold: bool = False) -> QpSolution:
