@@ -250,8 +250,9 @@ class QpSolver:
     rounding absorbs. From a warm start the difference is carried into the next tick's start,
     and sooner or later (0.15-2 s into a run) one tick's solve stops an iteration earlier than
     in the other process: two runs of the same command part ways (one completed the issue-8
-    jump while the other fell). The cold start costs ~0.05 ms of median solve time (0.18
-    against 0.13 ms in a 3-s run; 14 against 5 iterations on average).
+    jump while the other fell). The cold start costs ~0.03 ms of median solve time: 0.17
+    against 0.14 ms (1.24x; means 0.44 against 0.32 ms), 13 against 7 iterations on average,
+    in three alternating 1-s runs of each at 6 m/s in one process.
 
     Args:
         eps_abs: absolute tolerance of the primal/dual residuals.
