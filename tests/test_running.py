@@ -132,6 +132,37 @@ def test_speed_term_places_the_foot_closer_when_slow(gait) -> None:
     assert th_slow < th_nom
 
 
+def test_pitch_momentum_above_the_deadband_places_the_foot_closer(gait) -> None:
+    g, spec = gait
+    fp = FootPlacement(spec, lane_gain=0.0, pitch_momentum_gain=-0.005, pitch_momentum_deadband=8.0)
+    th_nom, ph_nom = fp.angles("right", np.zeros(3))
+    assert fp.angles("right", np.zeros(3), 5.0) == (th_nom, ph_nom)  # inside the deadband
+    assert fp.angles("right", np.zeros(3), -30.0) == (th_nom, ph_nom)  # pitching backward: off
+    th, ph = fp.angles("right", np.zeros(3), 20.0)
+    assert th == pytest.approx(th_nom - 0.005 * 12.0) and ph == ph_nom
+    # outside the dead-beat correction's bound: it still acts on a saturated correction
+    th_big, _ = fp.angles("right", np.array([5.0, 0.0, 0.0]), 20.0)
+    th_big0, _ = fp.angles("right", np.array([5.0, 0.0, 0.0]))
+    assert th_big == pytest.approx(th_big0 - 0.06)
+    tof, v = np.array(g.tof_position), np.array(g.tof_velocity)
+    near, far = fp.plan("right", 0.0, tof, v, 20.0), fp.plan("right", 0.0, tof, v)
+    assert near.foot[0] < far.foot[0] - 0.02  # the foot ~5 cm closer under the body
+
+
+def test_the_state_machine_places_feet_with_the_measured_pitch_momentum(gait) -> None:
+    g, spec = gait
+    fp = FootPlacement(spec, lane_gain=0.0, pitch_momentum_gain=-0.005, pitch_momentum_deadband=8.0)
+    sm = RunningStateMachine(spec, SlipRunPlanner(spec, energy_matching=False), placement=fp)
+    com, vel = np.array(g.tof_position), np.array(g.tof_velocity)
+    feet = {"right": com + np.array([0.3, -0.09, -0.85]), "left": com + np.array([-0.6, 0.09, -0.5])}
+    sm.start(0.0, com, vel, feet)
+    air = {"right": False, "left": False}
+    sm.reference(0.001, com, vel, feet, air)
+    theta0 = sm.current_placement.theta
+    sm.reference(0.002, com, vel, feet, air, np.array([0.0, 20.0, 0.0]))
+    assert sm.current_placement.theta == pytest.approx(theta0 - 0.06, abs=1e-3)
+
+
 def test_com_offset_shifts_the_template_not_the_foot(gait) -> None:
     g, spec = gait
     from dataclasses import replace

@@ -587,6 +587,12 @@ class FootPlacement:
         speed_integral_gain: per step, ``speed_bias += gain · (v* - v_touchdown)`` [-]; the bias
             raises the speed the placement aims at, removing the steady speed error left by
             the proportional term. max_speed_bias bounds it [m/s]; speed_bias is the state.
+        pitch_momentum_gain: extra touchdown angle per kg m²/s of forward pitch momentum
+            (centroidal k_y, conserved in the flight) above ``pitch_momentum_deadband``
+            [rad/(kg m²/s)]. Negative: a body pitching forward lands with the foot closer under
+            it. A foot far ahead brakes the body, and a braking force at the sole, below the
+            CoM, pitches it further forward; closer in, the stance brakes less.
+        pitch_momentum_deadband: [kg m²/s]; below it the term is off.
     """
 
     gait: GaitSpec
@@ -600,6 +606,8 @@ class FootPlacement:
     speed_integral_gain: float = 0.0
     max_speed_bias: float = 0.5
     speed_bias: float = 0.0
+    pitch_momentum_gain: float = 0.0
+    pitch_momentum_deadband: float = 0.0
 
     def nominal_speed(self) -> float:
         """The forward speed the run returns to [m/s]."""
@@ -625,21 +633,25 @@ class FootPlacement:
             ]
         )
 
-    def angles(self, leg: str, error: np.ndarray) -> tuple[float, float]:
-        """Corrected (theta, phi) [rad] for a TOF error."""
+    def angles(self, leg: str, error: np.ndarray, pitch_momentum: float = 0.0) -> tuple[float, float]:
+        """Corrected (theta, phi) [rad] for a TOF error and the body's forward pitch momentum
+        [kg m²/s] (the pitch term is outside the linearization's bound ``max_correction``)."""
         th, ph = self.gait.angles(leg)
         d = self.gait.leg_gain(leg) @ error
         d[0] += self.speed_gain * float(error[1]) + self.height_gain * float(error[0])
         d = np.clip(d, -self.max_correction, self.max_correction)
-        return th + float(d[0]), ph + float(d[1])
+        pitch = self.pitch_momentum_gain * max(float(pitch_momentum) - self.pitch_momentum_deadband, 0.0)
+        return th + float(d[0]) + pitch, ph + float(d[1])
 
-    def plan(self, leg: str, t: float, com: np.ndarray, com_velocity: np.ndarray) -> Placement:
-        """Touchdown of ``leg`` from a flight state measured at time ``t`` [s]."""
+    def plan(self, leg: str, t: float, com: np.ndarray, com_velocity: np.ndarray,
+             pitch_momentum: float = 0.0) -> Placement:
+        """Touchdown of ``leg`` from a flight state measured at time ``t`` [s], with the
+        body's forward pitch momentum ``pitch_momentum`` [kg m²/s] (see :meth:`angles`)."""
         gs = self.gait
         com = np.asarray(com, float) - gs.offset  # the template's point mass
         _, pa, va = predicted_apex(com, com_velocity, gs.g)
         err = self.tof_error(leg, pa, va)
-        theta, phi = self.angles(leg, err)
+        theta, phi = self.angles(leg, err, pitch_momentum)
         leg_vec = gs.l_td * np.array([math.sin(theta) * math.cos(phi), -math.sin(theta) * math.sin(phi), -math.cos(theta)])
         z_td = self.ground_height + gs.l_td * math.cos(theta)
         dt = time_to_height(com, com_velocity, z_td, gs.g)
@@ -1205,6 +1217,7 @@ class RunningStateMachine:
         self._td_record: dict[str, object] = {}
         self._label = self.planner.next_label(0)
         self._no_contact_since: float | None = None
+        self._pitch_momentum = 0.0  # [kg m²/s] the body's k_y at the last tick (reference)
 
     @property
     def label(self) -> str:
@@ -1256,7 +1269,9 @@ class RunningStateMachine:
 
     def _plan(self, t: float, com: np.ndarray, vel: np.ndarray) -> Placement:
         custom = self.planner.placement(self._label, self.next_leg, t, com, vel)
-        return custom if custom is not None else self.placement.plan(self.next_leg, t, com, vel)  # type: ignore[union-attr]
+        if custom is not None:
+            return custom
+        return self.placement.plan(self.next_leg, t, com, vel, self._pitch_momentum)  # type: ignore[union-attr]
 
     def _set_speed_target(self, speed: float | None) -> None:
         self.placement.speed_target = speed  # type: ignore[union-attr]
@@ -1303,14 +1318,19 @@ class RunningStateMachine:
         com_velocity: np.ndarray,
         feet: Mapping[str, np.ndarray],
         touching: Mapping[str, bool],
+        angular_momentum: np.ndarray | None = None,
     ) -> ControlReference:
         """Advance the state machine with the measurements of this tick and give the reference.
 
         Args:
             t: time [s]; com, com_velocity: measured CoM [m, m/s];
-            feet: measured sole positions [m]; touching: measured foot contact flags.
+            feet: measured sole positions [m]; touching: measured foot contact flags;
+            angular_momentum: measured centroidal angular momentum [kg m²/s, world axes]; its
+                pitch (y) component enters the running placements
+                (:attr:`FootPlacement.pitch_momentum_gain`). ``None``: taken as zero.
         """
         s = self.settings
+        self._pitch_momentum = 0.0 if angular_momentum is None else float(np.asarray(angular_momentum, float)[1])
         gs = self.gait
         com = np.asarray(com, float)
         com_velocity = np.asarray(com_velocity, float)

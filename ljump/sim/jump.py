@@ -63,6 +63,14 @@ STANCE_SWING_SCALE = 0.3  # swing-foot weight factor in stance (ControllerGains.
 #: per-step integral gain on the forward speed error (FootPlacement.speed_integral_gain): the
 #: proportional placement term alone left the run at 5.74 m/s median (-4.3%); with it: 6.01.
 SPEED_INTEGRAL_GAIN = 0.3
+#: [rad/(kg m²/s)] and [kg m²/s]: FootPlacement.pitch_momentum_gain / _deadband. A flight that
+#: pitches the body forward by more than 8 kg m²/s lands the next running foot closer under it
+#: (-0.005 rad per kg m²/s above that). Jittered run-jump-runs over the pit completed 20 of 32
+#: with it against 12 without (examples/05 --jumps 32, seeds 0-31), and 15 against 11 and 12 on
+#: seeds 2000-2031; the falls in the first step after the landing went from 5 to 3 and from 10
+#: to 5.
+PITCH_MOMENTUM_GAIN = -0.005
+PITCH_MOMENTUM_DEADBAND = 8.0
 #: [rad] forward pitch of the pelvis target while running (the torso's stays upright, the waist
 #: takes the difference). The hip extends only to +0.5 rad, and at push-off the stance thigh
 #: must be ~0.8 rad behind the vertical: with an upright pelvis the hip reached its range, the
@@ -299,7 +307,9 @@ def run_simulation(
         planner or SlipRunPlanner(gait),
         first_leg=leg,
         settings=settings or RunnerSettings(),
-        placement=placement or FootPlacement(gait, speed_gain=SPEED_GAIN, speed_integral_gain=SPEED_INTEGRAL_GAIN),
+        placement=placement or FootPlacement(gait, speed_gain=SPEED_GAIN, speed_integral_gain=SPEED_INTEGRAL_GAIN,
+                                             pitch_momentum_gain=PITCH_MOMENTUM_GAIN,
+                                             pitch_momentum_deadband=PITCH_MOMENTUM_DEADBAND),
         arm_nominal=np.asarray(robot.q_nominal)[arm_idx],
     )
     v0 = gait.tof_velocity(leg) if release_velocity is None else np.asarray(release_velocity, float)
@@ -351,7 +361,7 @@ def run_simulation(
             feet = {s: state.frame(FEET[s]).position for s in FEET}
             if step == 0:
                 machine.start(t, state.com, state.com_velocity, feet)
-            ref = machine.reference(t, state.com, state.com_velocity, feet, touching)
+            ref = machine.reference(t, state.com, state.com_velocity, feet, touching, state.centroidal_momentum[3:])
             # Thrust and landing end in long flights: the body must leave the ground without
             # spin (angular momentum is conserved in flight), so their stances weight the
             # angular-momentum rows more than running does.
