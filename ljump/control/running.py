@@ -1217,7 +1217,7 @@ class RunningStateMachine:
         self._td_record: dict[str, object] = {}
         self._label = self.planner.next_label(0)
         self._no_contact_since: float | None = None
-        self._pitch_momentum = 0.0  # [kg m²/s] the body's k_y at the last tick (reference)
+        self._pitch_momentum = 0.0  # [kg m²/s] the body's k_y, as last given to reference()
 
     @property
     def label(self) -> str:
