@@ -1,8 +1,9 @@
 """The same run in two processes ends in the same state, bit for bit.
 
 ProxSuite's dense solve differs between processes in the last bits; a warm-started QP carried
-that into a different iteration count, and two runs of one command then parted ways (see :class:`ljump.control.qp.QpSolver`). The two processes get different hash seeds, so
-their heaps are laid out differently, as they would be on two invocations of the command.
+that into a different iteration count, and two runs of one command then parted ways (see
+:class:`ljump.control.qp.QpSolver`). The two processes get different hash seeds, so their
+memory is laid out differently, as on two invocations of the command.
 """
 
 from __future__ import annotations
