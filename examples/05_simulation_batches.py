@@ -38,6 +38,11 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 SPEED = 6.0  # [m/s]
 GAP_BELOW_SPAN = 0.6  # [m] the pit is this much narrower than the nominal template span (issue 8)
 LANDING_PITCH_SPLIT = 12.0  # [deg] torso pitch at the landing's liftoff that the summary splits on
+#: re-solved plan span / nominal span that the summary splits on. A run-up that arrives late at
+#: the take-off board gets a short plan on it. 0.93 (2.22 of 2.39 m) was read off jittered runs
+#: with seeds 2000-2031: 0 of 11 shorter plans completed, 15 of 21 longer ones; on this script's
+#: seeds 0-31 (--jumps 32), 2 of 5 and 18 of 27.
+PLAN_SPAN_SPLIT = 0.93
 
 
 def _release(gait: Any, seed: int, jitter: float, offset: float = 0.0) -> Any:
@@ -102,6 +107,7 @@ def jump_run(seed: int, jitter: float) -> dict[str, Any]:
                 "height": step["touchdown_com"][2] - step["position"][2],  # CoM above the foot [m]
             }
     return {"seed": seed, "outcome": outcome, "span": doc["measured_span"], "plan": doc["template_span"],
+            "nominal_plan": doc["plan"]["template_span"],
             "cleared": doc["cleared_gap"], "gap": gap, "rotation": rotation, "touchdown": touchdown}
 
 
@@ -172,6 +178,12 @@ def main(argv: list[str] | None = None) -> int:
         for j in jumps:
             counts[j["outcome"]] = counts.get(j["outcome"], 0) + 1
         print("  " + "; ".join(f"{n} {k}" for k, n in sorted(counts.items(), key=lambda kv: -kv[1])))
+        # The run-up decides some runs before the jump: a late one gets a short plan on the board.
+        planned = [j for j in jumps if j["plan"] is not None and j.get("nominal_plan")]
+        for name, sel in (("below", lambda f: f < PLAN_SPAN_SPLIT), ("at or above", lambda f: f >= PLAN_SPAN_SPLIT)):
+            group = [j for j in planned if sel(j["plan"] / j["nominal_plan"])]
+            done_jumps = sum(j["outcome"] == "completed" for j in group)
+            print(f"  re-solved plan {name} {PLAN_SPAN_SPLIT:g} of the nominal span: {done_jumps} of {len(group)} completed")
         # The landing stance decides most runs: the torso pitch with which the body leaves it.
         landed = [j for j in jumps if "landing" in j["rotation"]]
         for name, sel in (("below", lambda p: p < LANDING_PITCH_SPLIT), ("at or above", lambda p: p >= LANDING_PITCH_SPLIT)):
