@@ -28,6 +28,7 @@ import math
 import os
 import statistics
 import sys
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
@@ -126,6 +127,15 @@ def robustness(case: str, jump: bool) -> dict[str, Any]:
             "cleared": doc.get("cleared_gap"), "span": doc.get("measured_span"), "drift": doc["lateral_drift"]}
 
 
+def _print_split(jumps: list[dict[str, Any]], value: Callable[[dict[str, Any]], float], threshold: float,
+                 describe: Callable[[str], str]) -> None:
+    """How many of ``jumps`` completed with ``value`` below ``threshold``, and at or above it."""
+    for name, below in (("below", True), ("at or above", False)):
+        group = [j for j in jumps if (value(j) < threshold) == below]
+        done_jumps = sum(j["outcome"] == "completed" for j in group)
+        print(f"  {describe(name)}: {done_jumps} of {len(group)} completed")
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=26, help="steady runs")
@@ -180,16 +190,12 @@ def main(argv: list[str] | None = None) -> int:
         print("  " + "; ".join(f"{n} {k}" for k, n in sorted(counts.items(), key=lambda kv: -kv[1])))
         # The run-up decides some runs before the jump: a late one gets a short plan on the board.
         planned = [j for j in jumps if j["plan"] is not None and j.get("nominal_plan")]
-        for name, sel in (("below", lambda f: f < PLAN_SPAN_SPLIT), ("at or above", lambda f: f >= PLAN_SPAN_SPLIT)):
-            group = [j for j in planned if sel(j["plan"] / j["nominal_plan"])]
-            done_jumps = sum(j["outcome"] == "completed" for j in group)
-            print(f"  re-solved plan {name} {PLAN_SPAN_SPLIT:g} of the nominal span: {done_jumps} of {len(group)} completed")
+        _print_split(planned, lambda j: j["plan"] / j["nominal_plan"], PLAN_SPAN_SPLIT,
+                     lambda name: f"re-solved plan {name} {PLAN_SPAN_SPLIT:g} of the nominal span")
         # The landing stance decides most runs: the torso pitch with which the body leaves it.
         landed = [j for j in jumps if "landing" in j["rotation"]]
-        for name, sel in (("below", lambda p: p < LANDING_PITCH_SPLIT), ("at or above", lambda p: p >= LANDING_PITCH_SPLIT)):
-            group = [j for j in landed if sel(j["rotation"]["landing"][0])]
-            done_jumps = sum(j["outcome"] == "completed" for j in group)
-            print(f"  landing liftoff torso pitch {name} {LANDING_PITCH_SPLIT:g} deg: {done_jumps} of {len(group)} completed")
+        _print_split(landed, lambda j: j["rotation"]["landing"][0], LANDING_PITCH_SPLIT,
+                     lambda name: f"landing liftoff torso pitch {name} {LANDING_PITCH_SPLIT:g} deg")
         for name, group in (("completed", [j for j in landed if j["outcome"] == "completed"]),
                             ("fell after the landing", [j for j in landed if j["outcome"] != "completed"])):
             if group:
