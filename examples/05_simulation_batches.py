@@ -16,7 +16,7 @@ a batch repeats), and reports what happened:
 
 Runs go to ``--workers`` processes (each simulation is single-threaded).
 
-Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--workers 2] [--robustness]
+Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--first-seed 0] [--workers 2] [--robustness]
       [--release-offset -0.3] [--toe-off]
 """
 
@@ -107,8 +107,13 @@ def jump_run(seed: int, jitter: float) -> dict[str, Any]:
                 "reach": step["position"][0] - step["touchdown_com"][0],  # foot ahead of the CoM [m]
                 "height": step["touchdown_com"][2] - step["position"][2],  # CoM above the foot [m]
             }
+    # how far before the take-off board the approach's last flight peaked [m]
+    replan = doc.get("replan") or {}
+    apexes = [a["apex"] for a in replan.get("apex") or [] if a.get("step") == "thrust"]
+    board = doc["plan"]["board_x"]
+    board_lead = None if not apexes or board is None else board - apexes[0][0]
     return {"seed": seed, "outcome": outcome, "span": doc["measured_span"], "plan": doc["template_span"],
-            "nominal_plan": doc["plan"]["template_span"],
+            "nominal_plan": doc["plan"]["template_span"], "board_lead": board_lead,
             "cleared": doc["cleared_gap"], "gap": gap, "rotation": rotation, "touchdown": touchdown}
 
 
@@ -142,6 +147,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--jumps", type=int, default=16, help="run-jump-runs over the pit")
     ap.add_argument("--duration", type=float, default=6.0, help="steady run length [s]")
     ap.add_argument("--jitter", type=float, default=0.05, help="release velocity noise, std [m/s]")
+    ap.add_argument("--first-seed", type=int, default=0, help="seed of the first run-jump-run (the rest follow)")
     ap.add_argument("--release-offset", type=float, default=0.0,
                     help="added to the steady runs' release speed [m/s] (e.g. -0.3: a slow start)")
     ap.add_argument("--toe-off", action="store_true",
@@ -156,7 +162,7 @@ def main(argv: list[str] | None = None) -> int:
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
         runs = list(pool.map(steady_run, range(args.runs), [args.jitter] * args.runs, [args.duration] * args.runs,
                              [args.release_offset] * args.runs, [args.toe_off] * args.runs))
-        jumps = list(pool.map(jump_run, range(args.jumps), [args.jitter] * args.jumps))
+        jumps = list(pool.map(jump_run, range(args.first_seed, args.first_seed + args.jumps), [args.jitter] * args.jumps))
         checks: list[dict[str, Any]] = []
         if args.robustness:
             from ljump.sim.robustness import ROBUSTNESS_CASES
@@ -189,6 +195,10 @@ def main(argv: list[str] | None = None) -> int:
             counts[j["outcome"]] = counts.get(j["outcome"], 0) + 1
         print("  " + "; ".join(f"{n} {k}" for k, n in sorted(counts.items(), key=lambda kv: -kv[1])))
         # The run-up decides some runs before the jump: a late one gets a short plan on the board.
+        leads = [j["board_lead"] for j in jumps if j.get("board_lead") is not None]
+        if len(leads) > 1:
+            print(f"  the approach's last flight peaked {min(leads):.2f}-{max(leads):.2f} m before the take-off board "
+                  f"(sd {statistics.stdev(leads):.2f} m)")
         planned = [j for j in jumps if j["plan"] is not None and j.get("nominal_plan")]
         _print_split(planned, lambda j: j["plan"] / j["nominal_plan"], PLAN_SPAN_SPLIT,
                      lambda name: f"re-solved plan {name} {PLAN_SPAN_SPLIT:g} of the nominal span")
