@@ -82,7 +82,8 @@ def jump_run(seed: int, jitter: float) -> dict[str, Any]:
         result, doc = simulate_jump(SPEED, gap=gap, setup=setup, release_velocity=_release(setup.gait, seed, jitter))
     except LjumpError as exc:  # recorded as this run's outcome; the batch goes on
         return {"seed": seed, "outcome": "stopped by an error", "error": f"{type(exc).__name__}: {exc}", "span": None,
-                "plan": None, "cleared": None, "gap": gap, "rotation": {}, "touchdown": {}}
+                "plan": None, "nominal_plan": None, "board_lead": None, "cleared": None, "gap": gap,
+                "rotation": {}, "touchdown": {}}
     labels = [s.label for s in result.steps]
     if not result.sim.fell:
         outcome = "completed"
@@ -195,11 +196,11 @@ def main(argv: list[str] | None = None) -> int:
             counts[j["outcome"]] = counts.get(j["outcome"], 0) + 1
         print("  " + "; ".join(f"{n} {k}" for k, n in sorted(counts.items(), key=lambda kv: -kv[1])))
         # The run-up decides some runs before the jump: a late one gets a short plan on the board.
-        leads = [j["board_lead"] for j in jumps if j.get("board_lead") is not None]
+        leads = [j["board_lead"] for j in jumps if j["board_lead"] is not None]
         if len(leads) > 1:
             print(f"  the approach's last flight peaked {min(leads):.2f}-{max(leads):.2f} m before the take-off board "
                   f"(sd {statistics.stdev(leads):.2f} m)")
-        planned = [j for j in jumps if j["plan"] is not None and j.get("nominal_plan")]
+        planned = [j for j in jumps if j["plan"] is not None]
         _print_split(planned, lambda j: j["plan"] / j["nominal_plan"], PLAN_SPAN_SPLIT,
                      lambda name: f"re-solved plan {name} {PLAN_SPAN_SPLIT:g} of the nominal span")
         # The landing stance decides most runs: the torso pitch with which the body leaves it.
