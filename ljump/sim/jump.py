@@ -65,10 +65,10 @@ STANCE_SWING_SCALE = 0.3  # swing-foot weight factor in stance (ControllerGains.
 SPEED_INTEGRAL_GAIN = 0.3
 #: [rad/(kg m²/s)] and [kg m²/s]: FootPlacement.pitch_momentum_gain / _deadband. A flight that
 #: carries more than 8 kg m²/s of forward pitch momentum lands the next running foot closer
-#: under the body (-0.005 rad per kg m²/s above that). Jittered run-jump-runs over the pit completed 20 of 32
-#: with it against 12 without (examples/05 --jumps 32, seeds 0-31), and 15 against 11 and 12 on
-#: seeds 2000-2031; the falls in the first step after the landing went from 5 to 3 and from 10
-#: to 5. It costs steady running after a slow release: 23 of 32 six-second runs released
+#: under the body (-0.005 rad per kg m²/s above that). Jittered run-jump-runs over the pit
+#: completed 20 of 32 with it against 12 without (examples/05 --jumps 32, seeds 0-31), and 15
+#: against 11 and 12 on seeds 2000-2031; the falls in the first step after the landing went from
+#: 5 to 3 and from 10 to 5. It costs steady running after a slow release: 23 of 32 six-second runs released
 #: 0.3 m/s slow completed against 28 without it. A deadband of 6: 16 and 15 of 32 jumps (seeds
 #: 2000-2031, 3000-3031), but 19 of 32 slow releases.
 PITCH_MOMENTUM_GAIN = -0.005
