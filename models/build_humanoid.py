@@ -75,8 +75,8 @@ ARMATURE = 0.01  # [kg m^2] reflected rotor inertia, identical in MuJoCo and Pin
 
 # Torque limits [N m]; the reasoning is written into the XML comment ``TORQUE_NOTE``.
 TORQUE = {
-    "hip_yaw": 150.0,
-    "hip_roll": 400.0,
+    "hip_yaw": 300.0,
+    "hip_roll": 600.0,
     "hip_pitch": 600.0,
     "knee": 700.0,
     "ankle_pitch": 450.0,
@@ -102,9 +102,18 @@ TORQUE_NOTE = """
     hip, leg angled at touchdown): 4000 * 0.14 = 560 N m. Limit 600 N m.
   * ankle pitch: centre of pressure up to 0.10 m ahead of the ankle (forefoot) or 0.07 m behind
     it: 4000 * 0.10 = 400 N m. Limit 450 N m.
-  * hip roll: the CoM is 0.09 m medial of the stance hip: 4000 * 0.09 = 360 N m. Limit 400 N m.
+  * hip roll: the CoM is 0.09 m medial of the stance hip, and the lateral force moves the force
+    line further: in a jump's landing it reaches 0.2 of the vertical (measured: -860 N at
+    4.6 kN), ~0.15 m at the hip: 4000 * 0.15 = 600 N m. Limit 600 N m. (At 400 N m, from the CoM
+    offset alone, the landing hip sat at its limit for 60-80% of the landing stance in each of
+    four traced jittered run-jump-runs that fell there; the foot rolled onto its outer edge.)
   * ankle roll: CoP up to 0.05 m lateral of the ankle: 4000 * 0.05 = 200 N m. Limit 200 N m.
-  * hip yaw: only free-moment and swing-leg yaw, ~0.1 of the roll load: limit 150 N m.
+  * hip yaw: about the hip's vertical axis the ground force acts through x_f F_y - y_f F_x
+    (foot minus hip): late in a stance the foot is 0.3 m behind the hip with ~500 N of lateral
+    force (150 N m), and 0.09 m medial of it with ~1 kN of push (90 N m), plus the free moment
+    and the swing leg: limit 300 N m. (At 150 N m the hip yaws sat at their limit for 20-60% of
+    those four landing stances, and in the one traced tick by tick the landing foot spun 80 deg
+    about the vertical before liftoff.)
   * waist: torso+head {m_torso:.1f} kg with its CoM {z_torso:.2f} m above the waist, 3 g of
     tangential acceleration: {m_torso:.1f} * 30 * {z_torso:.2f} = {tau_waist:.0f} N m -> pitch/roll
     300 N m, yaw 150 N m.

@@ -77,10 +77,10 @@
       <geom name="pelvis_vis" type="box" size="0.09 0.14 0.08" pos="0 0 0.06" material="body" contype="0" conaffinity="0" group="1"/>
       <body name="right_hip_yaw_link" pos="0 -0.09 0">
         <site name="right_hip" pos="0 0 0" size="0.01"/>
-        <joint name="right_hip_yaw" type="hinge" axis="0 0 1" range="-0.6 0.6" armature="0.01" damping="0" frictionloss="0" actuatorfrcrange="-150 150"/>
+        <joint name="right_hip_yaw" type="hinge" axis="0 0 1" range="-0.6 0.6" armature="0.01" damping="0" frictionloss="0" actuatorfrcrange="-300 300"/>
         <inertial pos="0 0 0" mass="0.2" diaginertia="0.000128 0.000128 0.000128"/>
         <body name="right_hip_roll_link">
-          <joint name="right_hip_roll" type="hinge" axis="1 0 0" range="-0.8 0.35" armature="0.01" damping="0" frictionloss="0" actuatorfrcrange="-400 400"/>
+          <joint name="right_hip_roll" type="hinge" axis="1 0 0" range="-0.8 0.35" armature="0.01" damping="0" frictionloss="0" actuatorfrcrange="-600 600"/>
           <inertial pos="0 0 0" mass="0.2" diaginertia="0.000128 0.000128 0.000128"/>
           <body name="right_thigh">
             <joint name="right_hip_pitch" type="hinge" axis="0 1 0" range="-2.1 0.5" armature="0.01" damping="0" frictionloss="0" actuatorfrcrange="-600 600"/>
@@ -110,10 +110,10 @@
       </body>
       <body name="left_hip_yaw_link" pos="0 0.09 0">
         <site name="left_hip" pos="0 0 0" size="0.01"/>
-        <joint name="left_hip_yaw" type="hinge" axis="0 0 1" range="-0.6 0.6" armature="0.01" damping="0" frictionloss="0" actuatorfrcrange="-150 150"/>
+        <joint name="left_hip_yaw" type="hinge" axis="0 0 1" range="-0.6 0.6" armature="0.01" damping="0" frictionloss="0" actuatorfrcrange="-300 300"/>
         <inertial pos="0 0 0" mass="0.2" diaginertia="0.000128 0.000128 0.000128"/>
         <body name="left_hip_roll_link">
-          <joint name="left_hip_roll" type="hinge" axis="1 0 0" range="-0.35 0.8" armature="0.01" damping="0" frictionloss="0" actuatorfrcrange="-400 400"/>
+          <joint name="left_hip_roll" type="hinge" axis="1 0 0" range="-0.35 0.8" armature="0.01" damping="0" frictionloss="0" actuatorfrcrange="-600 600"/>
           <inertial pos="0 0 0" mass="0.2" diaginertia="0.000128 0.000128 0.000128"/>
           <body name="left_thigh">
             <joint name="left_hip_pitch" type="hinge" axis="0 1 0" range="-2.1 0.5" armature="0.01" damping="0" frictionloss="0" actuatorfrcrange="-600 600"/>
@@ -199,23 +199,32 @@
     hip, leg angled at touchdown): 4000 * 0.14 = 560 N m. Limit 600 N m.
   * ankle pitch: centre of pressure up to 0.10 m ahead of the ankle (forefoot) or 0.07 m behind
     it: 4000 * 0.10 = 400 N m. Limit 450 N m.
-  * hip roll: the CoM is 0.09 m medial of the stance hip: 4000 * 0.09 = 360 N m. Limit 400 N m.
+  * hip roll: the CoM is 0.09 m medial of the stance hip, and the lateral force moves the force
+    line further: in a jump's landing it reaches 0.2 of the vertical (measured: -860 N at
+    4.6 kN), ~0.15 m at the hip: 4000 * 0.15 = 600 N m. Limit 600 N m. (At 400 N m, from the CoM
+    offset alone, the landing hip sat at its limit for 60-80% of the landing stance in each of
+    four traced jittered run-jump-runs that fell there; the foot rolled onto its outer edge.)
   * ankle roll: CoP up to 0.05 m lateral of the ankle: 4000 * 0.05 = 200 N m. Limit 200 N m.
-  * hip yaw: only free-moment and swing-leg yaw, ~0.1 of the roll load: limit 150 N m.
+  * hip yaw: about the hip's vertical axis the ground force acts through x_f F_y - y_f F_x
+    (foot minus hip): late in a stance the foot is 0.3 m behind the hip with ~500 N of lateral
+    force (150 N m), and 0.09 m medial of it with ~1 kN of push (90 N m), plus the free moment
+    and the swing leg: limit 300 N m. (At 150 N m the hip yaws sat at their limit for 20-60% of
+    those four landing stances, and in the one traced tick by tick the landing foot spun 80 deg
+    about the vertical before liftoff.)
   * waist: torso+head 27.9 kg with its CoM 0.29 m above the waist, 3 g of
     tangential acceleration: 27.9 * 30 * 0.29 = 243 N m -> pitch/roll
     300 N m, yaw 150 N m.
   * arms (1.9 + 1.6 kg, swung at ~15 rad/s^2 peak): 120 N m shoulder, 80 N m elbow, generous.
 -->
   <actuator>
-    <motor name="right_hip_yaw" joint="right_hip_yaw" gear="1" ctrlrange="-150 150" forcerange="-150 150"/>
-    <motor name="right_hip_roll" joint="right_hip_roll" gear="1" ctrlrange="-400 400" forcerange="-400 400"/>
+    <motor name="right_hip_yaw" joint="right_hip_yaw" gear="1" ctrlrange="-300 300" forcerange="-300 300"/>
+    <motor name="right_hip_roll" joint="right_hip_roll" gear="1" ctrlrange="-600 600" forcerange="-600 600"/>
     <motor name="right_hip_pitch" joint="right_hip_pitch" gear="1" ctrlrange="-600 600" forcerange="-600 600"/>
     <motor name="right_knee" joint="right_knee" gear="1" ctrlrange="-700 700" forcerange="-700 700"/>
     <motor name="right_ankle_pitch" joint="right_ankle_pitch" gear="1" ctrlrange="-450 450" forcerange="-450 450"/>
     <motor name="right_ankle_roll" joint="right_ankle_roll" gear="1" ctrlrange="-200 200" forcerange="-200 200"/>
-    <motor name="left_hip_yaw" joint="left_hip_yaw" gear="1" ctrlrange="-150 150" forcerange="-150 150"/>
-    <motor name="left_hip_roll" joint="left_hip_roll" gear="1" ctrlrange="-400 400" forcerange="-400 400"/>
+    <motor name="left_hip_yaw" joint="left_hip_yaw" gear="1" ctrlrange="-300 300" forcerange="-300 300"/>
+    <motor name="left_hip_roll" joint="left_hip_roll" gear="1" ctrlrange="-600 600" forcerange="-600 600"/>
     <motor name="left_hip_pitch" joint="left_hip_pitch" gear="1" ctrlrange="-600 600" forcerange="-600 600"/>
     <motor name="left_knee" joint="left_knee" gear="1" ctrlrange="-700 700" forcerange="-700 700"/>
     <motor name="left_ankle_pitch" joint="left_ankle_pitch" gear="1" ctrlrange="-450 450" forcerange="-450 450"/>
