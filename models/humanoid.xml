@@ -200,8 +200,8 @@
   * ankle pitch: centre of pressure up to 0.10 m ahead of the ankle (forefoot) or 0.07 m behind
     it: 4000 * 0.10 = 400 N m. Limit 450 N m.
   * hip roll: the CoM is 0.09 m medial of the stance hip, and the lateral force moves the force
-    line further: in a jump's landing it reaches 0.2 of the vertical (measured: -860 N at
-    4.6 kN), ~0.15 m at the hip: 4000 * 0.15 = 600 N m. Limit 600 N m. (At 400 N m, from the CoM
+    line further: in a jump's landing it reaches 0.2 of the vertical (measured: -730 N at
+    3.4 kN), ~0.15 m at the hip: 4000 * 0.15 = 600 N m. Limit 600 N m. (At 400 N m, from the CoM
     offset alone, the landing hip sat at its limit for 60-80% of the landing stance in each of
     four traced jittered run-jump-runs that fell there; the foot rolled onto its outer edge.)
   * ankle roll: CoP up to 0.05 m lateral of the ankle: 4000 * 0.05 = 200 N m. Limit 200 N m.
