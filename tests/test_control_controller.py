@@ -30,7 +30,7 @@ def test_standing_tick_supports_the_weight(setup) -> None:
     q, v = mujoco_to_pinocchio(qpos, np.zeros(robot.model.nv))
     state = ctrl.measure(q, v)
     out = ctrl.solve(state, ControlReference(state.com))
-    assert out.qp_ok
+    assert out.qp_ok and not out.recovered
     fz = sum(f[:, 2].sum() for f in out.forces.values())
     assert fz == pytest.approx(state.mass * 9.81, rel=0.02)
     assert np.all(np.abs(out.tau) <= robot.torque_limits + 1e-9)
@@ -107,7 +107,7 @@ def test_joint_range_conflict_is_answered_by_the_recovery_qp(setup) -> None:
     v[6 + elbow] = 80.0  # rad/s towards the range end
     state = ctrl.measure(q, v)
     out = ctrl.solve(state, ControlReference(state.com))
-    assert out.qp_ok and out.status.startswith("recovered")
+    assert out.qp_ok and out.status.startswith("recovered") and out.recovered
     assert ctrl.recoveries == 1 and ctrl.qp_failures == 0 and ctrl.solver.failures == 1
     assert np.all(np.abs(out.tau) <= robot.torque_limits + 1e-9)
 

@@ -170,6 +170,23 @@ def test_sim_json_reports_the_joint_range_stops(short_run) -> None:
         assert st["ankle_stop_peak"] <= total["peak_torque"] + 1e-9
 
 
+def test_sim_json_counts_the_recovery_qp_ticks_per_stance(short_run) -> None:
+    """Ticks answered by the recovery QP are counted per stance and in all; the stances'
+    counts are the run's ticks that fall inside a stance."""
+    from ljump.sim.jump import run_summary
+
+    doc = run_summary(short_run)
+    flags = short_run.qp_recovered
+    assert flags.shape == short_run.sim.t.shape and doc["qp_recoveries"] == int(flags.sum())
+    in_stance = np.zeros_like(flags)
+    for s, st in zip(short_run.steps, doc["steps"]):
+        i0, i1 = short_run.tick(s.touchdown_time), short_run.tick(s.liftoff_time)
+        in_stance[i0 : i1 + 1] = True
+        assert st["qp_recoveries"] == int(flags[i0 : i1 + 1].sum()) >= 0
+    assert sum(st["qp_recoveries"] for st in doc["steps"]) <= doc["qp_recoveries"]
+    assert sum(st["qp_recoveries"] for st in doc["steps"]) == int(flags[in_stance].sum())
+
+
 def _joint_names() -> set[str]:
     from ljump.sim.model import load_mujoco
 

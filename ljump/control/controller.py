@@ -183,6 +183,8 @@ class ControlOutput:
         forces: per stance foot, point forces of the QP [N] (k, 3) (empty on failure).
         qdd: planned joint accelerations (nv,) (NaN on failure).
         timing_ms: wall time of the tick's parts [ms]: ``state``, ``build``, ``solve``, ``total``.
+        recovered: the rigid QP was infeasible and the recovery QP (joint ranges softened)
+            gave ``tau`` (see the module docstring).
     """
 
     tau: np.ndarray
@@ -191,6 +193,7 @@ class ControlOutput:
     forces: Mapping[str, np.ndarray]
     qdd: np.ndarray
     timing_ms: Mapping[str, float]
+    recovered: bool = False
 
 
 class WholeBodyController:
@@ -370,9 +373,11 @@ class WholeBodyController:
         problem = build(None)
         t1 = time.perf_counter()
         sol = self.solver.solve(problem)
+        recovered = False
         if not sol.ok and self.gains.recovery_limit_weight is not None:
             problem = build(self.gains.recovery_limit_weight)
             sol = self.solver_recovery(problem)
+            recovered = sol.ok
         t2 = time.perf_counter()
         limits = self.robot.torque_limits
         if sol.ok:
@@ -394,7 +399,7 @@ class WholeBodyController:
             "solve": (t2 - t1) * 1e3,
             "total": state_ms + (t3 - t0) * 1e3,
         }
-        return ControlOutput(tau, sol.ok, out_status, forces, qdd, timing)
+        return ControlOutput(tau, sol.ok, out_status, forces, qdd, timing, recovered)
 
     def step(
         self, q: np.ndarray, v: np.ndarray, reference_fn: Callable[[RobotState], ControlReference]

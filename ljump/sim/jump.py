@@ -132,6 +132,7 @@ class RunResult:
             take into its flight.
         ankle_stop_torque: per tick, |torque| of the right and left ankle-pitch range stops
             [N m], (N, 2) (:func:`ljump.sim.mujoco_sim.joint_stop_torques`).
+        qp_recovered: per tick, the rigid QP was infeasible and the recovery QP answered, (N,).
     """
 
     sim: SimResult
@@ -144,6 +145,7 @@ class RunResult:
     torso_pitch: np.ndarray = field(default_factory=lambda: np.zeros(0))
     angular_momentum: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     ankle_stop_torque: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    qp_recovered: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
 
     def tick(self, t: float) -> int:
         """Index of the last controller tick not after ``t`` [s]."""
@@ -342,6 +344,7 @@ def run_simulation(
     fell, fall_time, non_foot, pit_hits = False, None, 0, 0
     hook_time = 0.0
     statuses: list[tuple[float, str]] = []
+    recovered: list[bool] = []  # per tick: answered by the recovery QP
     push_t, push_imp, push_dur = lateral_impulse if lateral_impulse is not None else (np.inf, 0.0, 0.0)
     wall0 = time.perf_counter()
     step = 0
@@ -382,6 +385,7 @@ def run_simulation(
             rec["tau"].append(mj_data.ctrl.copy())
             rec["pelvis"].append(float(mj_data.xpos[pelvis_id, 2]))
             rec["ok"].append(out.qp_ok)
+            recovered.append(out.recovered)
             rec["label"].append(machine.label)
             rec["phase"].append(machine.phase)
             for s in foot_geoms:
@@ -437,7 +441,7 @@ def run_simulation(
     return RunResult(
         sim, tuple(machine.steps), tuple(machine.events), pit_hits, tuple(rec["label"]), tuple(rec["phase"]),
         {"qp_failure_status": statuses}, np.array(rec["pitch"]), np.array(rec["k"]).reshape(-1, 3),
-        stop_torque[:, ankle_ids],
+        stop_torque[:, ankle_ids], np.array(recovered, dtype=bool),
     )
 
 
@@ -481,6 +485,15 @@ def _ankle_stop(result: RunResult, step: StepRecord) -> dict[str, Any]:
     return {"ankle_stop_peak": float(torque.max(initial=0.0)), "ankle_stop_impulse": float(torque.sum() * dt)}
 
 
+def _qp_recoveries(result: RunResult, step: StepRecord) -> dict[str, Any]:
+    """sim.json step key ``qp_recoveries``: controller ticks from touchdown to liftoff answered
+    by the recovery QP (the rigid QP infeasible; empty for a run recorded without them)."""
+    if len(result.qp_recovered) == 0:
+        return {}
+    i0, i1 = result.tick(step.touchdown_time), result.tick(step.liftoff_time)
+    return {"qp_recoveries": int(np.count_nonzero(result.qp_recovered[i0 : i1 + 1]))}
+
+
 def run_summary(
     result: RunResult,
     *,
@@ -517,9 +530,12 @@ def run_summary(
             "liftoff_velocity": list(s.liftoff_velocity),
             **_body_state(result, s),
             **_ankle_stop(result, s),
+            **_qp_recoveries(result, s),
         }
         for s in result.steps
     ]
+    # ticks answered by the recovery QP (joint ranges softened): a degraded solve, not a failure
+    doc["qp_recoveries"] = int(np.count_nonzero(result.qp_recovered))
     doc["step_speeds"] = speeds
     # realtime_factor: simulated time / wall time of the control loop and physics, without the
     # video and the thrust and landing re-solves (whose wall time is this key) [s]
@@ -699,8 +715,8 @@ def run_command(args: Any, config: Any) -> int:
         f"{doc['scenario']} at {speed:g} m/s: {status} ({s.sim_time:.2f} s simulated, {len(result.steps)} steps)",
         f"  step speeds [m/s]: {speeds}",
         f"  approach speed {doc['approach_speed']}, final speed {doc['final_speed']}, lateral drift {doc['lateral_drift']}",
-        f"  peak |torque|/limit {doc['max_torque_ratio']:.2f}; QP failures {doc['qp_failures']}; "
-        f"non-foot contacts {doc['non_foot_contacts']}; pit contacts {doc['pit_contacts']}",
+        f"  peak |torque|/limit {doc['max_torque_ratio']:.2f}; QP failures {doc['qp_failures']}, "
+        f"recovery-QP ticks {doc.get('qp_recoveries', 0)}; non-foot contacts {doc['non_foot_contacts']}; pit contacts {doc['pit_contacts']}",
         f"  joint range stops (not actuators): {_stops_line(doc['joint_stops'])}",
         f"  controller tick: median {doc['controller_tick_ms']['median']:.2f} ms, p95 {doc['controller_tick_ms']['p95']:.2f} ms; "
         f"real-time factor {doc['realtime_factor']:.2f} (control loop + physics; thrust and landing re-solves {doc['replan_wall_time']:.1f} s)",
