@@ -151,6 +151,10 @@ class RunResult:
         """Index of the last controller tick not after ``t`` [s]."""
         return min(max(int(np.searchsorted(self.sim.t, t + 1e-9)) - 1, 0), len(self.sim.t) - 1)
 
+    def stance_ticks(self, step: StepRecord) -> slice:
+        """The ticks of ``step``'s stance, touchdown to liftoff, both included."""
+        return slice(self.tick(step.touchdown_time), self.tick(step.liftoff_time) + 1)
+
     def airborne_tick(self, t: float) -> int | None:
         """Index of the first tick at or after ``t`` [s] with no foot in contact (a stance
         reference can end while the toe still touches); ``None`` if the record ends first."""
@@ -479,8 +483,7 @@ def _ankle_stop(result: RunResult, step: StepRecord) -> dict[str, Any]:
     torque [N m] and impulse [N m s] (empty for a run recorded without them)."""
     if len(result.ankle_stop_torque) == 0:
         return {}
-    i0, i1 = result.tick(step.touchdown_time), result.tick(step.liftoff_time)
-    torque = result.ankle_stop_torque[i0 : i1 + 1, 0 if step.leg == "right" else 1]
+    torque = result.ankle_stop_torque[result.stance_ticks(step), 0 if step.leg == "right" else 1]
     dt = float(np.median(np.diff(result.sim.t))) if len(result.sim.t) > 1 else 0.0
     return {"ankle_stop_peak": float(torque.max(initial=0.0)), "ankle_stop_impulse": float(torque.sum() * dt)}
 
@@ -490,8 +493,7 @@ def _qp_recoveries(result: RunResult, step: StepRecord) -> dict[str, Any]:
     by the recovery QP (the rigid QP infeasible; empty for a run recorded without them)."""
     if len(result.qp_recovered) == 0:
         return {}
-    i0, i1 = result.tick(step.touchdown_time), result.tick(step.liftoff_time)
-    return {"qp_recoveries": int(np.count_nonzero(result.qp_recovered[i0 : i1 + 1]))}
+    return {"qp_recoveries": int(np.count_nonzero(result.qp_recovered[result.stance_ticks(step)]))}
 
 
 def run_summary(
