@@ -718,7 +718,7 @@ def run_command(args: Any, config: Any) -> int:
         f"  step speeds [m/s]: {speeds}",
         f"  approach speed {doc['approach_speed']}, final speed {doc['final_speed']}, lateral drift {doc['lateral_drift']}",
         f"  peak |torque|/limit {doc['max_torque_ratio']:.2f}; QP failures {doc['qp_failures']}, "
-        f"recovery-QP ticks {doc.get('qp_recoveries', 0)}; non-foot contacts {doc['non_foot_contacts']}; pit contacts {doc['pit_contacts']}",
+        f"recovery-QP ticks {doc['qp_recoveries']}; non-foot contacts {doc['non_foot_contacts']}; pit contacts {doc['pit_contacts']}",
         f"  joint range stops (not actuators): {_stops_line(doc['joint_stops'])}",
         f"  controller tick: median {doc['controller_tick_ms']['median']:.2f} ms, p95 {doc['controller_tick_ms']['p95']:.2f} ms; "
         f"real-time factor {doc['realtime_factor']:.2f} (control loop + physics; thrust and landing re-solves {doc['replan_wall_time']:.1f} s)",
