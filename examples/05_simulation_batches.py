@@ -83,7 +83,7 @@ def jump_run(seed: int, jitter: float) -> dict[str, Any]:
     except LjumpError as exc:  # recorded as this run's outcome; the batch goes on
         return {"seed": seed, "outcome": "stopped by an error", "error": f"{type(exc).__name__}: {exc}", "span": None,
                 "plan": None, "nominal_plan": None, "board_lead": None, "cleared": None, "gap": gap,
-                "rotation": {}, "touchdown": {}}
+                "rotation": {}, "touchdown": {}, "thrust_index": None}
     labels = [s.label for s in result.steps]
     if not result.sim.fell:
         outcome = "completed"
@@ -115,7 +115,8 @@ def jump_run(seed: int, jitter: float) -> dict[str, Any]:
     board_lead = None if not apexes or board is None else board - apexes[0][0]
     return {"seed": seed, "outcome": outcome, "span": doc["measured_span"], "plan": doc["template_span"],
             "nominal_plan": doc["plan"]["template_span"], "board_lead": board_lead,
-            "cleared": doc["cleared_gap"], "gap": gap, "rotation": rotation, "touchdown": touchdown}
+            "cleared": doc["cleared_gap"], "gap": gap, "rotation": rotation, "touchdown": touchdown,
+            "thrust_index": (doc["runup"] or {}).get("thrust_index")}  # running steps before the thrust
 
 
 def robustness(case: str, jump: bool) -> dict[str, Any]:
@@ -130,7 +131,8 @@ def robustness(case: str, jump: bool) -> dict[str, Any]:
     else:
         doc = robustness_check(case, duration=6.0, speed=SPEED)
     return {"case": case, "jump": jump, "fell": doc["fell"], "steps": len(doc["steps"]),
-            "cleared": doc.get("cleared_gap"), "span": doc.get("measured_span"), "drift": doc["lateral_drift"]}
+            "cleared": doc.get("cleared_gap"), "span": doc.get("measured_span"), "drift": doc["lateral_drift"],
+            "runup": doc.get("runup")}
 
 
 def _print_split(jumps: list[dict[str, Any]], value: Callable[[dict[str, Any]], float], threshold: float,
@@ -195,6 +197,13 @@ def main(argv: list[str] | None = None) -> int:
         for j in jumps:
             counts[j["outcome"]] = counts.get(j["outcome"], 0) + 1
         print("  " + "; ".join(f"{n} {k}" for k, n in sorted(counts.items(), key=lambda kv: -kv[1])))
+        # The run-up chooses the thrust's stance (ljump.control.runup): how many running steps came first.
+        before: dict[int, int] = {}
+        for j in jumps:
+            if j["thrust_index"] is not None:
+                before[j["thrust_index"]] = before.get(j["thrust_index"], 0) + 1
+        if before:
+            print("  the thrust came after " + ", ".join(f"{k} running steps in {n}" for k, n in sorted(before.items())))
         # The run-up decides some runs before the jump: a late one gets a short plan on the board.
         leads = [j["board_lead"] for j in jumps if j["board_lead"] is not None]
         if len(leads) > 1:
@@ -227,6 +236,9 @@ def main(argv: list[str] | None = None) -> int:
     for c in checks:
         what = "run-jump-run" if c["jump"] else "6 s run"
         span = "" if c["span"] is None else f", span {c['span']:.3f} m, cleared {c['cleared']}"
+        runup = c["runup"]
+        if runup is not None and "thrust_index" in runup:
+            span += f", thrust after {runup['thrust_index']} running steps off the {runup['leg']} leg"
         print(f"robustness {c['case']:22s} {what:13s}: {'FELL' if c['fell'] else 'completed'} after {c['steps']} steps"
               f"{span}, lateral drift {c['drift']:.2f} m")
     return 0

@@ -243,6 +243,23 @@ def test_short_jump_goes_through_thrust_and_landing_and_runs_on(short_jump) -> N
     assert thrust.liftoff_velocity[2] > 0.8
 
 
+def test_a_jump_off_the_other_leg_runs_the_mirrored_plan_and_mirrors_the_jump(short_jump) -> None:
+    """The humanoid, its controller and the 3D-SLIP are mirror-symmetric, so the run started on
+    the left leg thrusts off the left with the mirrored plan (and re-solves) and repeats the
+    right-leg jump in the mirror: the run-up's steering relies on that."""
+    from ljump.sim.jump import simulate_jump
+
+    setup, (right, right_doc) = short_jump
+    left, doc = simulate_jump(6.0, steps_before=2, steps_after=2, setup=setup, first_leg="left")
+    assert [s.label for s in left.steps] == [s.label for s in right.steps]
+    assert left.steps[2].leg == "left" and left.steps[3].leg == "right"
+    assert not left.sim.fell and doc["jump_completed"] is True
+    assert doc["template_span"] == pytest.approx(right_doc["template_span"], abs=1e-4)
+    assert doc["measured_span"] == pytest.approx(right_doc["measured_span"], abs=0.01)
+    for a, b in zip(left.steps[:4], right.steps[:4]):  # the feet land in the mirror, to 1 cm
+        assert a.foot[0] == pytest.approx(b.foot[0], abs=0.01) and a.foot[1] == pytest.approx(-b.foot[1], abs=0.01)
+
+
 @pytest.mark.parametrize(("board_after_free_foot", "free_taken"), [(0.05, True), (-0.15, False)])
 def test_a_short_plan_on_the_board_gives_way_to_the_free_plan_unless_its_foot_is_late(
         jump_setup, monkeypatch, board_after_free_foot, free_taken) -> None:

@@ -309,9 +309,117 @@ def test_jump_planner_sequence_and_plan_steps(gait) -> None:
     assert jp.thrust.leg == "right" and jp.landing.leg == "left"
     assert jp.thrust.t[0] == 0.0 and jp.thrust.t[-1] == pytest.approx(0.15)
     with pytest.raises(ConfigError):
-        JumpPlanner.from_plan(plan, SlipRunPlanner(spec), steps_before=3)
+        JumpPlanner.from_plan(plan, SlipRunPlanner(spec), steps_before=-1)
     with pytest.raises(ConfigError):
         PlanStep.from_plan(plan, "somersault")
+
+
+def test_a_mirrored_plan_step_is_the_same_stance_on_the_other_leg() -> None:
+    step = PlanStep.from_plan(_fake_plan(), "thrust")
+    step.velocity[:, 1] = 0.3  # give the lateral components something to flip
+    m = step.mirrored()
+    assert (step.leg, m.leg) == ("right", "left")
+    for name in ("com_rel", "velocity", "acceleration"):
+        a, b = getattr(step, name), getattr(m, name)
+        np.testing.assert_array_equal(b[:, [0, 2]], a[:, [0, 2]])
+        np.testing.assert_array_equal(b[:, 1], -a[:, 1])
+    np.testing.assert_array_equal(m.foot_rel, step.foot_rel * [1, -1, 1])
+    np.testing.assert_array_equal(m.plan_foot, step.plan_foot * [1, -1, 1])
+    back = m.mirrored()
+    assert back.leg == "right"
+    np.testing.assert_array_equal(back.velocity, step.velocity)
+
+
+def test_an_odd_step_count_puts_the_thrust_on_the_other_leg_with_the_mirrored_plan(gait) -> None:
+    _, spec = gait
+    plan = _fake_plan()
+    jp = JumpPlanner.from_plan(plan, SlipRunPlanner(spec), steps_before=3)
+    nominal = PlanStep.from_plan(plan, "thrust")
+    com, vel = np.array([3.0, 0.0, 1.0]), np.array([6.0, 0.0, 0.5])
+    for index, leg in enumerate(["left", "right", "left", "right"], start=1):  # liftoffs before stances 1-4
+        jp.steer(index, leg, com, vel)
+        if index < 3:
+            assert jp.thrust.leg == "right" and not jp.mirrored
+    assert [jp.next_label(i) for i in range(6)] == ["run"] * 3 + ["thrust", "landing", "run"]
+    assert jp.mirrored and jp.thrust.leg == "left" and jp.landing.leg == "right"
+    np.testing.assert_allclose(jp.thrust.foot_rel, nominal.foot_rel * [1, -1, 1])
+
+
+def _runup_planner(spec: GaitSpec) -> JumpPlanner:
+    """A planner over a board at x = 9 m reached 1.3 m after the calibration's last apex,
+    the thrust allowed at stances 6-8; the plan's thrust is on the right leg."""
+    from ljump.control.runup import RunUp
+
+    return JumpPlanner.from_plan(_fake_plan(), SlipRunPlanner(spec), steps_before=6, runup=RunUp(9.0, 1.3, 6, 8))
+
+
+def _flight_to_apex(apex_x: float) -> tuple[np.ndarray, np.ndarray]:
+    """A liftoff state (CoM, velocity) whose ballistic flight peaks at x = ``apex_x``."""
+    vel = np.array([6.0, 0.0, 0.49])
+    return np.array([apex_x - 6.0 * 0.49 / G, 0.0, 1.0]), vel
+
+
+def test_a_late_runup_takes_one_more_step_and_thrusts_off_the_other_leg(gait) -> None:
+    _, spec = gait
+    jp = _runup_planner(spec)
+    # liftoffs before stances 5, 6, 7: apexes 1.2 m apart; at stance 6 the board is 0.8 m
+    # beyond the calibrated lead (more than half a stride), at stance 7 0.4 m short of it
+    for index, leg, apex_x in ((5, "left", 5.7), (6, "right", 6.9), (7, "left", 8.1)):
+        jp.steer(index, leg, *_flight_to_apex(apex_x))
+        assert jp.next_label(index) == ("thrust" if index == 7 else "run")
+    assert jp.next_label(8) == "landing"
+    assert jp.mirrored and jp.thrust.leg == "left"
+    assert jp.steering["thrust_index"] == 7 and jp.steering["lead_error"] == pytest.approx(-0.4, abs=1e-9)
+    assert jp.steering["stride"] == pytest.approx(1.2, abs=1e-9)
+
+
+def test_a_runup_on_its_lead_thrusts_at_the_planned_stance_on_the_plan_leg(gait) -> None:
+    _, spec = gait
+    jp = _runup_planner(spec)
+    jp.steer(6, "right", *_flight_to_apex(7.7))
+    assert [jp.next_label(i) for i in range(5, 9)] == ["run", "thrust", "landing", "run"]
+    assert not jp.mirrored and jp.thrust.leg == "right"
+
+
+def test_the_re_solves_of_a_mirrored_thrust_see_the_mirrored_state_and_come_back_mirrored(gait) -> None:
+    _, spec = gait
+    jp = _runup_planner(spec)
+    plan = _fake_plan()
+    seen = []
+
+    def replan(apex: np.ndarray, velocity: np.ndarray) -> tuple[PlanStep, PlanStep]:
+        seen.append((apex.copy(), velocity.copy()))
+        return PlanStep.from_plan(plan, "thrust"), PlanStep.from_plan(plan, "landing")  # right, left
+
+    jp.replan = replan
+    jp.steer(7, "left", *_flight_to_apex(7.7))  # stance 7 (left) on the lead: mirrored
+    com, vel = np.array([7.7, 0.04, 1.0]), np.array([6.0, 0.2, -0.1])  # descending: re-solve now
+    jp.placement("thrust", "left", 1.0, com, vel)
+    np.testing.assert_allclose(seen[0][0], (com - jp.offset) * [1, -1, 1])
+    np.testing.assert_allclose(seen[0][1], vel * [1, -1, 1])
+    assert (jp.thrust.leg, jp.landing.leg) == ("left", "right")
+    np.testing.assert_allclose(jp.thrust.foot_rel, PlanStep.from_plan(plan, "thrust").foot_rel * [1, -1, 1])
+
+
+def test_the_running_state_machine_lets_the_planner_steer_at_each_liftoff(gait) -> None:
+    g, spec = gait
+    calls = []
+
+    class Recording(SlipRunPlanner):
+        def steer(self, index: int, leg: str, com: np.ndarray, vel: np.ndarray) -> None:
+            calls.append((index, leg, float(vel[0])))
+
+    sm = RunningStateMachine(spec, Recording(spec, energy_matching=False), placement=FootPlacement(spec))
+    com, vel = np.array(g.tof_position), np.array(g.tof_velocity)
+    feet = {"right": com + np.array([0.3, -0.09, -0.85]), "left": com + np.array([-0.6, 0.09, -0.5])}
+    sm.start(0.0, com, vel, feet)
+    t_td = sm.current_placement.touchdown_time
+    td_com, td_vel = ballistic(com, vel, t_td)
+    feet["right"] = np.array([td_com[0] + 0.3, -0.09, 0.0])
+    sm.reference(t_td, td_com, td_vel, feet, {"right": True, "left": False})
+    assert calls == []
+    sm.reference(t_td + sm.stance_ref.duration + 1e-3, td_com, np.array([5.9, 0.0, 1.0]), feet, {"right": True, "left": False})
+    assert calls == [(1, "left", 5.9)]  # before stance 1, on the next leg, with the liftoff state
 
 
 def test_plan_step_reference_starts_at_the_robot_and_ends_on_the_plan() -> None:

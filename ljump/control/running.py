@@ -38,6 +38,7 @@ from typing import Protocol
 import numpy as np
 
 from ljump.control.controller import ControlReference, FootTarget
+from ljump.control.runup import RunUp
 from ljump.errors import ConfigError
 
 GRAVITY = 9.81  # [m/s²]
@@ -844,12 +845,15 @@ class StepRecord:
 class StepPlanner(Protocol):
     """Decides, step by step, how the next stance is referenced (SLIP running or a plan step).
 
-    ``next_label(index)`` names the step ``index`` (0-based count of stances so far);
+    ``next_label(index)`` names the step ``index`` (0-based count of stances so far), after
+    ``steer(index, leg, com, vel)`` has seen the liftoff state before it;
     ``stance(label, t, com, vel, foot)`` builds its stance reference; ``placement(label, leg, t,
     com, vel)`` its touchdown point (``None``: use the SLIP foot placement).
     """
 
     def next_label(self, index: int) -> str: ...
+
+    def steer(self, index: int, leg: str, com: np.ndarray, vel: np.ndarray) -> None: ...
 
     def stance(self, label: str, t: float, com: np.ndarray, vel: np.ndarray, foot: np.ndarray) -> StanceReference: ...
 
@@ -900,6 +904,9 @@ class SlipRunPlanner:
 
     def next_label(self, index: int) -> str:
         return "run"
+
+    def steer(self, index: int, leg: str, com: np.ndarray, vel: np.ndarray) -> None:
+        """Nothing to decide: every step runs."""
 
     def stance(self, label: str, t: float, com: np.ndarray, vel: np.ndarray, foot: np.ndarray) -> StanceReference:
         gs = self.gait
@@ -986,6 +993,17 @@ class PlanStep:
             touchdown_time=float(step.flight_time),  # type: ignore[attr-defined]
         )
 
+    def mirrored(self) -> PlanStep:
+        """The same stance on the other leg: every lateral (y) component negated. The 3D-SLIP
+        is mirror-symmetric, so this is the plan of the mirrored approach."""
+        flip = np.array([1.0, -1.0, 1.0])
+        return PlanStep(
+            label=self.label, leg=other(self.leg), t=self.t.copy(), com_rel=self.com_rel * flip,
+            velocity=self.velocity * flip, acceleration=self.acceleration * flip,
+            touchdown_height=self.touchdown_height, foot_rel=self.foot_rel * flip,
+            plan_foot=self.plan_foot * flip, touchdown_time=self.touchdown_time,
+        )
+
     def reference(self, foot: np.ndarray, com: np.ndarray, offset: np.ndarray) -> SampledStance:
         """The stance reference about the measured ``foot``, for the robot CoM (``offset`` above
         the template point). The measured touchdown CoM ``com`` differs from the plan's; that
@@ -1005,17 +1023,23 @@ class JumpPlanner:
     """Run (SLIP steps), then the plan's thrust and landing stances, then run again.
 
     Step ``index`` (0-based count of stances): ``< steps_before`` run, ``steps_before`` thrust,
-    ``steps_before + 1`` landing, then run. ``steps_before`` must be even so the thrust falls on
-    the gait's leg (the plan's thrust leg). With ``replan`` (template apex position, velocity ->
-    new thrust and landing steps, or ``None`` to keep the plan), the thrust and landing are
-    re-solved once, at the measured apex before the thrust (``replans`` records it). Thrust and landing touchdowns are placed relative to
-    the predicted touchdown CoM as in the plan (same foot - CoM vector, the plan's touchdown
-    height), so the plan is re-anchored on the robot's actual approach.
+    ``steps_before + 1`` landing, then run. With ``runup`` the thrust's stance is chosen during
+    the approach instead (:class:`~ljump.control.runup.RunUp`, decided at each liftoff by
+    :meth:`steer`). A thrust on the other leg than the plan's runs the mirrored plan
+    (:meth:`PlanStep.mirrored`, and the re-solves below on the mirrored state).
+
+    With ``replan`` (template apex position, velocity -> new thrust and landing steps, or
+    ``None`` to keep the plan), the thrust and landing are re-solved once, at the measured apex
+    before the thrust (``replans`` records it). Thrust and landing touchdowns are placed relative to the predicted touchdown CoM as in
+    the plan (same foot - CoM vector, the plan's touchdown height), so the plan is re-anchored
+    on the robot's actual approach.
 
     Attributes:
         run: the SLIP planner of the running steps.
         thrust, landing: the plan's stances.
-        steps_before: running stances before the thrust.
+        steps_before: running stances before the thrust (without ``runup``).
+        runup: the take-off board and the stances that may be the thrust (``None``: the
+            thrust is stance ``steps_before``).
         offset: robot CoM minus template point [m] (:attr:`GaitSpec.offset`).
         ground_height: [m].
         aim_landing_apex: add to the landing stance the vertical push (:func:`aimed_at_apex`)
@@ -1034,18 +1058,64 @@ class JumpPlanner:
     replans: list[dict[str, object]] = field(default_factory=list)
     replan_landing: Callable[[np.ndarray, np.ndarray], PlanStep | None] | None = None
     aim_landing_apex: bool = True
+    runup: RunUp | None = None
 
     def __post_init__(self) -> None:
-        if self.steps_before < 0 or self.steps_before % 2:
-            raise ConfigError(f"steps_before={self.steps_before!r} is not allowed: expected an even number >= 0")
+        if self.steps_before < 0:
+            raise ConfigError(f"steps_before={self.steps_before!r} is not allowed: expected a number >= 0")
         self._replanned = False
         self._landing_replanned = False
+        self._mirrored = False  # the thrust is on the other leg than the plan's
+        #: stance index of the thrust; with a run-up, None until :meth:`steer` decides it
+        self.thrust_index: int | None = self.steps_before if self.runup is None else None
+        self.steering: dict[str, object] | None = None  # the run-up's decision (sim.json)
+        self._last_apex_x: float | None = None  # [m] the last flight's apex, seen by steer()
+
+    def steer(self, index: int, leg: str, com: np.ndarray, vel: np.ndarray) -> None:
+        """At a liftoff: whether stance ``index`` (on ``leg``, after the flight from ``com``,
+        ``vel`` [m, m/s]) is the thrust (with :attr:`runup`, see
+        :class:`~ljump.control.runup.RunUp`); a thrust on the other leg than the plan's takes
+        the mirrored plan."""
+        if self.thrust_index is None:
+            assert self.runup is not None
+            _, apex, _ = predicted_apex(np.asarray(com, float) - self.offset, np.asarray(vel, float), self.run.gait.g)
+            apex_x = float(apex[0])
+            # the stride to the next apex: the last measured one (first: the gait's step at this speed)
+            last, self._last_apex_x = self._last_apex_x, apex_x
+            stride = apex_x - last if last is not None else float(vel[0]) * self.run.gait.step_time
+            if not self.runup.thrust_now(index, apex_x, stride):
+                return
+            self.thrust_index = index
+            self.steering = {"thrust_index": index, "leg": leg, "apex_x": apex_x, "stride": stride,
+                             "lead_error": self.runup.lead_error(apex_x)}
+        if index == self.thrust_index and leg != self.thrust.leg:
+            self._mirrored = not self._mirrored
+            self.thrust, self.landing = self.thrust.mirrored(), self.landing.mirrored()
+
+    @property
+    def mirrored(self) -> bool:
+        """Whether the thrust is on the other leg than the plan's (the plan runs mirrored)."""
+        return self._mirrored
+
+    def _solve_mirrored(self, solve: Callable[[np.ndarray, np.ndarray], object],
+                        apex: np.ndarray, velocity: np.ndarray) -> object:
+        """``solve`` on the state mirrored to the plan's leg when the thrust is on the other
+        leg; its result (a PlanStep or a tuple of them, or None) mirrored back."""
+        if not self._mirrored:
+            return solve(apex, velocity)
+        flip = np.array([1.0, -1.0, 1.0])
+        new = solve(apex * flip, velocity * flip)
+        if new is None:
+            return None
+        if isinstance(new, PlanStep):
+            return new.mirrored()
+        return tuple(step.mirrored() for step in new)  # type: ignore[attr-defined]
 
     def _timed_replan(self, step: str, solve: Callable[[np.ndarray, np.ndarray], object],
                       apex: np.ndarray, velocity: np.ndarray) -> object:
         """``solve(apex, velocity)``, recorded in :attr:`replans` with its wall time [s]."""
         start = time.perf_counter()
-        new = solve(apex, velocity)
+        new = self._solve_mirrored(solve, apex, velocity)
         self.replans.append({"step": step, "apex": apex.tolist(), "velocity": velocity.tolist(),
                              "ok": new is not None, "wall_time": time.perf_counter() - start})
         return new
@@ -1071,19 +1141,21 @@ class JumpPlanner:
 
     @classmethod
     def from_plan(
-        cls, plan: object, run: SlipRunPlanner, steps_before: int = 6, offset: float | None = None
+        cls, plan: object, run: SlipRunPlanner, steps_before: int = 6, offset: float | None = None,
+        runup: RunUp | None = None,
     ) -> JumpPlanner:
         """Planner of ``plan``'s thrust and landing; ``offset`` [m] defaults to the gait's."""
         off = run.gait.offset if offset is None else np.array([0.0, 0.0, float(offset)])
-        return cls(run, PlanStep.from_plan(plan, "thrust"), PlanStep.from_plan(plan, "landing"), steps_before, off)
+        return cls(run, PlanStep.from_plan(plan, "thrust"), PlanStep.from_plan(plan, "landing"), steps_before, off,
+                   runup=runup)
 
     def set_speed_target(self, speed: float | None) -> None:
         self.run.set_speed_target(speed)
 
     def next_label(self, index: int) -> str:
-        if index == self.steps_before:
+        if self.thrust_index is not None and index == self.thrust_index:
             return "thrust"
-        if index == self.steps_before + 1:
+        if self.thrust_index is not None and index == self.thrust_index + 1:
             return "landing"
         return "run"
 
@@ -1427,6 +1499,7 @@ class RunningStateMachine:
         self.t_phase = t
         self.next_leg = other(leg)
         finished = self._label
+        self.planner.steer(len(self.steps), self.next_leg, com, vel)
         self._label = self.planner.next_label(len(self.steps))
         if finished == "landing":
             self._aim_at_measured_speed(float(vel[0]))

@@ -43,7 +43,9 @@ from ljump.control.running import (
     StepPlanner,
     StepRecord,
     other,
+    predicted_apex,
 )
+from ljump.control.runup import RunUp
 from ljump.errors import ConfigError, SimulationError
 from ljump.sim.bridge import FEET, controller_robot
 from ljump.sim.model import FOOT_CONTACT_GEOMS
@@ -225,6 +227,13 @@ def body_angular_momentum(mj_model: mujoco.MjModel, mj_data: mujoco.MjData, root
     return mj_data.subtree_angmom[root].copy()
 
 
+def _stopped(stop_after_steps: int | Callable[[list[StepRecord]], bool], steps: list[StepRecord]) -> bool:
+    """Whether the completed ``steps`` end the run (see :func:`run_simulation`)."""
+    if callable(stop_after_steps):
+        return bool(stop_after_steps(steps))
+    return len(steps) >= stop_after_steps
+
+
 def run_simulation(
     gait: GaitSpec,
     *,
@@ -241,7 +250,7 @@ def run_simulation(
     models: tuple[mujoco.MjModel, mujoco.MjData, pin.Model] | None = None,
     controller_model: pin.Model | None = None,
     fall_height: float = 0.5,
-    stop_after_steps: int | None = None,
+    stop_after_steps: int | Callable[[list[StepRecord]], bool] | None = None,
     lateral_impulse: tuple[float, float, float] | None = None,
     swing_orientation_scale: float = 0.05,
     jump_angular_scale: float = 1.0,
@@ -267,7 +276,8 @@ def run_simulation(
         controller_model: Pinocchio model the *controller* uses (e.g. with mass errors);
             default: the true one.
         fall_height: pelvis height below which the robot has fallen [m].
-        stop_after_steps: end the run after this many completed stances.
+        stop_after_steps: end the run after this many completed stances, or when this
+            predicate of the completed stances holds.
         lateral_impulse: (time [s], impulse [N s], duration [s]) of a lateral push on the
             pelvis (a robustness test disturbance through ``xfrc_applied``).
         swing_orientation_scale: weight of the swing soles' orientation rows relative to
@@ -410,7 +420,7 @@ def run_simulation(
                 fell, fall_time = True, t
                 _LOG.warning("robot fell at t = %.3f s", t)
                 break
-            if stop_after_steps is not None and len(machine.steps) >= stop_after_steps:
+            if stop_after_steps is not None and _stopped(stop_after_steps, machine.steps):
                 break
         mj_data.xfrc_applied[:] = 0.0
         if push_dur > 0 and push_t <= t < push_t + push_dur:
@@ -428,7 +438,8 @@ def run_simulation(
 
     stop_torque = np.array(rec["stops"], dtype=float).reshape(-1, mj_model.njnt)
     stop_peak = stop_torque.max(axis=0, initial=0.0)
-    completed = not fell and (step == n_steps - 1 or (stop_after_steps is not None and len(machine.steps) >= stop_after_steps))
+    completed = not fell and (
+        step == n_steps - 1 or (stop_after_steps is not None and _stopped(stop_after_steps, machine.steps)))
     sim = records_to_result(
         "run", rec, {"grf": rec_grf, "stance": rec_stance, "touching": rec_touch, "feet": rec_feet},
         nu=mj_model.nu, torque_limits=limits, fell=fell, fall_time=fall_time, completed=completed,
@@ -734,7 +745,10 @@ def run_command(args: Any, config: Any) -> int:
 
 
 #: Config values of the jump plan the humanoid can execute (see :func:`jump_plan`).
-STEPS_BEFORE = 6  # running stances before the thrust
+#: Running stances before the thrust (issue 8: "after at least 6 running steps"); over a pit
+#: the run-up may add up to RUNUP_STEPS when it arrives late (:class:`~ljump.control.runup.RunUp`).
+STEPS_BEFORE = 6
+RUNUP_STEPS = 2
 STEPS_AFTER = 6  # running stances after the landing
 GAP_MARGIN = 0.15  # [m] take-off board (thrust foot centre) to the pit's near edge
 #: [m] robot CoM above the template point in thrust and landing. At the template's liftoff
@@ -746,6 +760,12 @@ JUMP_ANGULAR_SCALE = 2.0  # angular-momentum weight factor in thrust and landing
 JUMP_FLIGHT_ORIENTATION = 0.3  # torso/pelvis weight factor in the jump's flight (1.0: 4 of 16 jittered jumps completed, 0.3: 7)
 
 
+def runs_after_landing(steps: list[StepRecord] | tuple[StepRecord, ...]) -> int:
+    """Running stances completed after the landing stance (0 before the landing)."""
+    labels = [s.label for s in steps]
+    return labels[labels.index("landing") + 1 :].count("run") if "landing" in labels else 0
+
+
 def jump_span(steps: tuple[StepRecord, ...]) -> float | None:
     """Thrust foot centre to landing foot centre along x [m] (None if either is missing)."""
     thrust = [s for s in steps if s.label == "thrust"]
@@ -755,13 +775,23 @@ def jump_span(steps: tuple[StepRecord, ...]) -> float | None:
     return float(landing[0].foot[0] - thrust[0].foot[0])
 
 
+@dataclass(frozen=True)
+class Board:
+    """The take-off board of a calibration approach: thrust foot centre ``x`` [m, world] and
+    ``lead``, how far it lay ahead of the CoM at the last flight's apex [m]."""
+
+    x: float
+    lead: float
+
+
 def approach_board(
     setup: JumpSetup, steps_before: int = STEPS_BEFORE, plan_offset: float | None = None, replan: bool = True
-) -> float:
-    """Where the thrust foot lands after ``steps_before`` running steps [m]: the take-off board.
+) -> Board:
+    """Where the thrust foot lands after ``steps_before`` running steps: the take-off board.
 
     Measured by a calibration run of the same approach on a flat runway, stopped at the thrust
-    touchdown, as a long jumper measures the run-up. The robot's running is flatter than the
+    touchdown, as a long jumper measures the run-up. The board's lead over the last apex lets
+    a perturbed run-up choose its thrust stance (:class:`~ljump.control.runup.RunUp`). The robot's running is flatter than the
     template's (lower flights, shorter steps at the same speed), so the template's step length
     would put the board metres off. Runs diverge slowly (chaotic dynamics, a QP warm start that
     is not bit-reproducible): the thrust foot of a repeated approach lands within ~0.15 m.
@@ -781,7 +811,10 @@ def approach_board(
     thrust = [s for s in result.steps if s.label == "thrust"]
     if not thrust:
         raise SimulationError(f"calibration approach did not reach the thrust (fell: {result.sim.fell})")
-    return float(thrust[0].foot[0])
+    # the apex is predicted from the liftoff before the thrust, as RunUp's decision will be
+    last = result.steps[result.steps.index(thrust[0]) - 1]
+    _, apex, _ = predicted_apex(np.asarray(last.liftoff_com) - planner.offset, np.asarray(last.liftoff_velocity), setup.gait.g)
+    return Board(float(thrust[0].foot[0]), float(thrust[0].foot[0] - apex[0]))
 
 
 def simulate_jump(
@@ -824,23 +857,26 @@ def simulate_jump(
     gait = js.gait
     scene_gap = None
     board_x = None
+    runup = None
     if gap is not None:
-        board_x = approach_board(js, steps_before, plan_offset, replan)
+        board = approach_board(js, steps_before, plan_offset, replan)
+        board_x = board.x
         scene_gap = Gap(board_x + GAP_MARGIN, gap)
+        runup = RunUp(board.x, board.lead, max(steps_before, 1), steps_before + RUNUP_STEPS)
     mj_model, mj_data = load_runway(scene_gap)
     pin_model, _ = load_pinocchio()
-    planner = JumpPlanner.from_plan(js.plan, SlipRunPlanner(gait), steps_before, plan_offset)
+    planner = JumpPlanner.from_plan(js.plan, SlipRunPlanner(gait), steps_before, plan_offset, runup=runup)
     replanner = thrust_replanner(js, board_x=board_x) if replan else None
     planner.replan = replanner
     landing_replan = landing_replanner(js) if replan else None
     planner.replan_landing = landing_replan
-    total_steps = steps_before + 2 + steps_after
+    most_before = steps_before if runup is None else runup.latest
     if duration is None:
-        duration = (total_steps + 2) * gait.step_time + 1.0
+        duration = (most_before + 2 + steps_after + 2) * gait.step_time + 1.0
     with _frame_hooks(mj_model, mj_data, video, viewer, fps) as on_step:
         result = run_simulation(
             gait, duration=duration, planner=planner, models=(mj_model, mj_data, pin_model),
-            on_step=on_step, stop_after_steps=total_steps,
+            on_step=on_step, stop_after_steps=lambda steps: runs_after_landing(steps) >= steps_after,
             jump_angular_scale=JUMP_ANGULAR_SCALE if jump_angular_scale is None else jump_angular_scale,
             jump_flight_orientation_scale=JUMP_FLIGHT_ORIENTATION if jump_flight_orientation is None else jump_flight_orientation,
             **run_kwargs,
@@ -849,7 +885,10 @@ def simulate_jump(
     doc = run_summary(result, template_span=js.template_span, measured_span=span)
     doc["gap"] = None if scene_gap is None else {"start": scene_gap.start, "end": scene_gap.end, "width": scene_gap.width}
     labels = [s.label for s in result.steps]
-    doc["jump_completed"] = "landing" in labels and labels.count("run") >= steps_before + steps_after
+    fewest_before = steps_before if runup is None else runup.earliest
+    doc["jump_completed"] = (
+        "thrust" in labels and labels.index("thrust") >= fewest_before and runs_after_landing(result.steps) >= steps_after
+    )
     doc["span_error"] = None if span is None else (span - js.template_span) / js.template_span
     doc["cleared_gap"] = (
         None if scene_gap is None else bool(span is not None and result.pit_contacts == 0 and not result.sim.fell)
@@ -876,6 +915,9 @@ def simulate_jump(
         # the span to compare with is the re-solved plan's
         doc["template_span"] = replanner.state["span"]  # type: ignore[attr-defined]
         doc["span_error"] = None if span is None else (span - doc["template_span"]) / doc["template_span"]
+    doc["runup"] = None if runup is None else {
+        "board_lead": runup.board_lead, "earliest": runup.earliest, "latest": runup.latest,
+        "mirrored": planner.mirrored, **(planner.steering or {})}
     doc["plan"] = {
         "board_x": board_x,
         "template_span": js.template_span,
