@@ -43,6 +43,8 @@ from ljump.errors import ConfigError
 
 GRAVITY = 9.81  # [m/s²]
 LEGS: tuple[str, str] = ("right", "left")
+MIRROR_Y = np.array([1.0, -1.0, 1.0])  # multiplies a world vector into its left-right mirror
+MIRROR_Y.setflags(write=False)
 
 
 def other(leg: str) -> str:
@@ -996,7 +998,7 @@ class PlanStep:
     def mirrored(self) -> PlanStep:
         """The same stance on the other leg: every lateral (y) component negated. The 3D-SLIP
         is mirror-symmetric, so this is the plan of the mirrored approach."""
-        flip = np.array([1.0, -1.0, 1.0])
+        flip = MIRROR_Y
         return PlanStep(
             label=self.label, leg=other(self.leg), t=self.t.copy(), com_rel=self.com_rel * flip,
             velocity=self.velocity * flip, acceleration=self.acceleration * flip,
@@ -1030,9 +1032,9 @@ class JumpPlanner:
 
     With ``replan`` (template apex position, velocity -> new thrust and landing steps, or
     ``None`` to keep the plan), the thrust and landing are re-solved once, at the measured apex
-    before the thrust (``replans`` records it). Thrust and landing touchdowns are placed relative to the predicted touchdown CoM as in
-    the plan (same foot - CoM vector, the plan's touchdown height), so the plan is re-anchored
-    on the robot's actual approach.
+    before the thrust (``replans`` records it). Thrust and landing touchdowns are placed
+    relative to the predicted touchdown CoM as in the plan (same foot - CoM vector, the plan's
+    touchdown height), so the plan is re-anchored on the robot's actual approach.
 
     Attributes:
         run: the SLIP planner of the running steps.
@@ -1103,8 +1105,7 @@ class JumpPlanner:
         leg; its result (a PlanStep or a tuple of them, or None) mirrored back."""
         if not self._mirrored:
             return solve(apex, velocity)
-        flip = np.array([1.0, -1.0, 1.0])
-        new = solve(apex * flip, velocity * flip)
+        new = solve(apex * MIRROR_Y, velocity * MIRROR_Y)
         if new is None:
             return None
         if isinstance(new, PlanStep):
