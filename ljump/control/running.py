@@ -1080,8 +1080,7 @@ class JumpPlanner:
         the mirrored plan."""
         if self.thrust_index is None:
             assert self.runup is not None
-            _, apex, _ = predicted_apex(np.asarray(com, float) - self.offset, np.asarray(vel, float), self.run.gait.g)
-            apex_x = float(apex[0])
+            apex_x = self.apex_x(com, vel)
             # the stride to the next apex: the last measured one (first: the gait's step at this speed)
             last, self._last_apex_x = self._last_apex_x, apex_x
             stride = apex_x - last if last is not None else float(vel[0]) * self.run.gait.step_time
@@ -1093,6 +1092,12 @@ class JumpPlanner:
         if index == self.thrust_index and leg != self.thrust.leg:
             self._mirrored = not self._mirrored
             self.thrust, self.landing = self.thrust.mirrored(), self.landing.mirrored()
+
+    def apex_x(self, com: np.ndarray, vel: np.ndarray) -> float:
+        """Forward position [m] of the apex of the ballistic flight from the robot CoM ``com``
+        with velocity ``vel`` [m, m/s] (the template point's, which has the same x)."""
+        _, apex, _ = predicted_apex(np.asarray(com, float) - self.offset, np.asarray(vel, float), self.run.gait.g)
+        return float(apex[0])
 
     @property
     def mirrored(self) -> bool:

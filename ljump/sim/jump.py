@@ -43,7 +43,6 @@ from ljump.control.running import (
     StepPlanner,
     StepRecord,
     other,
-    predicted_apex,
 )
 from ljump.control.runup import RunUp
 from ljump.errors import ConfigError, SimulationError
@@ -791,9 +790,9 @@ def approach_board(
 
     Measured by a calibration run of the same approach on a flat runway, stopped at the thrust
     touchdown, as a long jumper measures the run-up. The board's lead over the last apex lets
-    a perturbed run-up choose its thrust stance (:class:`~ljump.control.runup.RunUp`). The robot's running is flatter than the
-    template's (lower flights, shorter steps at the same speed), so the template's step length
-    would put the board metres off. Runs diverge slowly (chaotic dynamics, a QP warm start that
+    a perturbed run-up choose its thrust stance (:class:`~ljump.control.runup.RunUp`). The
+    robot's running is flatter than the template's (lower flights, shorter steps at the same
+    speed), so the template's step length would put the board metres off. Runs diverge slowly (chaotic dynamics, a QP warm start that
     is not bit-reproducible): the thrust foot of a repeated approach lands within ~0.15 m.
     """
     from ljump.control.robot import load_pinocchio
@@ -811,10 +810,10 @@ def approach_board(
     thrust = [s for s in result.steps if s.label == "thrust"]
     if not thrust:
         raise SimulationError(f"calibration approach did not reach the thrust (fell: {result.sim.fell})")
-    # the apex is predicted from the liftoff before the thrust, as RunUp's decision will be
+    # the apex is predicted from the liftoff before the thrust, as the run-up's decision is
     last = result.steps[result.steps.index(thrust[0]) - 1]
-    _, apex, _ = predicted_apex(np.asarray(last.liftoff_com) - planner.offset, np.asarray(last.liftoff_velocity), setup.gait.g)
-    return Board(float(thrust[0].foot[0]), float(thrust[0].foot[0] - apex[0]))
+    apex_x = planner.apex_x(np.asarray(last.liftoff_com), np.asarray(last.liftoff_velocity))
+    return Board(float(thrust[0].foot[0]), float(thrust[0].foot[0]) - apex_x)
 
 
 def simulate_jump(
