@@ -66,6 +66,10 @@ class Gap:
         return self.start < x < self.end
 
 
+#: the floor geom's attributes every runway box copies (the ones this MuJoCo has).
+_SURFACE_ATTRIBUTES = ("contype", "conaffinity", "condim", "friction", "solref", "solimp", "solmix", "margin", "priority")
+
+
 def _box(spec: mujoco.MjSpec, template: mujoco._specs.MjsGeom, name: str, x0: float, x1: float, top: float) -> None:
     """Add a ground box spanning ``x0..x1`` with its top face at z = ``top``."""
     g = spec.worldbody.add_geom()
@@ -74,8 +78,9 @@ def _box(spec: mujoco.MjSpec, template: mujoco._specs.MjsGeom, name: str, x0: fl
     g.size = [0.5 * (x1 - x0), RUNWAY_HALF_WIDTH, 0.5 * RUNWAY_THICKNESS]
     g.pos = [0.5 * (x0 + x1), 0.0, top - 0.5 * RUNWAY_THICKNESS]
     # Same surface as the original plane: contact filter, friction, solver parameters.
-    for attr in ("contype", "conaffinity", "condim", "friction", "solref", "solimp", "solmix", "margin", "priority"):
-        setattr(g, attr, getattr(template, attr))
+    for attr in _SURFACE_ATTRIBUTES:
+        if hasattr(template, attr):  # solmix is gone from MjsGeom in MuJoCo 4.2
+            setattr(g, attr, getattr(template, attr))
     g.material = template.material
     g.rgba = template.rgba
 
