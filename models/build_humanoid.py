@@ -316,7 +316,10 @@ def build() -> tuple[str, dict[str, float]]:
     w.line("  the feet touch the ground, and nothing on the robot collides with the robot. Scenes that")
     w.line("  add ground geoms just keep contype=1.")
     w.line("-->")
-    w.line('<geom name="floor" type="plane" size="0 0 0.05" material="floor" contype="1" conaffinity="1" friction="1.0 0.005 0.0001"/>')
+    # the floor carries the feet's solref/solimp too: MuJoCo 4.2 dropped per-geom solmix and
+    # averages a pair's parameters, so only matching ones keep the contact the same everywhere
+    w.line('<geom name="floor" type="plane" size="0 0 0.05" material="floor" contype="1" conaffinity="1" '
+           'friction="1.0 0.005 0.0001" solref="0.004 1" solimp="0.95 0.99 0.001 0.5 2"/>')
 
     hip_height = THIGH + SHANK + ANKLE_HEIGHT
     w.open(f'<body name="pelvis" pos="0 0 {hip_height:.6g}">')
@@ -432,8 +435,9 @@ def build() -> tuple[str, dict[str, float]]:
         "    same model as the controller's friction pyramids. solref (0.004 s, damping ratio 1):\n"
         "    critically damped, time constant 8 timesteps (MuJoCo needs >= 2), stiff enough that the\n"
         "    4 kN peaks sink the foot by millimetres; solimp 0.95-0.99 over 1 mm. solmix is large so\n"
-        "    these parameters win over whatever a scene's ground geoms use (friction: MuJoCo takes the\n"
-        "    max of the pair).\n"
+        "    these parameters win over other geoms' on MuJoCo 4.0; 4.2 dropped per-geom solmix and\n"
+        "    averages the pair, so the floor carries the same solref and solimp (friction: MuJoCo\n"
+        "    takes the max of the pair).\n"
         "  -->\n"
         "  <default>\n"
         '    <default class="foot_contact">\n'

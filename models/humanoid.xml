@@ -31,8 +31,9 @@
     same model as the controller's friction pyramids. solref (0.004 s, damping ratio 1):
     critically damped, time constant 8 timesteps (MuJoCo needs >= 2), stiff enough that the
     4 kN peaks sink the foot by millimetres; solimp 0.95-0.99 over 1 mm. solmix is large so
-    these parameters win over whatever a scene's ground geoms use (friction: MuJoCo takes the
-    max of the pair).
+    these parameters win over other geoms' on MuJoCo 4.0; 4.2 dropped per-geom solmix and
+    averages the pair, so the floor carries the same solref and solimp (friction: MuJoCo
+    takes the max of the pair).
   -->
   <default>
     <default class="foot_contact">
@@ -69,7 +70,7 @@
       the feet touch the ground, and nothing on the robot collides with the robot. Scenes that
       add ground geoms just keep contype=1.
     -->
-    <geom name="floor" type="plane" size="0 0 0.05" material="floor" contype="1" conaffinity="1" friction="1.0 0.005 0.0001"/>
+    <geom name="floor" type="plane" size="0 0 0.05" material="floor" contype="1" conaffinity="1" friction="1.0 0.005 0.0001" solref="0.004 1" solimp="0.95 0.99 0.001 0.5 2"/>
     <body name="pelvis" pos="0 0 0.975">
       <freejoint name="root"/>
       <inertial pos="0 0 0.0566044" mass="8.10942" diaginertia="0.0651117 0.0522651 0.0593178"/>

@@ -49,6 +49,22 @@ def test_runway_with_a_pit_has_a_hole_the_feet_fall_into() -> None:
     assert not pit_geom_ids(flat) and _ray_down(flat, flat_data, 6.0)[0] == pytest.approx(0.0)
 
 
+def test_every_ground_geom_has_the_feet_contact_parameters() -> None:
+    """MuJoCo 4.2 averages a contact pair's solref and solimp (per-geom solmix is gone): only
+    a floor with the feet's own parameters gives the same contact on 4.0 and 4.2 (with the
+    default floor the drop test sank 9 mm on 4.2 against 3 mm on 4.0, and the jump fell)."""
+    from ljump.sim.model import FOOT_CONTACT_GEOMS
+
+    model, _ = load_runway(Gap(5.0, 2.0, depth=1.0))
+    feet = [model.geom(name).id for names in FOOT_CONTACT_GEOMS.values() for name in names]
+    ground = [i for i in range(model.ngeom) if model.geom_bodyid[i] == 0]
+    assert len(ground) == 3  # two runway boxes and the pit floor
+    for i in ground:
+        for j in feet:
+            np.testing.assert_array_equal(model.geom_solref[i], model.geom_solref[j])
+            np.testing.assert_array_equal(model.geom_solimp[i], model.geom_solimp[j])
+
+
 @pytest.mark.parametrize(("start", "width", "depth"), [(5.0, 0.0, 1.0), (5.0, -1.0, 1.0), (5.0, 1.0, 0.0), (500.0, 1.0, 1.0)])
 def test_bad_gaps_are_config_errors(start, width, depth) -> None:
     with pytest.raises(ConfigError):
