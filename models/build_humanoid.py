@@ -186,6 +186,18 @@ class Writer:
         self.line(f"</{tag}>")
 
 
+#: Ground contact [s, -, -]: the feet's design values (4 ms time constant, critically damped;
+#: impedance 0.95-0.99 over 1 mm) mixed 1000:1 with MuJoCo's defaults (20 ms; 0.9-0.95), as
+#: MuJoCo 4.0 mixed them through the feet's solmix="1000" against the default floor. Every
+#: controller gain and batch was tuned and measured on that mix. MuJoCo 4.2 dropped per-geom
+#: solmix and averages a pair, so the feet and every ground geom now carry the mixed values
+#: themselves and the contact is the same on both (the feet's bare 4 ms, 0.4% stiffer, took the
+#: jittered run-jump-runs from 19 to 6 of 32).
+_MIX = 1000.0 / 1001.0
+CONTACT_SOLREF = (_MIX * 0.004 + (1 - _MIX) * 0.02, 1.0)
+CONTACT_SOLIMP = (_MIX * 0.95 + (1 - _MIX) * 0.9, _MIX * 0.99 + (1 - _MIX) * 0.95, 0.001, 0.5, 2.0)
+CONTACT = f'solref="{" ".join(repr(v) for v in CONTACT_SOLREF)}" solimp="{" ".join(repr(v) for v in CONTACT_SOLIMP)}"'
+
 VIS = 'contype="0" conaffinity="0" group="1"'
 
 
@@ -316,10 +328,10 @@ def build() -> tuple[str, dict[str, float]]:
     w.line("  the feet touch the ground, and nothing on the robot collides with the robot. Scenes that")
     w.line("  add ground geoms just keep contype=1.")
     w.line("-->")
-    # the floor carries the feet's solref/solimp too: MuJoCo 4.2 dropped per-geom solmix and
-    # averages a pair's parameters, so only matching ones keep the contact the same everywhere
+    # the floor carries the feet's contact parameters (CONTACT): a pair of equal ones is the
+    # same under every mixing rule
     w.line('<geom name="floor" type="plane" size="0 0 0.05" material="floor" contype="1" conaffinity="1" '
-           'friction="1.0 0.005 0.0001" solref="0.004 1" solimp="0.95 0.99 0.001 0.5 2"/>')
+           f'friction="1.0 0.005 0.0001" {CONTACT}/>')
 
     hip_height = THIGH + SHANK + ANKLE_HEIGHT
     w.open(f'<body name="pelvis" pos="0 0 {hip_height:.6g}">')
@@ -432,17 +444,17 @@ def build() -> tuple[str, dict[str, float]]:
         "  <!--\n"
         "    Foot contacts: 4 spheres per foot at the sole corners (radius 1 cm, bottoms on the sole).\n"
         "    friction 1.0 (>= the template's mu); condim 3 = point contact with Coulomb friction, the\n"
-        "    same model as the controller's friction pyramids. solref (0.004 s, damping ratio 1):\n"
+        "    same model as the controller's friction pyramids. solref (~0.004 s, damping ratio 1):\n"
         "    critically damped, time constant 8 timesteps (MuJoCo needs >= 2), stiff enough that the\n"
-        "    4 kN peaks sink the foot by millimetres; solimp 0.95-0.99 over 1 mm. solmix is large so\n"
-        "    these parameters win over other geoms' on MuJoCo 4.0; 4.2 dropped per-geom solmix and\n"
-        "    averages the pair, so the floor carries the same solref and solimp (friction: MuJoCo\n"
-        "    takes the max of the pair).\n"
+        "    4 kN peaks sink the foot by millimetres; solimp ~0.95-0.99 over 1 mm. The exact values\n"
+        "    are the 1000:1 mix with MuJoCo's defaults that MuJoCo 4.0's solmix made of them, the\n"
+        "    contact everything was tuned on; the floor carries the same ones, so no mixing rule\n"
+        "    changes them (build_humanoid.py, CONTACT). Friction: MuJoCo takes the max of the pair.\n"
         "  -->\n"
         "  <default>\n"
         '    <default class="foot_contact">\n'
-        '      <geom contype="0" conaffinity="1" condim="3" friction="1.0 0.005 0.0001" solref="0.004 1" '
-        'solimp="0.95 0.99 0.001 0.5 2" solmix="1000" margin="0" group="2" rgba="0.1 0.1 0.1 1"/>\n'
+        f'      <geom contype="0" conaffinity="1" condim="3" friction="1.0 0.005 0.0001" {CONTACT} '
+        'margin="0" group="2" rgba="0.1 0.1 0.1 1"/>\n'
         "    </default>\n"
         "  </default>\n"
     )

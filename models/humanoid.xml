@@ -28,16 +28,16 @@
   <!--
     Foot contacts: 4 spheres per foot at the sole corners (radius 1 cm, bottoms on the sole).
     friction 1.0 (>= the template's mu); condim 3 = point contact with Coulomb friction, the
-    same model as the controller's friction pyramids. solref (0.004 s, damping ratio 1):
+    same model as the controller's friction pyramids. solref (~0.004 s, damping ratio 1):
     critically damped, time constant 8 timesteps (MuJoCo needs >= 2), stiff enough that the
-    4 kN peaks sink the foot by millimetres; solimp 0.95-0.99 over 1 mm. solmix is large so
-    these parameters win over other geoms' on MuJoCo 4.0; 4.2 dropped per-geom solmix and
-    averages the pair, so the floor carries the same solref and solimp (friction: MuJoCo
-    takes the max of the pair).
+    4 kN peaks sink the foot by millimetres; solimp ~0.95-0.99 over 1 mm. The exact values
+    are the 1000:1 mix with MuJoCo's defaults that MuJoCo 4.0's solmix made of them, the
+    contact everything was tuned on; the floor carries the same ones, so no mixing rule
+    changes them (build_humanoid.py, CONTACT). Friction: MuJoCo takes the max of the pair.
   -->
   <default>
     <default class="foot_contact">
-      <geom contype="0" conaffinity="1" condim="3" friction="1.0 0.005 0.0001" solref="0.004 1" solimp="0.95 0.99 0.001 0.5 2" solmix="1000" margin="0" group="2" rgba="0.1 0.1 0.1 1"/>
+      <geom contype="0" conaffinity="1" condim="3" friction="1.0 0.005 0.0001" solref="0.0040159840159840155 1.0" solimp="0.9499500499500498 0.98996003996004 0.001 0.5 2.0" margin="0" group="2" rgba="0.1 0.1 0.1 1"/>
     </default>
   </default>
   <!--
@@ -70,7 +70,7 @@
       the feet touch the ground, and nothing on the robot collides with the robot. Scenes that
       add ground geoms just keep contype=1.
     -->
-    <geom name="floor" type="plane" size="0 0 0.05" material="floor" contype="1" conaffinity="1" friction="1.0 0.005 0.0001" solref="0.004 1" solimp="0.95 0.99 0.001 0.5 2"/>
+    <geom name="floor" type="plane" size="0 0 0.05" material="floor" contype="1" conaffinity="1" friction="1.0 0.005 0.0001" solref="0.0040159840159840155 1.0" solimp="0.9499500499500498 0.98996003996004 0.001 0.5 2.0"/>
     <body name="pelvis" pos="0 0 0.975">
       <freejoint name="root"/>
       <inertial pos="0 0 0.0566044" mass="8.10942" diaginertia="0.0651117 0.0522651 0.0593178"/>

@@ -51,7 +51,7 @@ def test_runway_with_a_pit_has_a_hole_the_feet_fall_into() -> None:
 
 def test_every_ground_geom_has_the_feet_contact_parameters() -> None:
     """MuJoCo 4.2 averages a contact pair's solref and solimp (per-geom solmix is gone): only
-    a floor with the feet's own parameters gives the same contact on 4.0 and 4.2 (with the
+    ground geoms with the feet's own parameters give the same contact on 4.0 and 4.2 (with the
     default floor the drop test sank 9 mm on 4.2 against 3 mm on 4.0, and the jump fell)."""
     from ljump.sim.model import FOOT_CONTACT_GEOMS
 
