@@ -66,10 +66,6 @@ class Gap:
         return self.start < x < self.end
 
 
-#: the floor geom's attributes every runway box copies (the ones this MuJoCo has).
-_SURFACE_ATTRIBUTES = ("contype", "conaffinity", "condim", "friction", "solref", "solimp", "solmix", "margin", "priority")
-
-
 def _box(spec: mujoco.MjSpec, template: mujoco._specs.MjsGeom, name: str, x0: float, x1: float, top: float) -> None:
     """Add a ground box spanning ``x0..x1`` with its top face at z = ``top``."""
     g = spec.worldbody.add_geom()
@@ -77,10 +73,11 @@ def _box(spec: mujoco.MjSpec, template: mujoco._specs.MjsGeom, name: str, x0: fl
     g.type = mujoco.mjtGeom.mjGEOM_BOX
     g.size = [0.5 * (x1 - x0), RUNWAY_HALF_WIDTH, 0.5 * RUNWAY_THICKNESS]
     g.pos = [0.5 * (x0 + x1), 0.0, top - 0.5 * RUNWAY_THICKNESS]
-    # Same surface as the original plane: contact filter, friction, solver parameters.
-    for attr in _SURFACE_ATTRIBUTES:
-        if hasattr(template, attr):  # solmix is gone from MjsGeom in MuJoCo 4.2
-            setattr(g, attr, getattr(template, attr))
+    # Same surface as the original plane: contact filter, friction, solver parameters. Not
+    # solmix: MuJoCo 4.2 dropped it, and the floor's solref/solimp equal the feet's (CONTACT in
+    # models/build_humanoid.py), so no mixing weight changes the pair's.
+    for attr in ("contype", "conaffinity", "condim", "friction", "solref", "solimp", "margin", "priority"):
+        setattr(g, attr, getattr(template, attr))
     g.material = template.material
     g.rgba = template.rgba
 
