@@ -83,7 +83,7 @@ def jump_run(seed: int, jitter: float) -> dict[str, Any]:
     except LjumpError as exc:  # recorded as this run's outcome; the batch goes on
         return {"seed": seed, "outcome": "stopped by an error", "error": f"{type(exc).__name__}: {exc}", "span": None,
                 "plan": None, "nominal_plan": None, "board_lead": None, "cleared": None, "gap": gap,
-                "rotation": {}, "touchdown": {}, "thrust_index": None}
+                "rotation": {}, "touchdown": {}, "thrust_index": None, "ankle_stop_peak": None}
     labels = [s.label for s in result.steps]
     if not result.sim.fell:
         outcome = "completed"
@@ -116,7 +116,10 @@ def jump_run(seed: int, jitter: float) -> dict[str, Any]:
     return {"seed": seed, "outcome": outcome, "span": doc["measured_span"], "plan": doc["template_span"],
             "nominal_plan": doc["plan"]["template_span"], "board_lead": board_lead,
             "cleared": doc["cleared_gap"], "gap": gap, "rotation": rotation, "touchdown": touchdown,
-            "thrust_index": (doc["runup"] or {}).get("thrust_index")}  # running steps before the thrust
+            "thrust_index": (doc["runup"] or {}).get("thrust_index"),  # running steps before the thrust
+            # the larger ankle-pitch range stop's peak [N m]: a joint limit, not an actuator (issue 8, item 4)
+            "ankle_stop_peak": max(doc["joint_stops"].get(f"{side}_ankle_pitch", {}).get("peak_torque", 0.0)
+                                   for side in ("right", "left"))}
 
 
 def robustness(case: str, jump: bool) -> dict[str, Any]:
@@ -133,6 +136,14 @@ def robustness(case: str, jump: bool) -> dict[str, Any]:
     return {"case": case, "jump": jump, "fell": doc["fell"], "steps": len(doc["steps"]),
             "cleared": doc.get("cleared_gap"), "span": doc.get("measured_span"), "drift": doc["lateral_drift"],
             "runup": doc.get("runup")}
+
+
+def _ankle_pitch_limit() -> float:
+    """The ankle-pitch motors' torque limit [N m], from the model."""
+    from ljump.sim.model import load_mujoco
+
+    model, _ = load_mujoco()
+    return float(model.actuator("right_ankle_pitch").ctrlrange[1])
 
 
 def _print_split(jumps: list[dict[str, Any]], value: Callable[[dict[str, Any]], float], threshold: float,
@@ -192,11 +203,17 @@ def main(argv: list[str] | None = None) -> int:
             span = "-" if j["span"] is None else f"{j['span']:.3f} m (plan {j['plan']:.3f} m)"
             rot = "; ".join(f"{k} liftoff pitch {p:.0f} deg, k_y {ky:.0f} kg m²/s" for k, (p, ky) in j["rotation"].items())
             error = f"; {j['error']}" if "error" in j else ""
-            print(f"  seed {j['seed']:3d}: {j['outcome']}; span {span}; cleared {j['cleared']}; {rot}{error}")
+            stop = "" if j["ankle_stop_peak"] is None else f"; ankle stop {j['ankle_stop_peak']:.0f} N m"
+            print(f"  seed {j['seed']:3d}: {j['outcome']}; span {span}; cleared {j['cleared']}; {rot}{stop}{error}")
         counts: dict[str, int] = {}
         for j in jumps:
             counts[j["outcome"]] = counts.get(j["outcome"], 0) + 1
         print("  " + "; ".join(f"{n} {k}" for k, n in sorted(counts.items(), key=lambda kv: -kv[1])))
+        stop_peaks = [j["ankle_stop_peak"] for j in jumps if j["outcome"] == "completed"]
+        if stop_peaks:
+            print(f"  the ankle-pitch range stops peaked at {statistics.median(stop_peaks):.0f} N m (median; "
+                  f"{min(stop_peaks):.0f}-{max(stop_peaks):.0f}) in the completed runs; the ankle motors' limit is "
+                  f"{_ankle_pitch_limit():.0f} N m")
         # The run-up chooses the thrust's stance (ljump.control.runup): how many running steps came first.
         before: dict[int, int] = {}
         for j in jumps:
