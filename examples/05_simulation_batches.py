@@ -14,10 +14,15 @@ a batch repeats), and reports what happened:
    masses +-5%, a 30 N s lateral push, +-0.3 m/s at release), for 6 s of running and for the
    run-jump-run over the pit.
 
-Runs go to ``--workers`` processes (each simulation is single-threaded).
+Runs go to ``--workers`` processes (each simulation is single-threaded). Completion counts come
+with their 95% Wilson interval (:mod:`ljump.sim.batch_stats`): 19 of 32 is 42-75%, so a change
+that moves a batch by three runs has not shown anything. ``--json FILE`` keeps each run's outcome;
+``--compare A.json B.json`` pairs two such batches seed by seed (exact McNemar test on the seeds
+whose outcome differs) and runs nothing.
 
 Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--first-seed 0] [--workers 2] [--robustness]
-      [--release-offset -0.3] [--toe-off]
+      [--release-offset -0.3] [--toe-off] [--json FILE]
+      python examples/05_simulation_batches.py --compare BASELINE.json CHANGED.json
 """
 
 from __future__ import annotations
@@ -32,7 +37,9 @@ from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
-from ljump.errors import LjumpError
+from ljump.errors import ConfigError, LjumpError
+from ljump.io import write_json
+from ljump.sim.batch_stats import paired_comparison, wilson_interval
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -169,7 +176,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--robustness", action="store_true", help="also the robustness cases (12 simulations)")
     ap.add_argument("--fast", action="store_true", help="2 short steady runs, no jump (for the tests)")
+    ap.add_argument("--json", metavar="FILE", help="also write every run's outcome to FILE (for --compare)")
+    ap.add_argument("--compare", nargs=2, metavar=("A", "B"), help="pair two --json batches seed by seed; runs nothing")
     args = ap.parse_args(argv)
+    if args.compare:
+        return compare(*args.compare)
     if args.fast:
         args.runs, args.jumps, args.duration = 2, 0, 1.0
 
@@ -194,7 +205,7 @@ def main(argv: list[str] | None = None) -> int:
     done = [r for r in runs if not r["fell"]]
     all_speeds = [v for r in runs for v in r["speeds"]]
     if runs:
-        print(f"  completed {len(done)} of {len(runs)}; median step speed "
+        print(f"  completed {len(done)} of {len(runs)} ({_interval(len(done), len(runs))}); median step speed "
               f"{statistics.median(all_speeds) if all_speeds else float('nan'):.2f} m/s; median ankle-stop "
               f"impulse {statistics.median(r['ankle_stop_impulse'] for r in runs):.0f} N m s per run")
     if jumps:
@@ -209,6 +220,7 @@ def main(argv: list[str] | None = None) -> int:
         for j in jumps:
             counts[j["outcome"]] = counts.get(j["outcome"], 0) + 1
         print("  " + "; ".join(f"{n} {k}" for k, n in sorted(counts.items(), key=lambda kv: -kv[1])))
+        print(f"  completed {counts.get('completed', 0)} of {len(jumps)} ({_interval(counts.get('completed', 0), len(jumps))})")
         stop_peaks = [j["ankle_stop_peak"] for j in jumps if j["outcome"] == "completed"]
         if stop_peaks:
             print(f"  the ankle-pitch range stops peaked at {statistics.median(stop_peaks):.0f} N m (median; "
@@ -258,8 +270,51 @@ def main(argv: list[str] | None = None) -> int:
             span += f", thrust after {runup['thrust_index']} running steps off the {runup['leg']} leg"
         print(f"robustness {c['case']:22s} {what:13s}: {'FELL' if c['fell'] else 'completed'} after {c['steps']} steps"
               f"{span}, lateral drift {c['drift']:.2f} m")
+    if args.json:
+        write_json(args.json, {"args": vars(args), "runs": runs, "jumps": jumps, "robustness": checks})
+        print(f"wrote {args.json}")
+    return 0
+
+
+def _interval(successes: int, trials: int) -> str:
+    lo, hi = wilson_interval(successes, trials)
+    return f"95% interval {100 * lo:.0f}-{100 * hi:.0f}%"
+
+
+def _outcomes(path: str, key: str) -> dict[int, bool]:
+    """seed -> completed, of the ``key`` ("runs" or "jumps") of a ``--json`` file."""
+    import json
+
+    try:
+        with open(path, encoding="utf-8") as fh:
+            doc = json.load(fh)
+    except (OSError, ValueError) as exc:
+        raise ConfigError(f"--compare {path!r} is not readable as a batch file: {exc}") from None
+    rows = doc.get(key) if isinstance(doc, dict) else None
+    if not isinstance(rows, list):
+        raise ConfigError(f"--compare {path!r} has no {key!r} list: expected a file written by --json")
+    if key == "runs":
+        return {int(r["seed"]): not r["fell"] for r in rows}
+    return {int(j["seed"]): j["outcome"] == "completed" for j in rows}
+
+
+def compare(path_a: str, path_b: str) -> int:
+    """Print the seed-by-seed comparison of two ``--json`` batches (steady runs and jumps)."""
+    for key, what in (("runs", "steady runs"), ("jumps", "run-jump-runs")):
+        a, b = _outcomes(path_a, key), _outcomes(path_b, key)
+        if not a or not b:
+            continue
+        c = paired_comparison(a, b)
+        print(f"{what} on {c.seeds} common seeds: A {c.both + c.only_a} ({_interval(c.both + c.only_a, c.seeds)}), "
+              f"B {c.both + c.only_b} ({_interval(c.both + c.only_b, c.seeds)}); both {c.both}, A only {c.only_a}, "
+              f"B only {c.only_b}, neither {c.neither}; exact McNemar p = {c.p_value:.3g}"
+              + (f"; seeds in one batch only: {list(c.missing)}" if c.missing else ""))
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except ConfigError as exc:  # bad input: one line, exit status 2
+        print(f"error: {exc}", file=sys.stderr)
+        sys.exit(2)
