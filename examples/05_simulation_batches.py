@@ -15,7 +15,7 @@ a batch repeats), and reports what happened:
    run-jump-run over the pit.
 
 Runs go to ``--workers`` processes (each simulation is single-threaded). Completion counts come
-with their 95% Wilson interval (:mod:`ljump.sim.batch_stats`): 19 of 32 is 42-75%, so a change
+with their 95% Wilson interval (:mod:`ljump.sim.batch_stats`): 19 of 32 is 42-74%, so a change
 that moves a batch by three runs has not shown anything. ``--json FILE`` keeps each run's outcome;
 ``--compare A.json B.json`` pairs two such batches seed by seed (exact McNemar test on the seeds
 whose outcome differs) and runs nothing.
