@@ -66,7 +66,20 @@ def test_example4_full_pipeline(tmp_path: Path) -> None:
         assert (tmp_path / name).stat().st_size > 1000, name
 
 
-def test_example5_simulation_batches() -> None:
-    out = run("05_simulation_batches.py", "--workers", "1")
+def test_example5_simulation_batches(tmp_path: Path) -> None:
+    """Two short runs, their outcomes kept with --json; --compare pairs the file with itself
+    (every seed the same), and a missing file is a one-line error with exit status 2."""
+    batch = tmp_path / "batch.json"
+    out = run("05_simulation_batches.py", "--workers", "1", "--json", str(batch))
     assert re.search(r"seed +0: completed after \d+ steps", out), out
-    assert re.search(r"completed \d of 2; median step speed \d\.\d\d m/s", out), out
+    assert re.search(r"completed (\d) of 2 \(95% interval \d+-\d+%\); median step speed \d\.\d\d m/s", out), out
+    completed = int(re.search(r"completed (\d) of 2", out).group(1))  # type: ignore[union-attr]
+    cmp = subprocess.run([sys.executable, str(EXAMPLES / "05_simulation_batches.py"), "--compare", str(batch), str(batch)],
+                         cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert cmp.returncode == 0, cmp.stderr
+    assert f"steady runs on 2 common seeds: A {completed} " in cmp.stdout, cmp.stdout
+    assert "A only 0, B only 0" in cmp.stdout and "p = 1" in cmp.stdout, cmp.stdout
+    bad = subprocess.run([sys.executable, str(EXAMPLES / "05_simulation_batches.py"), "--compare", str(tmp_path / "none.json"), str(batch)],
+                         cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "none.json" in bad.stderr, bad.stderr
+    assert "Traceback" not in bad.stderr
