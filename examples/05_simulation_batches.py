@@ -18,10 +18,11 @@ Runs go to ``--workers`` processes (each simulation is single-threaded). Complet
 with their 95% Wilson interval (:mod:`ljump.sim.batch_stats`): 19 of 32 is 42-74%, so a change
 that moves a batch by three runs has not shown anything. ``--json FILE`` keeps each run's outcome;
 ``--compare A.json B.json`` pairs two such batches seed by seed (exact McNemar test on the seeds
-whose outcome differs) and runs nothing.
+whose outcome differs) and runs nothing. ``--set KEY=VALUE`` changes the jump plan's config
+(as ``ljump simulate --set``) for the run-jump-runs and the robustness jumps.
 
 Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--first-seed 0] [--workers 2] [--robustness]
-      [--release-offset -0.3] [--toe-off] [--json FILE]
+      [--release-offset -0.3] [--toe-off] [--set KEY=VALUE ...] [--json FILE]
       python examples/05_simulation_batches.py --compare BASELINE.json CHANGED.json
 """
 
@@ -77,13 +78,21 @@ def steady_run(seed: int, jitter: float, duration: float, offset: float = 0.0, t
             "ankle_stop_impulse": sum(stops.get(f"{side}_ankle_pitch", {}).get("impulse", 0.0) for side in ("right", "left"))}
 
 
-def jump_run(seed: int, jitter: float) -> dict[str, Any]:
-    """One run-jump-run over the pit from a perturbed release; its outcome."""
+def _plan_config(overrides: tuple[str, ...]) -> Any:
+    """The jump plan's config: the default with ``--set`` overrides (None: the default)."""
+    from ljump.config import load_config
+
+    return load_config(None, list(overrides)) if overrides else None
+
+
+def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = ()) -> dict[str, Any]:
+    """One run-jump-run over the pit from a perturbed release; its outcome. ``overrides``:
+    config ``KEY=VALUE`` strings for the jump plan (``--set``)."""
     logging.disable(logging.WARNING)
     from ljump.sim.jump import simulate_jump
     from ljump.sim.plans import jump_plan
 
-    setup = jump_plan(SPEED)
+    setup = jump_plan(SPEED, _plan_config(overrides))
     gap = setup.template_span - GAP_BELOW_SPAN
     try:
         result, doc = simulate_jump(SPEED, gap=gap, setup=setup, release_velocity=_release(setup.gait, seed, jitter))
@@ -129,14 +138,14 @@ def jump_run(seed: int, jitter: float) -> dict[str, Any]:
                                    for side in ("right", "left"))}
 
 
-def robustness(case: str, jump: bool) -> dict[str, Any]:
+def robustness(case: str, jump: bool, overrides: tuple[str, ...] = ()) -> dict[str, Any]:
     """One robustness case, steady (6 s) or the run-jump-run over the pit; the key outcomes."""
     logging.disable(logging.WARNING)
     from ljump.sim.plans import jump_plan
     from ljump.sim.robustness import robustness_check
 
     if jump:
-        setup = jump_plan(SPEED)
+        setup = jump_plan(SPEED, _plan_config(overrides))
         doc = robustness_check(case, jump=setup, gap=setup.template_span - GAP_BELOW_SPAN, speed=SPEED)
     else:
         doc = robustness_check(case, duration=6.0, speed=SPEED)
@@ -176,6 +185,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--robustness", action="store_true", help="also the robustness cases (12 simulations)")
     ap.add_argument("--fast", action="store_true", help="2 short steady runs, no jump (for the tests)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="config override for the jump plan, as in 'ljump simulate --set' (repeatable), "
+                         "e.g. landing.bounds.theta=[0.15,0.785]")
     ap.add_argument("--json", metavar="FILE", help="also write every run's outcome to FILE (for --compare)")
     ap.add_argument("--compare", nargs=2, metavar=("A", "B"), help="pair two --json batches seed by seed; runs nothing")
     args = ap.parse_args(argv)
@@ -183,17 +195,20 @@ def main(argv: list[str] | None = None) -> int:
         return compare(*args.compare)
     if args.fast:
         args.runs, args.jumps, args.duration = 2, 0, 1.0
+    overrides = tuple(args.set)
+    _plan_config(overrides)  # a bad key or value stops here, before any simulation
 
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
         runs = list(pool.map(steady_run, range(args.runs), [args.jitter] * args.runs, [args.duration] * args.runs,
                              [args.release_offset] * args.runs, [args.toe_off] * args.runs))
-        jumps = list(pool.map(jump_run, range(args.first_seed, args.first_seed + args.jumps), [args.jitter] * args.jumps))
+        jumps = list(pool.map(jump_run, range(args.first_seed, args.first_seed + args.jumps), [args.jitter] * args.jumps,
+                              [overrides] * args.jumps))
         checks: list[dict[str, Any]] = []
         if args.robustness:
             from ljump.sim.robustness import ROBUSTNESS_CASES
 
             cases = [(c, j) for j in (False, True) for c in ROBUSTNESS_CASES]
-            checks = list(pool.map(robustness, [c for c, _ in cases], [j for _, j in cases]))
+            checks = list(pool.map(robustness, [c for c, _ in cases], [j for _, j in cases], [overrides] * len(cases)))
 
     print(f"steady running at {SPEED:g} m/s for {args.duration:g} s, release jitter {args.jitter:g} m/s, "
           f"release offset {args.release_offset:+g} m/s, {'toe-off' if args.toe_off else 'flat feet'}")
@@ -209,7 +224,7 @@ def main(argv: list[str] | None = None) -> int:
               f"{statistics.median(all_speeds) if all_speeds else float('nan'):.2f} m/s; median ankle-stop "
               f"impulse {statistics.median(r['ankle_stop_impulse'] for r in runs):.0f} N m s per run")
     if jumps:
-        print(f"run-jump-run over a {jumps[0]['gap']:.3f} m pit")
+        print(f"run-jump-run over a {jumps[0]['gap']:.3f} m pit" + (f", plan config --set {' '.join(overrides)}" if overrides else ""))
         for j in jumps:
             span = "-" if j["span"] is None else f"{j['span']:.3f} m (plan {j['plan']:.3f} m)"
             rot = "; ".join(f"{k} liftoff pitch {p:.0f} deg, k_y {ky:.0f} kg m²/s" for k, (p, ky) in j["rotation"].items())

@@ -68,7 +68,8 @@ def test_example4_full_pipeline(tmp_path: Path) -> None:
 
 def test_example5_simulation_batches(tmp_path: Path) -> None:
     """Two short runs, their outcomes kept with --json; --compare pairs the file with itself
-    (every seed the same), and a missing file is a one-line error with exit status 2."""
+    (every seed the same); a missing file or an unknown --set key is a one-line error with exit
+    status 2."""
     batch = tmp_path / "batch.json"
     out = run("05_simulation_batches.py", "--workers", "1", "--json", str(batch))
     assert re.search(r"seed +0: completed after \d+ steps", out), out
@@ -83,3 +84,7 @@ def test_example5_simulation_batches(tmp_path: Path) -> None:
                          cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "none.json" in bad.stderr, bad.stderr
     assert "Traceback" not in bad.stderr
+    unknown = subprocess.run([sys.executable, str(EXAMPLES / "05_simulation_batches.py"), "--fast", "--set", "landing.bounds.thetaa=[0,1]"],
+                             cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert unknown.returncode == 2 and unknown.stderr.count("\n") == 1 and "thetaa" in unknown.stderr, unknown.stderr
+    assert unknown.stdout == ""  # refused before any simulation
