@@ -235,7 +235,8 @@ def main(argv: list[str] | None = None) -> int:
         for j in jumps:
             counts[j["outcome"]] = counts.get(j["outcome"], 0) + 1
         print("  " + "; ".join(f"{n} {k}" for k, n in sorted(counts.items(), key=lambda kv: -kv[1])))
-        print(f"  completed {counts.get('completed', 0)} of {len(jumps)} ({_interval(counts.get('completed', 0), len(jumps))})")
+        completed = counts.get("completed", 0)
+        print(f"  completed {completed} of {len(jumps)} ({_interval(completed, len(jumps))})")
         stop_peaks = [j["ankle_stop_peak"] for j in jumps if j["outcome"] == "completed"]
         if stop_peaks:
             print(f"  the ankle-pitch range stops peaked at {statistics.median(stop_peaks):.0f} N m (median; "
@@ -296,8 +297,9 @@ def _interval(successes: int, trials: int) -> str:
     return f"95% interval {100 * lo:.0f}-{100 * hi:.0f}%"
 
 
-def _outcomes(path: str, key: str) -> dict[int, bool]:
-    """seed -> completed, of the ``key`` ("runs" or "jumps") of a ``--json`` file."""
+def _outcomes(path: str) -> dict[str, dict[int, bool]]:
+    """seed -> completed of the steady runs ("runs") and the run-jump-runs ("jumps") of a
+    ``--json`` file."""
     import json
 
     try:
@@ -305,18 +307,20 @@ def _outcomes(path: str, key: str) -> dict[int, bool]:
             doc = json.load(fh)
     except (OSError, ValueError) as exc:
         raise ConfigError(f"--compare {path!r} is not readable as a batch file: {exc}") from None
-    rows = doc.get(key) if isinstance(doc, dict) else None
-    if not isinstance(rows, list):
-        raise ConfigError(f"--compare {path!r} has no {key!r} list: expected a file written by --json")
-    if key == "runs":
-        return {int(r["seed"]): not r["fell"] for r in rows}
-    return {int(j["seed"]): j["outcome"] == "completed" for j in rows}
+    out: dict[str, dict[int, bool]] = {}
+    for key in ("runs", "jumps"):
+        rows = doc.get(key) if isinstance(doc, dict) else None
+        if not isinstance(rows, list):
+            raise ConfigError(f"--compare {path!r} has no {key!r} list: expected a file written by --json")
+        out[key] = {int(r["seed"]): (not r["fell"]) if key == "runs" else r["outcome"] == "completed" for r in rows}
+    return out
 
 
 def compare(path_a: str, path_b: str) -> int:
     """Print the seed-by-seed comparison of two ``--json`` batches (steady runs and jumps)."""
+    batch_a, batch_b = _outcomes(path_a), _outcomes(path_b)
     for key, what in (("runs", "steady runs"), ("jumps", "run-jump-runs")):
-        a, b = _outcomes(path_a, key), _outcomes(path_b, key)
+        a, b = batch_a[key], batch_b[key]
         if not a or not b:
             continue
         c = paired_comparison(a, b)
