@@ -74,6 +74,31 @@ HUMANOID_JUMP_SETTINGS: dict[str, Any] = {
 }
 
 
+def humanoid_config(config: Any = None) -> Any:
+    """``config`` (default: the default config) with :data:`HUMANOID_JUMP_SETTINGS` on top,
+    except for the keys ``config`` changed from the default config: a user's ``--set`` or YAML
+    value wins over the humanoid's. (A key set explicitly to its default value cannot be told
+    apart from an untouched one and gets the humanoid's value.)"""
+    from ljump.api import update_config
+    from ljump.config import load_config, to_dict
+
+    default = load_config()
+    if config is None:
+        return update_config(default, HUMANOID_JUMP_SETTINGS)
+    given, base = to_dict(config), to_dict(default)
+    untouched = {key: value for key, value in HUMANOID_JUMP_SETTINGS.items()
+                 if _dotted(given, key) == _dotted(base, key)}
+    return update_config(config, untouched)
+
+
+def _dotted(data: dict[str, Any], key: str) -> Any:
+    """The value at a dotted ``key`` of nested dicts (:func:`ljump.config.to_dict`)."""
+    node: Any = data
+    for part in key.split("."):
+        node = node[part]
+    return node
+
+
 BOARD_MAX_ITER = 80  # IPOPT iterations of the re-solve with the take-off board (see thrust_replanner)
 #: [m] where the re-solved thrust foot may land, relative to the calibrated board. Up to 10 cm
 #: late (the foot centre stays >= 5 cm before the pit, GAP_MARGIN) and 20 cm early. A board of
@@ -102,15 +127,15 @@ def jump_plan(speed: float, config: Any = None, plan_path: str | Path | None = N
 
     With ``plan_path`` (a ``result.json`` of ``ljump optimize``) the plan is re-optimized from
     that file's speed and config (deterministic, a few seconds). Otherwise ``config`` (default:
-    the default config) with :data:`HUMANOID_JUMP_SETTINGS` on top: the paper's thrust (CoM down to 0.72 m, 4 kN through a
+    the default config) with :data:`HUMANOID_JUMP_SETTINGS` on top, where the config leaves a
+    key at its default (:func:`humanoid_config`): the paper's thrust (CoM down to 0.72 m, 4 kN through a
     deeply bent leg) needs ~1000 N m at the humanoid's 700 N m knees, so the humanoid's plan keeps
     the CoM above 0.85 m, runs on the 40 kN/m template and lands with a reachable leg (no exact
     return to the gait; the running feedback recovers).
     """
     import json
 
-    from ljump.api import update_config
-    from ljump.config import config_from_dict, load_config
+    from ljump.config import config_from_dict
     from ljump.jump.pipeline import optimize_jump
     from ljump.jump.plan import build_plan
 
@@ -121,7 +146,7 @@ def jump_plan(speed: float, config: Any = None, plan_path: str | Path | None = N
         cfg = config_from_dict(doc["config"])
         speed = float(doc["speed"])
     else:
-        cfg = update_config(load_config() if config is None else config, HUMANOID_JUMP_SETTINGS)
+        cfg = humanoid_config(config)
     result = optimize_jump(speed, cfg)
     plan = build_plan(result, steps_before=2, steps_after=0)
     # The approach always runs on the humanoid's template stiffness (see running_gait), also
@@ -151,7 +176,7 @@ def thrust_replanner(
     from ljump.jump.pipeline import optimize_jump
     from ljump.jump.plan import build_plan
 
-    cfg = setup.result.config if config is None else update_config(config, HUMANOID_JUMP_SETTINGS)
+    cfg = setup.result.config if config is None else humanoid_config(config)
     state: dict[str, Any] = {}
 
     def replan(apex: np.ndarray, velocity: np.ndarray) -> tuple[PlanStep, PlanStep] | None:
@@ -233,10 +258,9 @@ def landing_replanner(setup: JumpSetup, config: Any = None) -> Callable[[np.ndar
     landing, made for the planned flight, met the robot 1 m/s too fast: it braked hard late in
     the stance and the body pitched forward over the next step.
     """
-    from ljump.api import update_config
     from ljump.jump.pipeline import make_transcription, solve_landing
 
-    cfg = setup.result.config if config is None else update_config(config, HUMANOID_JUMP_SETTINGS)
+    cfg = setup.result.config if config is None else humanoid_config(config)
     gait = setup.result.gait
     leg = other(setup.gait.leg)
     # the nominal plan was built with this config, so its transcription is known to be valid
