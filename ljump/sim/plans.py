@@ -79,24 +79,15 @@ def humanoid_config(config: Any = None) -> Any:
     except for the keys ``config`` changed from the default config: a user's ``--set`` or YAML
     value wins over the humanoid's. (A key set explicitly to its default value cannot be told
     apart from an untouched one and gets the humanoid's value.)"""
-    from ljump.api import update_config
-    from ljump.config import load_config, to_dict
+    from ljump.api import config_value, update_config
+    from ljump.config import load_config
 
     default = load_config()
     if config is None:
         return update_config(default, HUMANOID_JUMP_SETTINGS)
-    given, base = to_dict(config), to_dict(default)
     untouched = {key: value for key, value in HUMANOID_JUMP_SETTINGS.items()
-                 if _dotted(given, key) == _dotted(base, key)}
+                 if config_value(config, key) == config_value(default, key)}
     return update_config(config, untouched)
-
-
-def _dotted(data: dict[str, Any], key: str) -> Any:
-    """The value at a dotted ``key`` of nested dicts (:func:`ljump.config.to_dict`)."""
-    node: Any = data
-    for part in key.split("."):
-        node = node[part]
-    return node
 
 
 BOARD_MAX_ITER = 80  # IPOPT iterations of the re-solve with the take-off board (see thrust_replanner)
