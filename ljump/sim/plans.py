@@ -83,11 +83,10 @@ def humanoid_config(config: Any = None) -> Any:
     from ljump.config import load_config
 
     default = load_config()
-    if config is None:
-        return update_config(default, HUMANOID_JUMP_SETTINGS)
+    given = default if config is None else config
     untouched = {key: value for key, value in HUMANOID_JUMP_SETTINGS.items()
-                 if config_value(config, key) == config_value(default, key)}
-    return update_config(config, untouched)
+                 if config_value(given, key) == config_value(default, key)}
+    return update_config(given, untouched)
 
 
 BOARD_MAX_ITER = 80  # IPOPT iterations of the re-solve with the take-off board (see thrust_replanner)
