@@ -19,10 +19,16 @@ with their 95% Wilson interval (:mod:`ljump.sim.batch_stats`): 19 of 32 is 42-74
 that moves a batch by three runs has not shown anything. ``--json FILE`` keeps each run's outcome;
 ``--compare A.json B.json`` pairs two such batches seed by seed (exact McNemar test on the seeds
 whose outcome differs) and runs nothing. ``--set KEY=VALUE`` changes the jump plan's config
-(as ``ljump simulate --set``) for the run-jump-runs and the robustness jumps.
+(as ``ljump simulate --set``) for the run-jump-runs and the robustness jumps. ``--toe-off`` and
+``--model MJCF`` change the robot for every run (as in ``ljump simulate``): the feet roll onto
+their toes at the ankle's stop, and a humanoid variant from ``models/build_humanoid.py --out``
+(other torque limits or joint ranges), e.g. the twelfth session's stronger, wider ankles:
+
+      python models/build_humanoid.py --torque ankle_pitch=700 --range ankle_pitch=-0.9,0.9 --out ankles.xml
+      python examples/05_simulation_batches.py --runs 0 --jumps 32 --toe-off --model ankles.xml --json b.json
 
 Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--first-seed 0] [--workers 2] [--robustness]
-      [--release-offset -0.3] [--toe-off] [--set KEY=VALUE ...] [--json FILE]
+      [--release-offset -0.3] [--toe-off] [--model MJCF] [--set KEY=VALUE ...] [--json FILE]
       python examples/05_simulation_batches.py --compare BASELINE.json CHANGED.json
 """
 
@@ -36,6 +42,7 @@ import statistics
 import sys
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
 from typing import Any
 
 from ljump.errors import ConfigError, LjumpError
@@ -61,16 +68,25 @@ def _release(gait: Any, seed: int, jitter: float, offset: float = 0.0) -> Any:
     return gait.tof_velocity(gait.leg) + np.r_[rng.normal(0.0, jitter, 2), 0.0] + np.r_[offset, 0.0, 0.0]
 
 
-def steady_run(seed: int, jitter: float, duration: float, offset: float = 0.0, toe_off: bool = False) -> dict[str, Any]:
-    """One steady run from a perturbed release (``offset`` [m/s] added to its forward speed);
-    with ``toe_off`` the stance feet roll onto their toes at the ankle's stop."""
+@dataclass(frozen=True)
+class Robot:
+    """The simulated robot of a batch: ``toe_off`` (the stance feet roll onto their toes at the
+    ankle's stop, in every stance and in the board's calibration approach) and ``model`` (a
+    humanoid variant written by ``models/build_humanoid.py --out``; None: models/humanoid.xml)."""
+
+    toe_off: bool = False
+    model: str | None = None
+
+
+def steady_run(seed: int, jitter: float, duration: float, offset: float = 0.0, robot: Robot = Robot()) -> dict[str, Any]:
+    """One steady run from a perturbed release (``offset`` [m/s] added to its forward speed)."""
     logging.disable(logging.WARNING)
-    from ljump.sim.jump import run_simulation, running_gains, step_speeds
+    from ljump.sim.jump import load_models, run_simulation, running_gains, step_speeds
     from ljump.sim.plans import running_gait
 
     gait = running_gait(SPEED)
     result = run_simulation(gait, duration=duration, release_velocity=_release(gait, seed, jitter, offset),
-                            gains=running_gains(toe_off))
+                            gains=running_gains(robot.toe_off), models=load_models(None, robot.model))
     speeds = step_speeds(result.steps)[2:]  # after the release transient
     stops = result.sim.extras.get("joint_stops", {})
     return {"seed": seed, "fell": result.sim.fell, "steps": len(result.steps), "speeds": speeds,
@@ -85,7 +101,7 @@ def _plan_config(overrides: tuple[str, ...]) -> Any:
     return load_config(None, list(overrides)) if overrides else None
 
 
-def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = ()) -> dict[str, Any]:
+def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: Robot = Robot()) -> dict[str, Any]:
     """One run-jump-run over the pit from a perturbed release; its outcome. ``overrides``:
     config ``KEY=VALUE`` strings for the jump plan (``--set``)."""
     logging.disable(logging.WARNING)
@@ -95,7 +111,8 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = ()) -> dict[
     setup = jump_plan(SPEED, _plan_config(overrides))
     gap = setup.template_span - GAP_BELOW_SPAN
     try:
-        result, doc = simulate_jump(SPEED, gap=gap, setup=setup, release_velocity=_release(setup.gait, seed, jitter))
+        result, doc = simulate_jump(SPEED, gap=gap, setup=setup, release_velocity=_release(setup.gait, seed, jitter),
+                                    toe_off=robot.toe_off, model_file=robot.model)
     except LjumpError as exc:  # recorded as this run's outcome; the batch goes on
         return {"seed": seed, "outcome": "stopped by an error", "error": f"{type(exc).__name__}: {exc}", "span": None,
                 "plan": None, "nominal_plan": None, "board_lead": None, "cleared": None, "gap": gap,
@@ -138,7 +155,7 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = ()) -> dict[
                                    for side in ("right", "left"))}
 
 
-def robustness(case: str, jump: bool, overrides: tuple[str, ...] = ()) -> dict[str, Any]:
+def robustness(case: str, jump: bool, overrides: tuple[str, ...] = (), robot: Robot = Robot()) -> dict[str, Any]:
     """One robustness case, steady (6 s) or the run-jump-run over the pit; the key outcomes."""
     logging.disable(logging.WARNING)
     from ljump.sim.plans import jump_plan
@@ -146,19 +163,20 @@ def robustness(case: str, jump: bool, overrides: tuple[str, ...] = ()) -> dict[s
 
     if jump:
         setup = jump_plan(SPEED, _plan_config(overrides))
-        doc = robustness_check(case, jump=setup, gap=setup.template_span - GAP_BELOW_SPAN, speed=SPEED)
+        doc = robustness_check(case, jump=setup, gap=setup.template_span - GAP_BELOW_SPAN, speed=SPEED,
+                               toe_off=robot.toe_off, model_file=robot.model)
     else:
-        doc = robustness_check(case, duration=6.0, speed=SPEED)
+        doc = robustness_check(case, duration=6.0, speed=SPEED, toe_off=robot.toe_off, model_file=robot.model)
     return {"case": case, "jump": jump, "fell": doc["fell"], "steps": len(doc["steps"]),
             "cleared": doc.get("cleared_gap"), "span": doc.get("measured_span"), "drift": doc["lateral_drift"],
             "runup": doc.get("runup")}
 
 
-def _ankle_pitch_limit() -> float:
-    """The ankle-pitch motors' torque limit [N m], from the model."""
+def _ankle_pitch_limit(model_file: str | None = None) -> float:
+    """The ankle-pitch motors' torque limit [N m], from the model (or its variant ``model_file``)."""
     from ljump.sim.model import load_mujoco
 
-    model, _ = load_mujoco()
+    model, _ = load_mujoco(model_file)
     return float(model.actuator("right_ankle_pitch").ctrlrange[1])
 
 
@@ -181,7 +199,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--release-offset", type=float, default=0.0,
                     help="added to the steady runs' release speed [m/s] (e.g. -0.3: a slow start)")
     ap.add_argument("--toe-off", action="store_true",
-                    help="steady runs roll the stance foot onto its toes at the ankle's stop (ljump simulate --toe-off)")
+                    help="the stance feet roll onto their toes at the ankle's stop, in every run (ljump simulate --toe-off)")
+    ap.add_argument("--model", metavar="MJCF", default=None,
+                    help="a humanoid variant written by 'python models/build_humanoid.py --out' (ljump simulate --model)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--robustness", action="store_true", help="also the robustness cases (12 simulations)")
     ap.add_argument("--fast", action="store_true", help="2 short steady runs, no jump (for the tests)")
@@ -197,21 +217,28 @@ def main(argv: list[str] | None = None) -> int:
         args.runs, args.jumps, args.duration = 2, 0, 1.0
     overrides = tuple(args.set)
     _plan_config(overrides)  # a bad key or value stops here, before any simulation
+    if args.model is not None:
+        from ljump.sim.jump import load_models
+
+        load_models(None, args.model)  # so does a missing or unreadable model
+    robot = Robot(args.toe_off, args.model)
 
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
         runs = list(pool.map(steady_run, range(args.runs), [args.jitter] * args.runs, [args.duration] * args.runs,
-                             [args.release_offset] * args.runs, [args.toe_off] * args.runs))
+                             [args.release_offset] * args.runs, [robot] * args.runs))
         jumps = list(pool.map(jump_run, range(args.first_seed, args.first_seed + args.jumps), [args.jitter] * args.jumps,
-                              [overrides] * args.jumps))
+                              [overrides] * args.jumps, [robot] * args.jumps))
         checks: list[dict[str, Any]] = []
         if args.robustness:
             from ljump.sim.robustness import ROBUSTNESS_CASES
 
             cases = [(c, j) for j in (False, True) for c in ROBUSTNESS_CASES]
-            checks = list(pool.map(robustness, [c for c, _ in cases], [j for _, j in cases], [overrides] * len(cases)))
+            checks = list(pool.map(robustness, [c for c, _ in cases], [j for _, j in cases], [overrides] * len(cases),
+                                       [robot] * len(cases)))
 
     print(f"steady running at {SPEED:g} m/s for {args.duration:g} s, release jitter {args.jitter:g} m/s, "
-          f"release offset {args.release_offset:+g} m/s, {'toe-off' if args.toe_off else 'flat feet'}")
+          f"release offset {args.release_offset:+g} m/s, {'toe-off' if args.toe_off else 'flat feet'}, "
+          f"model {args.model or 'models/humanoid.xml'}")
     for r in runs:
         sp = ", ".join(f"{v:.2f}" for v in r["speeds"])
         print(f"  seed {r['seed']:3d}: {'FELL' if r['fell'] else 'completed'} after {r['steps']} steps; "
@@ -241,7 +268,7 @@ def main(argv: list[str] | None = None) -> int:
         if stop_peaks:
             print(f"  the ankle-pitch range stops peaked at {statistics.median(stop_peaks):.0f} N m (median; "
                   f"{min(stop_peaks):.0f}-{max(stop_peaks):.0f}) in the completed runs; the ankle motors' limit is "
-                  f"{_ankle_pitch_limit():.0f} N m")
+                  f"{_ankle_pitch_limit(args.model):.0f} N m")
         # The run-up chooses the thrust's stance (ljump.control.runup): how many running steps came first.
         before: dict[int, int] = {}
         for j in jumps:

@@ -22,6 +22,11 @@ Only numpy and the standard library are used.
 
 from __future__ import annotations
 
+import argparse
+import contextlib
+import re
+import sys
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -211,8 +216,16 @@ def joint(w: Writer, name: str, axis: str, lo: float, hi: float, torque: float,
     joints.append((name, torque))
 
 
-def build() -> tuple[str, dict[str, float]]:
-    """Return the MJCF text and a table of segment masses [kg]."""
+def build(
+    torque: Mapping[str, float] | None = None, ranges: Mapping[str, tuple[float, float]] | None = None
+) -> tuple[str, dict[str, float]]:
+    """Return the MJCF text and a table of segment masses [kg].
+
+    ``torque`` overrides entries of :data:`TORQUE` [N m] (both sides) and ``ranges`` the range of
+    hinges [rad], by side-less name (``ankle_pitch``: both feet) or full name
+    (``left_ankle_pitch``); see :func:`parse_overrides`. The defaults write models/humanoid.xml.
+    """
+    torque = {**TORQUE, **(torque or {})}
     m_thigh = TOTAL_MASS * DE_LEVA_MALE["thigh"][0]
     m_foot = TOTAL_MASS * DE_LEVA_MALE["foot"][0]
     m_uarm = TOTAL_MASS * DE_LEVA_MALE["upper_arm"][0]
@@ -347,24 +360,24 @@ def build() -> tuple[str, dict[str, float]]:
         ankle_roll = (-0.4, 0.4)
         w.open(f'<body name="{side}_hip_yaw_link" pos="0 {sgn * HIP_Y:.4g} 0">')
         w.line(f'<site name="{side}_hip" pos="0 0 0" size="0.01"/>')
-        joint(w, f"{side}_hip_yaw", "0 0 1", -0.6, 0.6, TORQUE["hip_yaw"], joints)
+        joint(w, f"{side}_hip_yaw", "0 0 1", -0.6, 0.6, torque["hip_yaw"], joints)
         w.line(inertial_xml(link(LINK_MASS["hip"])))
         w.open(f'<body name="{side}_hip_roll_link">')
-        joint(w, f"{side}_hip_roll", "1 0 0", roll[0], roll[1], TORQUE["hip_roll"], joints)
+        joint(w, f"{side}_hip_roll", "1 0 0", roll[0], roll[1], torque["hip_roll"], joints)
         w.line(inertial_xml(link(LINK_MASS["hip"])))
         w.open(f'<body name="{side}_thigh">')
-        joint(w, f"{side}_hip_pitch", "0 1 0", -2.1, 0.5, TORQUE["hip_pitch"], joints)
+        joint(w, f"{side}_hip_pitch", "0 1 0", -2.1, 0.5, torque["hip_pitch"], joints)
         w.line(inertial_xml(thigh))
         w.line(f'<geom name="{side}_thigh_vis" type="capsule" fromto="0 0 0 0 0 {-THIGH}" size="0.06" material="{mat}" {VIS}/>')
         w.open(f'<body name="{side}_shank" pos="0 0 {-THIGH}">')
-        joint(w, f"{side}_knee", "0 1 0", 0.0, 2.45, TORQUE["knee"], joints)
+        joint(w, f"{side}_knee", "0 1 0", 0.0, 2.45, torque["knee"], joints)
         w.line(inertial_xml(shank))
         w.line(f'<geom name="{side}_shank_vis" type="capsule" fromto="0 0 0 0 0 {-SHANK}" size="0.045" material="{mat}" {VIS}/>')
         w.open(f'<body name="{side}_ankle_link" pos="0 0 {-SHANK}">')
-        joint(w, f"{side}_ankle_pitch", "0 1 0", -0.6, 0.9, TORQUE["ankle_pitch"], joints)
+        joint(w, f"{side}_ankle_pitch", "0 1 0", -0.6, 0.9, torque["ankle_pitch"], joints)
         w.line(inertial_xml(link(LINK_MASS["ankle"])))
         w.open(f'<body name="{side}_foot_link">')
-        joint(w, f"{side}_ankle_roll", "1 0 0", ankle_roll[0], ankle_roll[1], TORQUE["ankle_roll"], joints)
+        joint(w, f"{side}_ankle_roll", "1 0 0", ankle_roll[0], ankle_roll[1], torque["ankle_roll"], joints)
         w.line(inertial_xml(foot))
         cx = 0.5 * (FOOT_FRONT - FOOT_BACK)
         w.line(f'<site name="{side}_foot" pos="{cx:.4g} 0 {-ANKLE_HEIGHT}" size="0.01"/>')
@@ -381,13 +394,13 @@ def build() -> tuple[str, dict[str, float]]:
             w.close("body")
     # waist: yaw -> roll -> pitch (torso)
     w.open(f'<body name="waist_yaw_link" pos="0 0 {WAIST_Z}">')
-    joint(w, "waist_yaw", "0 0 1", -0.8, 0.8, TORQUE["waist_yaw"], joints)
+    joint(w, "waist_yaw", "0 0 1", -0.8, 0.8, torque["waist_yaw"], joints)
     w.line(inertial_xml(link(LINK_MASS["waist"])))
     w.open('<body name="waist_roll_link">')
-    joint(w, "waist_roll", "1 0 0", -0.5, 0.5, TORQUE["waist_roll"], joints)
+    joint(w, "waist_roll", "1 0 0", -0.5, 0.5, torque["waist_roll"], joints)
     w.line(inertial_xml(link(LINK_MASS["waist"])))
     w.open('<body name="torso">')
-    joint(w, "waist_pitch", "0 1 0", -0.5, 1.2, TORQUE["waist_pitch"], joints)
+    joint(w, "waist_pitch", "0 1 0", -0.5, 1.2, torque["waist_pitch"], joints)
     w.line(inertial_xml(torso))
     w.line(f'<geom name="torso_vis" type="box" size="0.1 0.15 0.22" pos="0 0 0.22" material="body" {VIS}/>')
     neck = TRUNK_LEN - WAIST_Z
@@ -396,14 +409,14 @@ def build() -> tuple[str, dict[str, float]]:
     for side, sgn, mat in (("right", -1.0, "limb_r"), ("left", 1.0, "limb_l")):
         lo_r, hi_r = (-0.3, 2.5) if sgn > 0 else (-2.5, 0.3)
         w.open(f'<body name="{side}_shoulder_link" pos="0 {sgn * SHOULDER_Y:.4g} {SHOULDER_Z}">')
-        joint(w, f"{side}_shoulder_pitch", "0 1 0", -3.0, 1.0, TORQUE["shoulder_pitch"], joints)
+        joint(w, f"{side}_shoulder_pitch", "0 1 0", -3.0, 1.0, torque["shoulder_pitch"], joints)
         w.line(inertial_xml(link(LINK_MASS["shoulder"])))
         w.open(f'<body name="{side}_upper_arm">')
-        joint(w, f"{side}_shoulder_roll", "1 0 0", lo_r, hi_r, TORQUE["shoulder_roll"], joints)
+        joint(w, f"{side}_shoulder_roll", "1 0 0", lo_r, hi_r, torque["shoulder_roll"], joints)
         w.line(inertial_xml(upper_arm))
         w.line(f'<geom name="{side}_upper_arm_vis" type="capsule" fromto="0 0 0 0 0 {-UPPER_ARM}" size="0.04" material="{mat}" {VIS}/>')
         w.open(f'<body name="{side}_lower_arm" pos="0 0 {-UPPER_ARM}">')
-        joint(w, f"{side}_elbow", "0 1 0", -2.5, 0.0, TORQUE["elbow"], joints)
+        joint(w, f"{side}_elbow", "0 1 0", -2.5, 0.0, torque["elbow"], joints)
         w.line(inertial_xml(lower_arm))
         w.line(f'<geom name="{side}_lower_arm_vis" type="capsule" fromto="0 0 0 0 0 {-(FOREARM + HAND)}" size="0.035" material="{mat}" {VIS}/>')
         w.close("body")
@@ -439,6 +452,7 @@ def build() -> tuple[str, dict[str, float]]:
     w.close("keyframe")
     w.close("mujoco")
     text = "\n".join(w.lines) + "\n"
+    text = _apply_ranges(text, [name for name, _ in joints], ranges or {})
     # the foot-contact default class is inserted after <compiler>: it must precede its users
     default = (
         "  <!--\n"
@@ -465,14 +479,98 @@ def build() -> tuple[str, dict[str, float]]:
     return text, masses
 
 
-def main() -> None:
-    text, masses = build()
-    out = Path(__file__).resolve().parent / "humanoid.xml"
-    out.write_text(text)
+
+def _apply_ranges(text: str, hinges: list[str], ranges: Mapping[str, tuple[float, float]]) -> str:
+    """``text`` with the ``range`` of the named hinges replaced (side-less names: both sides)."""
+    for key, (lo, hi) in ranges.items():
+        for name in (n for n in hinges if n == key or _sideless(n) == key):
+            text, count = re.subn(rf'(<joint name="{name}" [^>]*?range=")[^"]*(")', rf"\g<1>{lo:.4g} {hi:.4g}\g<2>", text)
+            assert count == 1, name
+    return text
+
+
+def _sideless(hinge: str) -> str:
+    """``left_knee`` -> ``knee``; a joint of the trunk keeps its name."""
+    return hinge.removeprefix("right_").removeprefix("left_")
+
+
+def _hinge_names() -> list[str]:
+    """The generated model's hinge names, in order (from a default build)."""
+    return re.findall(r'<joint name="(\w+)" type="hinge"', build()[0])
+
+
+def parse_overrides(torques: list[str], ranges: list[str]) -> tuple[dict[str, float], dict[str, tuple[float, float]]]:
+    """``JOINT=N_M`` and ``JOINT=LO,HI`` strings as :func:`build` arguments.
+
+    Raises ``ValueError`` with a one-line message naming the key, the value and what is allowed.
+    """
+    hinges = _hinge_names()
+    known = {_sideless(n) for n in hinges} | set(hinges)
+    out_t: dict[str, float] = {}
+    for item in torques:
+        key, _, value = item.partition("=")
+        if key not in TORQUE:
+            raise ValueError(f"torque key {key!r} is not allowed: expected one of {', '.join(sorted(TORQUE))}")
+        try:
+            out_t[key] = float(value)
+        except ValueError:
+            out_t[key] = float("nan")
+        if not (np.isfinite(out_t[key]) and out_t[key] > 0.0):
+            raise ValueError(f"torque {key}={value!r} is not allowed: expected a positive number of N m")
+    out_r: dict[str, tuple[float, float]] = {}
+    for item in ranges:
+        key, _, value = item.partition("=")
+        if key not in known:
+            raise ValueError(f"range key {key!r} is not allowed: expected a hinge, e.g. ankle_pitch or left_knee")
+        try:
+            lo, hi = (float(v) for v in value.split(","))
+        except ValueError:
+            lo, hi = float("nan"), float("nan")
+        if not (np.isfinite(lo) and np.isfinite(hi) and -np.pi <= lo < hi <= np.pi):
+            raise ValueError(f"range {key}={value!r} is not allowed: expected LO,HI in radians with -pi <= LO < HI <= pi")
+        out_r[key] = (lo, hi)
+    return out_t, out_r
+
+def main(argv: list[str] | None = None) -> int:
+    """Write models/humanoid.xml, or with ``--out`` a variant (torque limits, joint ranges)."""
+    ap = argparse.ArgumentParser(description="Generate the ljump humanoid MJCF.")
+    ap.add_argument("--out", metavar="FILE", help="write here instead of models/humanoid.xml (a variant)")
+    ap.add_argument("--torque", action="append", default=[], metavar="JOINT=N_M",
+                    help="torque limit of a joint pair, e.g. ankle_pitch=700 (repeatable)")
+    ap.add_argument("--range", action="append", default=[], metavar="JOINT=LO,HI",
+                    help="range [rad] of a hinge, both sides if side-less, e.g. ankle_pitch=-0.9,0.9 (repeatable)")
+    args = ap.parse_args(argv)
+    try:
+        torque, ranges = parse_overrides(args.torque, args.range)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    default = Path(__file__).resolve().parent / "humanoid.xml"
+    out = Path(args.out) if args.out else default
+    if (torque or ranges) and out.resolve() == default:
+        print("error: out=models/humanoid.xml is not allowed with --torque/--range: expected --out FILE for a variant",
+              file=sys.stderr)
+        return 2
+    text, masses = build(torque, ranges)
+    if torque or ranges:
+        changes = ", ".join([f"{k} torque {v:g} N m" for k, v in torque.items()]
+                            + [f"{k} range {lo:g} to {hi:g} rad" for k, (lo, hi) in ranges.items()])
+        text = text.replace("-->\n", f"-->\n<!-- VARIANT of models/humanoid.xml: {changes}. -->\n", 1)
+    tmp = out.with_name(out.name + ".tmp")
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        tmp.write_text(text)
+        tmp.replace(out)  # no half-written model
+    except OSError as exc:
+        with contextlib.suppress(OSError):
+            tmp.unlink(missing_ok=True)
+        print(f"error: out={str(out)!r} is not allowed: {exc.strerror}", file=sys.stderr)
+        return 2
     for k, v in masses.items():
         print(f"{k:36s} {v:7.3f} kg")
     print(f"wrote {out}")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -25,3 +25,23 @@ def humanoid_robot():
     pin_model, _ = load_pinocchio()
     qpos = nominal_qpos(mj_model)
     return controller_robot(mj_model, pin_model, qpos), qpos
+
+
+@pytest.fixture(scope="session")
+def humanoid_builder():
+    """``models/build_humanoid.py`` as a module (a script, not part of the package): its
+    ``build()`` and its ``main(argv)``, which writes variants with ``--out``."""
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    spec = importlib.util.spec_from_file_location(
+        "build_humanoid", Path(__file__).resolve().parents[1] / "models" / "build_humanoid.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # dataclasses look their module up while being created
+    try:
+        spec.loader.exec_module(module)
+    finally:
+        del sys.modules[spec.name]
+    return module

@@ -68,8 +68,8 @@ def test_example4_full_pipeline(tmp_path: Path) -> None:
 
 def test_example5_simulation_batches(tmp_path: Path) -> None:
     """Two short runs, their outcomes kept with --json; --compare pairs the file with itself
-    (every seed the same); a missing file or an unknown --set key is a one-line error with exit
-    status 2."""
+    (every seed the same); a missing file, an unknown --set key or a missing --model is a
+    one-line error with exit status 2."""
     batch = tmp_path / "batch.json"
     out = run("05_simulation_batches.py", "--workers", "1", "--json", str(batch))
     assert re.search(r"seed +0: completed after \d+ steps", out), out
@@ -88,3 +88,7 @@ def test_example5_simulation_batches(tmp_path: Path) -> None:
                              cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert unknown.returncode == 2 and unknown.stderr.count("\n") == 1 and "thetaa" in unknown.stderr, unknown.stderr
     assert unknown.stdout == ""  # refused before any simulation
+    missing = subprocess.run([sys.executable, str(EXAMPLES / "05_simulation_batches.py"), "--fast", "--model", str(tmp_path / "none.xml")],
+                             cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert missing.returncode == 2 and missing.stderr.count("\n") == 1 and "none.xml" in missing.stderr, missing.stderr
+    assert missing.stdout == ""

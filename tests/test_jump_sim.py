@@ -407,6 +407,48 @@ def test_simulate_toe_off_records_it(tmp_path, capsys) -> None:
     assert doc["toe_off"] is True and doc["completed"] is True
 
 
+def _ankle_variant(builder, tmp_path) -> str:
+    """A humanoid variant with 700 N m ankle-pitch motors (models/build_humanoid.py --out)."""
+    out = tmp_path / "ankles.xml"
+    assert builder.main(["--torque", "ankle_pitch=700", "--out", str(out)]) == 0
+    return str(out)
+
+
+def test_simulate_runs_a_model_variant(humanoid_builder, tmp_path, capsys) -> None:
+    """``ljump simulate --model FILE``: the simulation and the controller use the variant's
+    limits (the commanded ankle torques may pass the default's 450 N m), and sim.json names it."""
+    from ljump.cli import main
+
+    variant = _ankle_variant(humanoid_builder, tmp_path)
+    out = tmp_path / "run"
+    rc = main(["simulate", "--speed", "6", "--duration", "0.5", "--toe-off", "--model", variant, "--out", str(out)])
+    assert rc == 0, capsys.readouterr()
+    doc = json.loads((out / "sim.json").read_text())
+    assert doc["model_file"] == variant and doc["toe_off"] is True and doc["completed"] is True
+
+
+def test_a_jump_calibrates_its_board_on_its_own_robot(humanoid_builder, jump_setup, tmp_path, monkeypatch) -> None:
+    """``simulate_jump(toe_off=True, model_file=F)``: the board's calibration approach runs the
+    same feet and the same robot as the jump (else the board would be another robot's)."""
+    import ljump.sim.jump as jump
+
+    seen = {}
+
+    class Calibrated(Exception):
+        pass
+
+    def first_run(gait, **kwargs):
+        mj_model = kwargs["models"][0]
+        seen["margin"] = kwargs["gains"].toe_off_margin
+        seen["ankle_limit"] = float(mj_model.actuator("left_ankle_pitch").ctrlrange[1])
+        raise Calibrated
+
+    monkeypatch.setattr(jump, "run_simulation", first_run)
+    with pytest.raises(Calibrated):
+        jump.simulate_jump(6.0, gap=1.5, setup=jump_setup, toe_off=True, model_file=_ankle_variant(humanoid_builder, tmp_path))
+    assert seen == {"margin": jump.TOE_OFF_MARGIN, "ankle_limit": 700.0}
+
+
 @pytest.mark.parametrize(
     ("argv", "needle"),
     [

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -23,20 +23,52 @@ def mj() -> Mj:
     return simmodel.load_mujoco()
 
 
-def test_generated_xml_is_up_to_date() -> None:
+def test_generated_xml_is_up_to_date(humanoid_builder: Any) -> None:
     """models/humanoid.xml is exactly what models/build_humanoid.py writes."""
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location("build_humanoid", REPO / "models" / "build_humanoid.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up while being created
-    try:
-        spec.loader.exec_module(module)
-    finally:
-        del sys.modules[spec.name]
-    text, _ = module.build()
+    text, _ = humanoid_builder.build()
     assert text == (REPO / "models" / "humanoid.xml").read_text()
+
+
+def test_a_variant_changes_only_what_it_names(humanoid_builder: Any, mj: Mj, tmp_path: Path) -> None:
+    """``--torque ankle_pitch=700 --range ankle_pitch=-0.9,0.9 --out FILE``: both ankles' motor,
+    force range and joint range change, in MuJoCo and in Pinocchio; nothing else does."""
+    out = tmp_path / "ankles.xml"
+    assert humanoid_builder.main(["--torque", "ankle_pitch=700", "--range", "ankle_pitch=-0.9,0.9", "--out", str(out)]) == 0
+    base, _ = mj
+    variant, _ = simmodel.load_mujoco(out)
+    assert variant.njnt == base.njnt and variant.nu == base.nu
+    np.testing.assert_array_equal(variant.body_mass, base.body_mass)
+    for j in range(base.njnt):
+        name = base.joint(j).name
+        ankle = name.endswith("_ankle_pitch")
+        assert np.array_equal(variant.jnt_range[j], [-0.9, 0.9] if ankle else base.jnt_range[j]), name
+    for a in range(base.nu):
+        name = base.actuator(a).name
+        want = [-700.0, 700.0] if name.endswith("_ankle_pitch") else base.actuator_ctrlrange[a]
+        assert np.array_equal(variant.actuator_ctrlrange[a], want) and np.array_equal(variant.actuator_forcerange[a], want)
+    pin_model, _ = robot.load_pinocchio(out)
+    i = pin_model.joints[pin_model.getJointId("left_ankle_pitch")].idx_v
+    assert pin_model.effortLimit[i] == 700.0 and pin_model.lowerPositionLimit[i + 1] == -0.9
+    assert "VARIANT of models/humanoid.xml: ankle_pitch torque 700 N m" in out.read_text()
+
+
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (["--torque", "toe=3"], "torque key 'toe'"),
+        (["--torque", "knee=-1"], "torque knee='-1'"),
+        (["--range", "ankle_pitch=0.5,0.1"], "range ankle_pitch='0.5,0.1'"),
+        (["--range", "heel=0,1"], "range key 'heel'"),
+        (["--torque", "knee=800"], "out=models/humanoid.xml"),  # a variant never replaces the model
+    ],
+)
+def test_bad_variants_are_one_line_exit_2(humanoid_builder: Any, argv: list[str], needle: str, tmp_path: Path, capsys) -> None:
+    before = (REPO / "models" / "humanoid.xml").read_text()
+    out = [] if needle.startswith("out=") else ["--out", str(tmp_path / "x.xml")]
+    assert humanoid_builder.main(argv + out) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and err.count("\n") == 1 and needle in err
+    assert not list(tmp_path.iterdir()) and (REPO / "models" / "humanoid.xml").read_text() == before
 
 
 def test_total_mass(mj: Mj) -> None:
@@ -154,3 +186,19 @@ def test_index_rejects_a_different_robot() -> None:
     <body name="c"><joint name="j" type="hinge"/><geom size="0.1"/></body></body></worldbody></mujoco>"""
     with pytest.raises(ConfigError):
         simmodel.MjIndex.of(mujoco.MjModel.from_xml_string(xml))
+
+
+def test_a_variant_that_cannot_be_written_is_one_line_exit_2(humanoid_builder: Any, tmp_path: Path, capsys) -> None:
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    assert humanoid_builder.main(["--torque", "knee=800", "--out", str(blocker / "x.xml")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: out=") and err.count("\n") == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"]
+
+
+def test_a_variant_in_a_new_directory(humanoid_builder: Any, tmp_path: Path) -> None:
+    out = tmp_path / "new" / "knees.xml"
+    assert humanoid_builder.main(["--torque", "knee=800", "--out", str(out)]) == 0
+    model, _ = simmodel.load_mujoco(out)
+    assert model.actuator("left_knee").ctrlrange[1] == 800.0 and not out.with_name("knees.xml.tmp").exists()

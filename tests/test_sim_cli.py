@@ -20,8 +20,9 @@ from ljump.cli import main
         (["simulate", "--scenario", "stand", "--duration", "-1"], "duration=-1.0"),
         (["simulate", "--scenario", "stand", "--speed", "6"], "cannot be combined"),
         (["simulate", "--scenario", "stand", "--video", "out.gif"], "video='out.gif'"),
-        (["simulate", "--speed", "6", "--gap", "1.7", "--toe-off"], "toe_off=True"),
         (["simulate", "--scenario", "stand", "--toe-off"], "toe_off=True"),
+        (["simulate", "--scenario", "stand", "--model", "models/humanoid.xml"], "model='models/humanoid.xml'"),
+        (["simulate", "--speed", "6", "--gap", "1.7", "--model", "no/such.xml"], "model='no/such.xml'"),
     ],
 )
 def test_bad_input_is_one_line_exit_2(argv, needle, capsys) -> None:

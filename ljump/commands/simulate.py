@@ -34,7 +34,11 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--gap", type=float, default=None, help="jump a pit this wide [m] (runway with a gap)")
     p.add_argument("--viewer", action="store_true", help="show the run in MuJoCo's interactive viewer")
     p.add_argument("--toe-off", action="store_true",
-                   help="steady running: roll the stance foot onto its toes at the ankle's stop (default: flat feet)")
+                   help="running and jumps: roll the stance foot onto its toes at the ankle's stop (default: flat "
+                        "feet; the run-jump-run is tuned on flat feet)")
+    p.add_argument("--model", metavar="MJCF", default=None,
+                   help="running and jumps: a humanoid variant written by 'python models/build_humanoid.py --out' "
+                        "(default: models/humanoid.xml)")
     return p
 
 
@@ -44,9 +48,13 @@ def _check(args: argparse.Namespace) -> None:
         raise ConfigError(f"--scenario is required: choose from {', '.join(SCENARIO_CHOICES)} (or --speed / --plan to run)")
     if args.scenario is not None and running:
         raise ConfigError("--speed/--plan/--gap cannot be combined with --scenario")
-    if args.toe_off and (args.speed is None or args.gap is not None or args.plan is not None):
-        raise ConfigError("toe_off=True is not allowed here: expected steady running (--speed without --gap/--plan); "
-                          "the run-jump-run is tuned on flat feet")
+    if args.toe_off and not running:
+        raise ConfigError("toe_off=True is not allowed here: expected running (--speed, --gap or --plan), not a --scenario")
+    if args.model is not None and not running:
+        raise ConfigError(f"model={args.model!r} is not allowed here: expected running (--speed, --gap or --plan), not a --scenario")
+    if args.model is not None and not Path(args.model).is_file():
+        raise ConfigError(f"model={args.model!r} is not allowed: expected an existing MJCF file of the humanoid "
+                          "(python models/build_humanoid.py --out FILE writes one)")
     if args.viewer and not running:
         raise LjumpError("--viewer is built for running (--speed/--plan) only; use --video FILE")
     if args.speed is not None and not (math.isfinite(args.speed) and 1.0 <= args.speed <= 10.0):

@@ -188,6 +188,19 @@ def _running_robot(robot: ControllerRobot, free: tuple[str, ...] = ("right_ankle
     return replace(robot, joint_limits=(lo, hi), toe_off=toe_off)
 
 
+def load_models(gap: Gap | None = None, model_file: str | Path | None = None) -> tuple[mujoco.MjModel, mujoco.MjData, pin.Model]:
+    """MuJoCo runway (with the pit ``gap``) and Pinocchio model of the humanoid: models/humanoid.xml,
+    or ``model_file``, a variant written by ``models/build_humanoid.py --out`` (other torque
+    limits or joint ranges)."""
+    from ljump.control.robot import load_pinocchio
+
+    if model_file is not None and not Path(model_file).is_file():
+        raise ConfigError(f"model={str(model_file)!r} is not allowed: expected an existing MJCF file of the humanoid")
+    mj_model, mj_data = load_runway(gap, model_file)
+    pin_model, _ = load_pinocchio(model_file)
+    return mj_model, mj_data, pin_model
+
+
 def running_gains(toe_off: bool = False) -> ControllerGains:
     """Controller gains for running (stiffer CoM tracking: the stance lasts ~0.15 s); with
     ``toe_off`` the stance feet roll onto their toes at the ankle's stop (:data:`TOE_OFF_MARGIN`)."""
@@ -286,15 +299,9 @@ def run_simulation(
         jump_flight_orientation_scale: ``flight_orientation_scale`` of the gains in the jump's
             flight (thrust liftoff to landing touchdown); default: the gains' own.
     """
-    from ljump.control.robot import load_pinocchio
-
     if duration <= 0 or not np.isfinite(duration):
         raise ConfigError(f"duration={duration!r} is not allowed: expected a number > 0 s")
-    if models is None:
-        mj_model, mj_data = load_runway(gap)
-        pin_model, _ = load_pinocchio()
-    else:
-        mj_model, mj_data, pin_model = models
+    mj_model, mj_data, pin_model = load_models(gap) if models is None else models
     leg = gait.leg if first_leg is None else first_leg
     qpos_nom = nominal_qpos(mj_model)
     for side in ("right", "left"):
@@ -650,22 +657,20 @@ def simulate_run(
     config: Any = None,
     fps: float = 30.0,
     toe_off: bool = False,
+    model_file: str | Path | None = None,
 ) -> tuple[RunResult, dict[str, Any]]:
     """Steady running at ``speed`` [m/s] for ``duration`` [s], optionally over a runway with a
     pit (``gap`` [m] wide, starting 200 m ahead so a plain run never reaches it), optionally
     recorded (``video``) or shown (``viewer``); with ``toe_off`` the stance feet roll onto their
-    toes at the ankle's stop (:data:`TOE_OFF_MARGIN`). Returns the result and its sim.json
-    document."""
+    toes at the ankle's stop (:data:`TOE_OFF_MARGIN`); ``model_file``: a humanoid variant
+    (:func:`load_models`). Returns the result and its sim.json document."""
     gait = running_gait(speed, config)
     scene_gap = Gap(200.0 - 20.0 - 10.0, gap) if gap is not None else None
-    from ljump.control.robot import load_pinocchio
-
-    mj_model, mj_data = load_runway(scene_gap)
-    pin_model, _ = load_pinocchio()
+    mj_model, mj_data, pin_model = load_models(scene_gap, model_file)
     with _frame_hooks(mj_model, mj_data, video, viewer, fps) as on_step:
         result = run_simulation(gait, duration=duration, models=(mj_model, mj_data, pin_model),
                                 on_step=on_step, gains=running_gains(toe_off))
-    return result, run_summary(result)
+    return result, {**run_summary(result), "model_file": None if model_file is None else str(model_file)}
 
 
 @contextmanager
@@ -714,12 +719,13 @@ def run_command(args: Any, config: Any) -> int:
     if jumping:
         result, doc = simulate_jump(
             speed, gap=args.gap, plan_path=args.plan, duration=args.duration, video=args.video,
-            viewer=args.viewer, config=config,
+            viewer=args.viewer, config=config, toe_off=bool(getattr(args, "toe_off", False)),
+            model_file=getattr(args, "model", None),
         )
     else:
         duration = 6.0 if args.duration is None else float(args.duration)
         result, doc = simulate_run(speed, duration=duration, video=args.video, viewer=args.viewer, config=config,
-                                   toe_off=bool(getattr(args, "toe_off", False)))
+                                   toe_off=bool(getattr(args, "toe_off", False)), model_file=getattr(args, "model", None))
     s = result.sim
     speeds = ", ".join(f"{v:.2f}" for v in doc["step_speeds"])
     status = f"FELL at t = {s.fall_time:.3f} s" if s.fell else ("completed" if s.completed else "stopped")
@@ -784,7 +790,8 @@ class Board:
 
 
 def approach_board(
-    setup: JumpSetup, steps_before: int = STEPS_BEFORE, plan_offset: float | None = None, replan: bool = True
+    setup: JumpSetup, steps_before: int = STEPS_BEFORE, plan_offset: float | None = None, replan: bool = True,
+    *, gains: ControllerGains | None = None, model_file: str | Path | None = None,
 ) -> Board:
     """Where the thrust foot lands after ``steps_before`` running steps: the take-off board.
 
@@ -794,18 +801,16 @@ def approach_board(
     robot's running is flatter than the template's (lower flights, shorter steps at the same
     speed), so the template's step length would put the board metres off. Runs diverge slowly (chaotic dynamics, a QP warm start that
     is not bit-reproducible): the thrust foot of a repeated approach lands within ~0.15 m.
+    The calibration runs the jump's own controller ``gains`` and robot (``model_file``).
     """
-    from ljump.control.robot import load_pinocchio
-
-    mj_model, mj_data = load_runway(None)
-    pin_model, _ = load_pinocchio()
+    mj_model, mj_data, pin_model = load_models(None, model_file)
     planner = JumpPlanner.from_plan(setup.plan, SlipRunPlanner(setup.gait), steps_before, plan_offset)
     # The thrust placement comes from the re-solved plan when the real run re-solves it: the
     # calibration must do the same (the nominal plan's thrust foot lands ~1 m elsewhere).
     planner.replan = thrust_replanner(setup) if replan else None
     result = run_simulation(
         setup.gait, duration=(steps_before + 3) * setup.gait.step_time + 1.0, planner=planner,
-        models=(mj_model, mj_data, pin_model), stop_after_steps=steps_before + 1,
+        models=(mj_model, mj_data, pin_model), stop_after_steps=steps_before + 1, gains=gains,
     )
     thrust = [s for s in result.steps if s.label == "thrust"]
     if not thrust:
@@ -833,6 +838,8 @@ def simulate_jump(
     replan: bool = True,
     jump_angular_scale: float | None = None,
     jump_flight_orientation: float | None = None,
+    toe_off: bool = False,
+    model_file: str | Path | None = None,
     **run_kwargs: Any,
 ) -> tuple[RunResult, dict[str, Any]]:
     """Run, thrust, flight, landing, run on (the humanoid in MuJoCo), optionally over a pit.
@@ -846,24 +853,24 @@ def simulate_jump(
     and landing [m] (default:
     :data:`PLAN_OFFSET`). The pit starts :data:`GAP_MARGIN` after the board measured by
     :func:`approach_board`. Returns the result and its sim.json document (with ``measured_span``,
-    ``template_span``, ``gap``, ``cleared_gap``).
+    ``template_span``, ``gap``, ``cleared_gap``). ``toe_off``: the stance feet roll onto their toes
+    at the ankle's stop (:data:`TOE_OFF_MARGIN`) in every stance, the calibration approach's too;
+    ``model_file``: a humanoid variant (:func:`load_models`).
     """
-    from ljump.control.robot import load_pinocchio
-
     if plan_offset is None:
         plan_offset = PLAN_OFFSET
     js = setup or jump_plan(speed, config, plan_path)
     gait = js.gait
+    gains = running_gains(toe_off)
     scene_gap = None
     board_x = None
     runup = None
     if gap is not None:
-        board = approach_board(js, steps_before, plan_offset, replan)
+        board = approach_board(js, steps_before, plan_offset, replan, gains=gains, model_file=model_file)
         board_x = board.x
         scene_gap = Gap(board_x + GAP_MARGIN, gap)
         runup = RunUp(board.x, board.lead, max(steps_before, 1), steps_before + RUNUP_STEPS)
-    mj_model, mj_data = load_runway(scene_gap)
-    pin_model, _ = load_pinocchio()
+    mj_model, mj_data, pin_model = load_models(scene_gap, model_file)
     planner = JumpPlanner.from_plan(js.plan, SlipRunPlanner(gait), steps_before, plan_offset, runup=runup)
     replanner = thrust_replanner(js, board_x=board_x) if replan else None
     planner.replan = replanner
@@ -878,10 +885,11 @@ def simulate_jump(
             on_step=on_step, stop_after_steps=lambda steps: runs_after_landing(steps) >= steps_after,
             jump_angular_scale=JUMP_ANGULAR_SCALE if jump_angular_scale is None else jump_angular_scale,
             jump_flight_orientation_scale=JUMP_FLIGHT_ORIENTATION if jump_flight_orientation is None else jump_flight_orientation,
-            **run_kwargs,
+            gains=gains, **run_kwargs,
         )
     span = jump_span(result.steps)
     doc = run_summary(result, template_span=js.template_span, measured_span=span)
+    doc["model_file"] = None if model_file is None else str(model_file)
     doc["gap"] = None if scene_gap is None else {"start": scene_gap.start, "end": scene_gap.end, "width": scene_gap.width}
     labels = [s.label for s in result.steps]
     fewest_before = steps_before if runup is None else runup.earliest

@@ -8,15 +8,15 @@ through MuJoCo's ``xfrc_applied``, a release (approach) speed error.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
 from ljump.errors import ConfigError
-from ljump.sim.jump import run_simulation, run_summary, simulate_jump
+from ljump.sim.jump import load_models, run_simulation, run_summary, running_gains, simulate_jump
 from ljump.sim.plans import JumpSetup, running_gait
-from ljump.sim.scenes import load_runway
 
 def scaled_mass_model(model: pin.Model, factor: float) -> pin.Model:
     """A copy of ``model`` with every link's mass and rotational inertia scaled by ``factor``
@@ -41,25 +41,25 @@ approach (30 N s over 0.1 s on the pelvis at t = 1 s), a release speed error."""
 
 
 def robustness_check(
-    case: str, *, duration: float = 4.0, speed: float = 6.0, jump: JumpSetup | None = None, gap: float | None = None
+    case: str, *, duration: float = 4.0, speed: float = 6.0, jump: JumpSetup | None = None, gap: float | None = None,
+    toe_off: bool = False, model_file: str | Path | None = None,
 ) -> dict[str, Any]:
     """Steady running (or, with ``jump``, the run-jump-run, over a pit ``gap`` m wide if given)
-    under one of :data:`ROBUSTNESS_CASES`; returns the sim.json document plus ``case``."""
-    from ljump.control.robot import load_pinocchio
-
+    under one of :data:`ROBUSTNESS_CASES`; returns the sim.json document plus ``case``.
+    ``toe_off`` and ``model_file`` (a humanoid variant) as in :func:`~ljump.sim.jump.simulate_jump`."""
     if case not in ROBUSTNESS_CASES:
         raise ConfigError(f"case={case!r} is not allowed: expected one of {sorted(ROBUSTNESS_CASES)}")
     spec = ROBUSTNESS_CASES[case]
     gait = running_gait(speed) if jump is None else jump.gait
-    pin_model, _ = load_pinocchio()
+    mj_model, mj_data, pin_model = load_models(None, model_file)
     ctrl_model = scaled_mass_model(pin_model, spec["mass_factor"]) if "mass_factor" in spec else None
     v0 = gait.tof_velocity(gait.leg) + np.array([spec.get("speed_error", 0.0), 0.0, 0.0])
     kwargs = {"controller_model": ctrl_model, "release_velocity": v0, "lateral_impulse": spec.get("lateral_impulse")}
     if jump is not None:
-        _, doc = simulate_jump(speed, gap=gap, setup=jump, **kwargs)
+        _, doc = simulate_jump(speed, gap=gap, setup=jump, toe_off=toe_off, model_file=model_file, **kwargs)
     else:
-        mj_model, mj_data = load_runway(None)
-        result = run_simulation(gait, duration=duration, models=(mj_model, mj_data, pin_model), **kwargs)
+        result = run_simulation(gait, duration=duration, models=(mj_model, mj_data, pin_model),
+                                gains=running_gains(toe_off), **kwargs)
         doc = run_summary(result)
     doc["case"] = case
     return doc
