@@ -191,13 +191,12 @@ def _running_robot(robot: ControllerRobot, free: tuple[str, ...] = ("right_ankle
 def load_models(gap: Gap | None = None, model_file: str | Path | None = None) -> tuple[mujoco.MjModel, mujoco.MjData, pin.Model]:
     """MuJoCo runway (with the pit ``gap``) and Pinocchio model of the humanoid: models/humanoid.xml,
     or ``model_file``, a variant written by ``models/build_humanoid.py --out`` (other torque
-    limits or joint ranges)."""
+    limits or joint ranges). Pinocchio's loader comes first: it checks the file and the robot's
+    structure (``ConfigError``)."""
     from ljump.control.robot import load_pinocchio
 
-    if model_file is not None and not Path(model_file).is_file():
-        raise ConfigError(f"model={str(model_file)!r} is not allowed: expected an existing MJCF file of the humanoid")
-    mj_model, mj_data = load_runway(gap, model_file)
     pin_model, _ = load_pinocchio(model_file)
+    mj_model, mj_data = load_runway(gap, model_file)
     return mj_model, mj_data, pin_model
 
 

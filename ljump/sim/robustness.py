@@ -14,9 +14,11 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from ljump.control.robot import load_pinocchio
 from ljump.errors import ConfigError
-from ljump.sim.jump import load_models, run_simulation, run_summary, running_gains, simulate_jump
+from ljump.sim.jump import run_simulation, run_summary, running_gains, simulate_jump
 from ljump.sim.plans import JumpSetup, running_gait
+from ljump.sim.scenes import load_runway
 
 def scaled_mass_model(model: pin.Model, factor: float) -> pin.Model:
     """A copy of ``model`` with every link's mass and rotational inertia scaled by ``factor``
@@ -51,13 +53,14 @@ def robustness_check(
         raise ConfigError(f"case={case!r} is not allowed: expected one of {sorted(ROBUSTNESS_CASES)}")
     spec = ROBUSTNESS_CASES[case]
     gait = running_gait(speed) if jump is None else jump.gait
-    mj_model, mj_data, pin_model = load_models(None, model_file)
+    pin_model, _ = load_pinocchio(model_file)
     ctrl_model = scaled_mass_model(pin_model, spec["mass_factor"]) if "mass_factor" in spec else None
     v0 = gait.tof_velocity(gait.leg) + np.array([spec.get("speed_error", 0.0), 0.0, 0.0])
     kwargs = {"controller_model": ctrl_model, "release_velocity": v0, "lateral_impulse": spec.get("lateral_impulse")}
     if jump is not None:
         _, doc = simulate_jump(speed, gap=gap, setup=jump, toe_off=toe_off, model_file=model_file, **kwargs)
     else:
+        mj_model, mj_data = load_runway(None, model_file)
         result = run_simulation(gait, duration=duration, models=(mj_model, mj_data, pin_model),
                                 gains=running_gains(toe_off), **kwargs)
         doc = run_summary(result)
