@@ -78,6 +78,14 @@ class Robot:
     model: str | None = None
 
 
+def _ankle_stops(joint_stops: dict[str, dict[str, float]]) -> tuple[float, float]:
+    """The ankle-pitch range stops of one run (a joint limit, not an actuator: issue 8, item 4):
+    the larger of the two peaks [N m] and the two impulses' sum [N m s]. The peak is one tick's,
+    so a foot strike can set it; the impulse says how much the stops did over the run."""
+    ankles = [joint_stops.get(f"{side}_ankle_pitch", {}) for side in ("right", "left")]
+    return max(a.get("peak_torque", 0.0) for a in ankles), sum(a.get("impulse", 0.0) for a in ankles)
+
+
 def steady_run(seed: int, jitter: float, duration: float, offset: float = 0.0, robot: Robot = Robot()) -> dict[str, Any]:
     """One steady run from a perturbed release (``offset`` [m/s] added to its forward speed)."""
     logging.disable(logging.WARNING)
@@ -88,10 +96,9 @@ def steady_run(seed: int, jitter: float, duration: float, offset: float = 0.0, r
     result = run_simulation(gait, duration=duration, release_velocity=_release(gait, seed, jitter, offset),
                             gains=running_gains(robot.toe_off), models=load_models(None, robot.model))
     speeds = step_speeds(result.steps)[2:]  # after the release transient
-    stops = result.sim.extras.get("joint_stops", {})
     return {"seed": seed, "fell": result.sim.fell, "steps": len(result.steps), "speeds": speeds,
             "fallback_ticks": result.sim.qp_failures,
-            "ankle_stop_impulse": sum(stops.get(f"{side}_ankle_pitch", {}).get("impulse", 0.0) for side in ("right", "left"))}
+            "ankle_stop_impulse": _ankle_stops(result.sim.extras.get("joint_stops", {}))[1]}
 
 
 def _plan_config(overrides: tuple[str, ...]) -> Any:
@@ -116,7 +123,8 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
     except LjumpError as exc:  # recorded as this run's outcome; the batch goes on
         return {"seed": seed, "outcome": "stopped by an error", "error": f"{type(exc).__name__}: {exc}", "span": None,
                 "plan": None, "nominal_plan": None, "board_lead": None, "cleared": None, "gap": gap,
-                "rotation": {}, "touchdown": {}, "thrust_index": None, "ankle_stop_peak": None}
+                "rotation": {}, "touchdown": {}, "thrust_index": None, "ankle_stop_peak": None,
+                "ankle_stop_impulse": None}
     labels = [s.label for s in result.steps]
     if not result.sim.fell:
         outcome = "completed"
@@ -146,13 +154,12 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
     apexes = [a["apex"] for a in replan.get("apex") or [] if a.get("step") == "thrust"]
     board = doc["plan"]["board_x"]
     board_lead = None if not apexes or board is None else board - apexes[0][0]
+    stop_peak, stop_impulse = _ankle_stops(doc["joint_stops"])
     return {"seed": seed, "outcome": outcome, "span": doc["measured_span"], "plan": doc["template_span"],
             "nominal_plan": doc["plan"]["template_span"], "board_lead": board_lead,
             "cleared": doc["cleared_gap"], "gap": gap, "rotation": rotation, "touchdown": touchdown,
             "thrust_index": (doc["runup"] or {}).get("thrust_index"),  # running steps before the thrust
-            # the larger ankle-pitch range stop's peak [N m]: a joint limit, not an actuator (issue 8, item 4)
-            "ankle_stop_peak": max(doc["joint_stops"].get(f"{side}_ankle_pitch", {}).get("peak_torque", 0.0)
-                                   for side in ("right", "left"))}
+            "ankle_stop_peak": stop_peak, "ankle_stop_impulse": stop_impulse}
 
 
 def robustness(case: str, jump: bool, overrides: tuple[str, ...] = (), robot: Robot = Robot()) -> dict[str, Any]:
@@ -256,7 +263,8 @@ def main(argv: list[str] | None = None) -> int:
             span = "-" if j["span"] is None else f"{j['span']:.3f} m (plan {j['plan']:.3f} m)"
             rot = "; ".join(f"{k} liftoff pitch {p:.0f} deg, k_y {ky:.0f} kg m²/s" for k, (p, ky) in j["rotation"].items())
             error = f"; {j['error']}" if "error" in j else ""
-            stop = "" if j["ankle_stop_peak"] is None else f"; ankle stop {j['ankle_stop_peak']:.0f} N m"
+            stop = "" if j["ankle_stop_peak"] is None else (
+                f"; ankle stop {j['ankle_stop_peak']:.0f} N m, {j['ankle_stop_impulse']:.0f} N m s")
             print(f"  seed {j['seed']:3d}: {j['outcome']}; span {span}; cleared {j['cleared']}; {rot}{stop}{error}")
         counts: dict[str, int] = {}
         for j in jumps:
@@ -266,9 +274,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  completed {completed} of {len(jumps)} ({_interval(completed, len(jumps))})")
         stop_peaks = [j["ankle_stop_peak"] for j in jumps if j["outcome"] == "completed"]
         if stop_peaks:
+            impulses = [j["ankle_stop_impulse"] for j in jumps if j["outcome"] == "completed"]
             print(f"  the ankle-pitch range stops peaked at {statistics.median(stop_peaks):.0f} N m (median; "
                   f"{min(stop_peaks):.0f}-{max(stop_peaks):.0f}) in the completed runs; the ankle motors' limit is "
-                  f"{_ankle_pitch_limit(args.model):.0f} N m")
+                  f"{_ankle_pitch_limit(args.model):.0f} N m. Their impulse, both ankles: "
+                  f"{statistics.median(impulses):.0f} N m s (median; {min(impulses):.0f}-{max(impulses):.0f})")
         # The run-up chooses the thrust's stance (ljump.control.runup): how many running steps came first.
         before: dict[int, int] = {}
         for j in jumps:
