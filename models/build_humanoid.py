@@ -499,6 +499,15 @@ def _hinge_names() -> list[str]:
     return re.findall(r'<joint name="(\w+)" type="hinge"', build()[0])
 
 
+def _number(text: str) -> float:
+    """``text`` as a finite float, or NaN (which every range check rejects)."""
+    try:
+        value = float(text)
+    except ValueError:
+        return float("nan")
+    return value if np.isfinite(value) else float("nan")
+
+
 def parse_overrides(torques: list[str], ranges: list[str]) -> tuple[dict[str, float], dict[str, tuple[float, float]]]:
     """``JOINT=N_M`` and ``JOINT=LO,HI`` strings as :func:`build` arguments.
 
@@ -511,25 +520,20 @@ def parse_overrides(torques: list[str], ranges: list[str]) -> tuple[dict[str, fl
         key, _, value = item.partition("=")
         if key not in TORQUE:
             raise ValueError(f"torque key {key!r} is not allowed: expected one of {', '.join(sorted(TORQUE))}")
-        try:
-            out_t[key] = float(value)
-        except ValueError:
-            out_t[key] = float("nan")
-        if not (np.isfinite(out_t[key]) and out_t[key] > 0.0):
+        out_t[key] = _number(value)
+        if not out_t[key] > 0.0:  # NaN too
             raise ValueError(f"torque {key}={value!r} is not allowed: expected a positive number of N m")
     out_r: dict[str, tuple[float, float]] = {}
     for item in ranges:
         key, _, value = item.partition("=")
         if key not in known:
             raise ValueError(f"range key {key!r} is not allowed: expected a hinge, e.g. ankle_pitch or left_knee")
-        try:
-            lo, hi = (float(v) for v in value.split(","))
-        except ValueError:
-            lo, hi = float("nan"), float("nan")
-        if not (np.isfinite(lo) and np.isfinite(hi) and -np.pi <= lo < hi <= np.pi):
+        lo, hi = (_number(v) for v in value.split(",")) if value.count(",") == 1 else (float("nan"),) * 2
+        if not -np.pi <= lo < hi <= np.pi:  # NaN too
             raise ValueError(f"range {key}={value!r} is not allowed: expected LO,HI in radians with -pi <= LO < HI <= pi")
         out_r[key] = (lo, hi)
     return out_t, out_r
+
 
 def main(argv: list[str] | None = None) -> int:
     """Write models/humanoid.xml, or with ``--out`` a variant (torque limits, joint ranges)."""
