@@ -45,11 +45,18 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
-from ljump.errors import ConfigError, LjumpError
-from ljump.io import write_json
-from ljump.sim.batch_stats import paired_comparison, wilson_interval
-
+# One BLAS/OpenMP thread per process, set before numpy and CasADi load their libraries. With
+# two threads the same seed gave two different runs in fresh processes (seed 1: spans 2.31205
+# and 2.31248 m, stop peaks 1057 and 676 N m; a thread-order summation's last bits, which the
+# chaotic run amplifies). With one, it repeated bit for bit. Each simulation is single-threaded
+# anyway, and the batch's parallelism is --workers.
+for _threads in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_threads, "1")
 os.environ.setdefault("MUJOCO_GL", "egl")
+
+from ljump.errors import ConfigError, LjumpError  # noqa: E402
+from ljump.io import write_json  # noqa: E402
+from ljump.sim.batch_stats import paired_comparison, wilson_interval  # noqa: E402
 
 SPEED = 6.0  # [m/s]
 GAP_BELOW_SPAN = 0.6  # [m] the pit is this much narrower than the nominal template span (issue 8)
