@@ -415,8 +415,9 @@ def _ankle_variant(builder, tmp_path) -> str:
 
 
 def test_simulate_runs_a_model_variant(humanoid_builder, tmp_path, capsys) -> None:
-    """``ljump simulate --model FILE``: the simulation and the controller use the variant's
-    limits (the commanded ankle torques may pass the default's 450 N m), and sim.json names it."""
+    """``ljump simulate --model FILE --toe-off``: a steady run on the variant completes and
+    sim.json names the model and the feet. (That the variant's limits reach the simulation is
+    checked by the calibration test below.)"""
     from ljump.cli import main
 
     variant = _ankle_variant(humanoid_builder, tmp_path)
