@@ -100,6 +100,24 @@ def test_release_state_is_in_flight_at_the_tof_with_the_gait_velocity(gait) -> N
     assert 0.02 < right[2] < 0.3
 
 
+def test_a_simulation_runs_blas_on_one_thread_and_restores_the_pool(gait) -> None:
+    """Two BLAS threads made the same jittered jump differ between processes
+    (ljump/sim/threads.py); inside run_simulation every loaded BLAS pool has one thread."""
+    from threadpoolctl import threadpool_info
+
+    from ljump.sim.jump import run_simulation
+
+    def blas_threads() -> list[int]:
+        return [pool["num_threads"] for pool in threadpool_info() if pool["user_api"] == "blas"]
+
+    before = blas_threads()
+    assert before, "numpy's BLAS is loaded, so threadpoolctl must see it"
+    seen: list[list[int]] = []
+    run_simulation(gait, duration=0.004, on_step=lambda m, d: seen.append(blas_threads()))
+    assert seen and all(threads == [1] * len(before) for threads in seen)
+    assert blas_threads() == before
+
+
 @pytest.fixture(scope="module")
 def short_run(gait):
     from ljump.sim.jump import run_simulation
@@ -448,6 +466,35 @@ def test_a_jump_calibrates_its_board_on_its_own_robot(humanoid_builder, jump_set
     with pytest.raises(Calibrated):
         jump.simulate_jump(6.0, gap=1.5, setup=jump_setup, toe_off=True, model_file=_ankle_variant(humanoid_builder, tmp_path))
     assert seen == {"margin": jump.TOE_OFF_MARGIN, "ankle_limit": 700.0}
+
+
+@pytest.mark.parametrize(("early", "calibrated", "window"), [(0, 6, (6, 8)), (1, 7, (6, 9))])
+def test_an_early_runup_window_calibrates_the_board_later(jump_setup, monkeypatch, early, calibrated, window) -> None:
+    """``runup_early=N``: the board comes from an approach of 6 + N stances, and the thrust
+    may come from the 6th stance (the issue's fewest running steps) to 2 after the board's."""
+    import ljump.sim.jump as jump
+
+    seen = {}
+
+    class Planned(Exception):
+        pass
+
+    def board(setup, steps_before, *args, **kwargs):
+        seen["calibrated"] = steps_before
+        return jump.Board(9.0, 1.3)
+
+    def run(gait, **kwargs):
+        runup = kwargs["planner"].runup
+        seen["window"] = (runup.earliest, runup.latest)
+        raise Planned
+
+    monkeypatch.setattr(jump, "approach_board", board)
+    monkeypatch.setattr(jump, "run_simulation", run)
+    with pytest.raises(Planned):
+        jump.simulate_jump(6.0, gap=1.5, setup=jump_setup, runup_early=early)
+    assert seen == {"calibrated": calibrated, "window": window}
+    with pytest.raises(ConfigError, match="runup_early=-1"):
+        jump.simulate_jump(6.0, gap=1.5, setup=jump_setup, runup_early=-1)
 
 
 @pytest.mark.parametrize(

@@ -52,6 +52,7 @@ from ljump.sim.mujoco_sim import CONTACT_FORCE_THRESHOLD, SimResult, foot_forces
 from ljump.sim.plans import JumpSetup, jump_plan, landing_replanner, running_gait, thrust_replanner
 from ljump.sim.scenarios import nominal_qpos
 from ljump.sim.scenes import Gap, load_runway, pit_geom_ids
+from ljump.sim.threads import single_threaded
 
 _LOG = logging.getLogger(__name__)
 
@@ -245,6 +246,7 @@ def _stopped(stop_after_steps: int | Callable[[list[StepRecord]], bool], steps: 
     return len(steps) >= stop_after_steps
 
 
+@single_threaded
 def run_simulation(
     gait: GaitSpec,
     *,
@@ -749,9 +751,15 @@ def run_command(args: Any, config: Any) -> int:
 
 
 #: Config values of the jump plan the humanoid can execute (see :func:`jump_plan`).
-#: Running stances before the thrust (issue 8: "after at least 6 running steps"); over a pit
-#: the run-up may add up to RUNUP_STEPS when it arrives late (:class:`~ljump.control.runup.RunUp`).
+#: Running stances before the thrust (issue 8: "after at least 6 running steps"). Over a pit
+#: a run-up that arrives late may add up to RUNUP_STEPS (:class:`~ljump.control.runup.RunUp`).
+#: With ``simulate_jump(runup_early=N)`` the take-off board is calibrated N stances later, so
+#: one that arrives early can take off up to N stances sooner and still run STEPS_BEFORE. The
+#: default is none: at N = 1 the 0.3 m/s fast approach completed its jump (it overshoots a
+#: six-step board), but the jittered batch fell from 20 to 10 of 32, as the nominal thrust
+#: moved to the 7th stance (docs/humanoid-jump.md, thirteenth session).
 STEPS_BEFORE = 6
+RUNUP_EARLY = 0
 RUNUP_STEPS = 2
 STEPS_AFTER = 6  # running stances after the landing
 GAP_MARGIN = 0.15  # [m] take-off board (thrust foot centre) to the pit's near edge
@@ -839,6 +847,7 @@ def simulate_jump(
     jump_flight_orientation: float | None = None,
     toe_off: bool = False,
     model_file: str | Path | None = None,
+    runup_early: int = RUNUP_EARLY,
     **run_kwargs: Any,
 ) -> tuple[RunResult, dict[str, Any]]:
     """Run, thrust, flight, landing, run on (the humanoid in MuJoCo), optionally over a pit.
@@ -865,10 +874,13 @@ def simulate_jump(
     board_x = None
     runup = None
     if gap is not None:
-        board = approach_board(js, steps_before, plan_offset, replan, gains=gains, model_file=model_file)
+        if runup_early < 0:
+            raise ConfigError(f"runup_early={runup_early!r} is not allowed: expected a whole number >= 0")
+        calibrated = steps_before + runup_early
+        board = approach_board(js, calibrated, plan_offset, replan, gains=gains, model_file=model_file)
         board_x = board.x
         scene_gap = Gap(board_x + GAP_MARGIN, gap)
-        runup = RunUp(board.x, board.lead, max(steps_before, 1), steps_before + RUNUP_STEPS)
+        runup = RunUp(board.x, board.lead, max(steps_before, 1), calibrated + RUNUP_STEPS)
     mj_model, mj_data, pin_model = load_models(scene_gap, model_file)
     planner = JumpPlanner.from_plan(js.plan, SlipRunPlanner(gait), steps_before, plan_offset, runup=runup)
     replanner = thrust_replanner(js, board_x=board_x) if replan else None
