@@ -96,16 +96,20 @@ def _ankle_stops(joint_stops: dict[str, dict[str, float]]) -> tuple[float, float
 def steady_run(seed: int, jitter: float, duration: float, offset: float = 0.0, robot: Robot = Robot()) -> dict[str, Any]:
     """One steady run from a perturbed release (``offset`` [m/s] added to its forward speed)."""
     logging.disable(logging.WARNING)
-    from ljump.sim.jump import load_models, run_simulation, running_gains, step_speeds
+    from ljump.sim.jump import load_models, run_simulation, run_summary, running_gains, step_speeds
     from ljump.sim.plans import running_gait
 
     gait = running_gait(SPEED)
     result = run_simulation(gait, duration=duration, release_velocity=_release(gait, seed, jitter, offset),
                             gains=running_gains(robot.toe_off), models=load_models(None, robot.model))
     speeds = step_speeds(result.steps)[2:]  # after the release transient
+    steps = run_summary(result)["steps"]
     return {"seed": seed, "fell": result.sim.fell, "steps": len(result.steps), "speeds": speeds,
             "fallback_ticks": result.sim.qp_failures,
-            "ankle_stop_impulse": _ankle_stops(result.sim.extras.get("joint_stops", {}))[1]}
+            "ankle_stop_impulse": _ankle_stops(result.sim.extras.get("joint_stops", {}))[1],
+            # each touchdown: how far the foot landed ahead of the CoM [m] and the torso's pitch [rad]
+            "reach": [float(st["position"][0] - st["touchdown_com"][0]) for st in steps],
+            "torso_pitch": [float(st["touchdown_torso_pitch"]) for st in steps]}
 
 
 def _plan_config(overrides: tuple[str, ...]) -> Any:
@@ -258,12 +262,20 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  seed {r['seed']:3d}: {'FELL' if r['fell'] else 'completed'} after {r['steps']} steps; "
               f"fallback ticks {r['fallback_ticks']}; ankle stops {r['ankle_stop_impulse']:.0f} N m s; "
               f"step speeds [m/s] {sp}")
+        if r["fell"]:
+            last = ", ".join(f"{x:+.2f} m / {p:.2f} rad" for x, p in zip(r["reach"][-4:], r["torso_pitch"][-4:]))
+            print(f"            last touchdowns, foot ahead of the CoM / torso pitch: {last}")
     done = [r for r in runs if not r["fell"]]
     all_speeds = [v for r in runs for v in r["speeds"]]
     if runs:
         print(f"  completed {len(done)} of {len(runs)} ({_interval(len(done), len(runs))}); median step speed "
               f"{statistics.median(all_speeds) if all_speeds else float('nan'):.2f} m/s; median ankle-stop "
               f"impulse {statistics.median(r['ankle_stop_impulse'] for r in runs):.0f} N m s per run")
+        fell = [r for r in runs if r["fell"] and r["reach"]]
+        if fell:
+            # a swing that comes down late lands its foot behind the body, which then tips over it
+            behind = sum(min(r["reach"][-3:]) < 0.0 for r in fell)
+            print(f"  of the {len(fell)} that fell, {behind} landed a foot behind the CoM in their last 3 touchdowns")
     if jumps:
         print(f"run-jump-run over a {jumps[0]['gap']:.3f} m pit" + (f", plan config --set {' '.join(overrides)}" if overrides else ""))
         for j in jumps:
