@@ -273,7 +273,7 @@ def main(argv: list[str] | None = None) -> int:
               f"impulse {statistics.median(r['ankle_stop_impulse'] for r in runs):.0f} N m s per run")
         fell = [r for r in runs if r["fell"] and r["reach"]]
         if fell:
-            # a swing that comes down late lands its foot behind the body, which then tips over it
+            # the late swing of docs/humanoid-jump.md (thirteenth session): a foot behind the body
             behind = sum(min(r["reach"][-3:]) < 0.0 for r in fell)
             print(f"  of the {len(fell)} that fell, {behind} landed a foot behind the CoM in their last 3 touchdowns")
     if jumps:

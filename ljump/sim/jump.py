@@ -756,8 +756,8 @@ def run_command(args: Any, config: Any) -> int:
 #: With ``simulate_jump(runup_early=N)`` the take-off board is calibrated N stances later, so
 #: one that arrives early can take off up to N stances sooner and still run STEPS_BEFORE. The
 #: default is none: at N = 1 the 0.3 m/s fast approach completed its jump (it overshoots a
-#: six-step board), but the jittered batch fell from 20 to 10 of 32, as the nominal thrust
-#: moved to the 7th stance (docs/humanoid-jump.md, thirteenth session).
+#: six-stance board), but the jittered batch fell from 20 to 10 of 32, as the nominal thrust
+#: came after 7 running stances (docs/humanoid-jump.md, thirteenth session).
 STEPS_BEFORE = 6
 RUNUP_EARLY = 0
 RUNUP_STEPS = 2
@@ -863,7 +863,9 @@ def simulate_jump(
     :func:`approach_board`. Returns the result and its sim.json document (with ``measured_span``,
     ``template_span``, ``gap``, ``cleared_gap``). ``toe_off``: the stance feet roll onto their toes
     at the ankle's stop (:data:`TOE_OFF_MARGIN`) in every stance, the calibration approach's too;
-    ``model_file``: a humanoid variant (:func:`load_models`).
+    ``model_file``: a humanoid variant (:func:`load_models`). ``runup_early``: over a pit, the
+    board is calibrated with the thrust this many stances after ``steps_before``, and the thrust
+    may still come after ``steps_before`` (see :data:`RUNUP_EARLY`).
     """
     if plan_offset is None:
         plan_offset = PLAN_OFFSET

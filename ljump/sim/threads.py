@@ -4,9 +4,10 @@ A multi-threaded BLAS splits a product over its threads and adds the parts in an
 changes from run to run. A running humanoid is chaotic: it amplifies those last bits into a
 different run. In issue 8's batches, seed 1's jittered jump gave spans of 2.31205 and
 2.31248 m (ankle-stop peaks 1057 and 676 N m) in two fresh processes on two BLAS threads, and
-the same bits on one. The controller's matrices are small (a 36-column QP), so a pool gains
-nothing there. Pure Python over :mod:`threadpoolctl`, which limits the libraries already
-loaded, where an environment variable would be read only when a library loads.
+the same bits on one. The controller's matrices are small (27 velocities), and the limit cost
+nothing measurable: the done-when jump's tick median was 1.78 ms with it, 1.77 ms without. Pure
+Python over :mod:`threadpoolctl`, which limits the libraries already loaded, where an
+environment variable would be read only when a library loads.
 """
 
 from __future__ import annotations
