@@ -281,6 +281,40 @@ def test_the_run_after_a_landing_aims_at_the_landing_speed_either_way(gait, lift
     assert (target is None) if aim is None else target == pytest.approx(aim)
 
 
+def test_the_thrust_leg_comes_down_like_a_running_foot_after_the_landing(gait) -> None:
+    """The thrust leg's swing through the jump's flight hovers at its tuck height (descent
+    speed 0). Retargeted at the landing's liftoff for its running touchdown, it must descend at
+    the running speed and go on below the ground if late: with the tuck's 0 the first running
+    touchdown after the landing came 55-87 ms late and the jumps that fell there fell."""
+    g, spec = gait
+
+    class ThrustThenLanding(SlipRunPlanner):
+        def next_label(self, index: int) -> str:
+            return ("thrust", "landing")[index] if index < 2 else "run"
+
+    sm = RunningStateMachine(spec, ThrustThenLanding(spec, energy_matching=False), placement=FootPlacement(spec))
+    com, vel = np.array(g.tof_position), np.array(g.tof_velocity)
+    feet = {"right": com + np.array([0.3, -0.09, -0.85]), "left": com + np.array([-0.6, 0.09, -0.5])}
+    sm.start(0.0, com, vel, feet)
+    t = 0.0
+    for leg, label in (("right", "thrust"), ("left", "landing")):
+        t = max(sm.current_placement.touchdown_time, t + 0.06)
+        td_com, td_vel = ballistic(com, vel, 0.1)
+        feet[leg] = np.array([td_com[0] + 0.3, feet[leg][1], 0.0])
+        touching = {"right": leg == "right", "left": leg == "left"}
+        sm.reference(t, td_com, td_vel, feet, touching)
+        assert sm.phase == "stance" and sm.label == label
+        t += sm.stance_ref.duration + 1e-3
+        sm.reference(t, td_com, np.array([6.0, 0.0, 1.0]), feet, touching)
+        assert sm.phase == "flight" and sm.steps[-1].label == label
+        if label == "thrust":
+            assert sm.swing["right"].descent_speed == 0.0  # the tuck through the jump's flight
+    swing = sm.swing["right"]
+    assert sm.next_leg == "right" and swing.descent_speed == sm.settings.descent_speed > 0.0
+    z_late, _, _ = swing._vertical(swing.t_end + 0.05)
+    assert z_late < swing.ground  # a late foot is still sent down
+
+
 def _fake_plan() -> SimpleNamespace:
     """A two-stance plan: thrust (right) on [0.2, 0.35], landing (left) on [0.8, 0.95]."""
     t = np.linspace(0.0, 1.0, 1001)

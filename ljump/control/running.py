@@ -1539,6 +1539,13 @@ class RunningStateMachine:
         self.swing[self.next_leg].ground = self.placement.ground_height + (  # type: ignore[union-attr]
             s.jump_touchdown_clearance if jump_step else s.touchdown_clearance
         )
+        # The thrust leg's swing through the jump's flight ends hovering at its tuck height
+        # (descent speed 0). Now that it swings to a touchdown, it must come down as a running
+        # foot does, and go on below the ground if late. With the tuck's 0 its sole met the
+        # ground with no speed, and the target then stayed on the ground: the first running
+        # touchdown after the landing came 15-31 ms late in jumps that completed, and 76-87 ms
+        # late in the four traced ones that fell two steps after the landing.
+        self.swing[self.next_leg].descent_speed = s.descent_speed
 
 
 __all__ = [
