@@ -284,8 +284,9 @@ def test_the_run_after_a_landing_aims_at_the_landing_speed_either_way(gait, lift
 def test_the_thrust_leg_comes_down_like_a_running_foot_after_the_landing(gait) -> None:
     """The thrust leg's swing through the jump's flight hovers at its tuck height (descent
     speed 0). Retargeted at the landing's liftoff for its running touchdown, it must descend at
-    the running speed and go on below the ground if late: with the tuck's 0 the first running
-    touchdown after the landing came 55-87 ms late and the jumps that fell there fell."""
+    the running speed and go on below the ground if late. With the tuck's 0, the first running
+    touchdown after the landing came 76-87 ms late in the jumps that fell two steps after the
+    landing, and 15-31 ms late in jumps that completed."""
     g, spec = gait
 
     class ThrustThenLanding(SlipRunPlanner):
