@@ -493,8 +493,9 @@ def test_an_early_runup_window_calibrates_the_board_later(jump_setup, monkeypatc
     with pytest.raises(Planned):
         jump.simulate_jump(6.0, gap=1.5, setup=jump_setup, runup_early=early)
     assert seen == {"calibrated": calibrated, "window": window}
-    with pytest.raises(ConfigError, match="runup_early=-1"):
-        jump.simulate_jump(6.0, gap=1.5, setup=jump_setup, runup_early=-1)
+    for gap in (1.5, None):  # refused with or without a pit, before any simulation
+        with pytest.raises(ConfigError, match="runup_early=-1"):
+            jump.simulate_jump(6.0, gap=gap, setup=jump_setup, runup_early=-1)
 
 
 @pytest.mark.parametrize(

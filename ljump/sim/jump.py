@@ -867,6 +867,8 @@ def simulate_jump(
     board is calibrated with the thrust this many stances after ``steps_before``, and the thrust
     may still come after ``steps_before`` (see :data:`RUNUP_EARLY`).
     """
+    if runup_early < 0:
+        raise ConfigError(f"runup_early={runup_early!r} is not allowed: expected a whole number >= 0")
     if plan_offset is None:
         plan_offset = PLAN_OFFSET
     js = setup or jump_plan(speed, config, plan_path)
@@ -876,8 +878,6 @@ def simulate_jump(
     board_x = None
     runup = None
     if gap is not None:
-        if runup_early < 0:
-            raise ConfigError(f"runup_early={runup_early!r} is not allowed: expected a whole number >= 0")
         calibrated = steps_before + runup_early
         board = approach_board(js, calibrated, plan_offset, replan, gains=gains, model_file=model_file)
         board_x = board.x
