@@ -96,17 +96,18 @@ def _ankle_stops(joint_stops: dict[str, dict[str, float]]) -> tuple[float, float
 def steady_run(seed: int, jitter: float, duration: float, offset: float = 0.0, robot: Robot = Robot()) -> dict[str, Any]:
     """One steady run from a perturbed release (``offset`` [m/s] added to its forward speed)."""
     logging.disable(logging.WARNING)
-    from ljump.sim.jump import load_models, run_simulation, run_summary, running_gains, step_speeds
+    from ljump.sim.jump import load_models, run_simulation, run_summary, running_gains
     from ljump.sim.plans import running_gait
 
     gait = running_gait(SPEED)
     result = run_simulation(gait, duration=duration, release_velocity=_release(gait, seed, jitter, offset),
                             gains=running_gains(robot.toe_off), models=load_models(None, robot.model))
-    speeds = step_speeds(result.steps)[2:]  # after the release transient
-    steps = run_summary(result)["steps"]
-    return {"seed": seed, "fell": result.sim.fell, "steps": len(result.steps), "speeds": speeds,
+    doc = run_summary(result)  # the sim.json document, as jump_run reads its own
+    steps = doc["steps"]
+    return {"seed": seed, "fell": result.sim.fell, "steps": len(result.steps),
+            "speeds": doc["step_speeds"][2:],  # after the release transient
             "fallback_ticks": result.sim.qp_failures,
-            "ankle_stop_impulse": _ankle_stops(result.sim.extras.get("joint_stops", {}))[1],
+            "ankle_stop_impulse": _ankle_stops(doc["joint_stops"])[1],
             # each touchdown: how far the foot landed ahead of the CoM [m] and the torso's pitch [rad]
             "reach": [float(st["position"][0] - st["touchdown_com"][0]) for st in steps],
             "torso_pitch": [float(st["touchdown_torso_pitch"]) for st in steps]}
