@@ -110,7 +110,16 @@ def steady_run(seed: int, jitter: float, duration: float, offset: float = 0.0, r
             "ankle_stop_impulse": _ankle_stops(doc["joint_stops"])[1],
             # each touchdown: how far the foot landed ahead of the CoM [m] and the torso's pitch [rad]
             "reach": [float(st["position"][0] - st["touchdown_com"][0]) for st in steps],
-            "torso_pitch": [float(st["touchdown_torso_pitch"]) for st in steps]}
+            "torso_pitch": [float(st["touchdown_torso_pitch"]) for st in steps],
+            # ... how late it came after the placement's predicted time [ms], and by how much
+            # the liftoff fell short of its stance reference's vertical velocity [m/s]
+            "late_ms": [_late_ms(st) for st in steps],
+            "liftoff_vz_shortfall": [float(st["reference_liftoff_velocity"][2] - st["liftoff_velocity"][2]) for st in steps]}
+
+
+def _late_ms(step: dict[str, Any]) -> float:
+    """How late a sim.json step's touchdown came after its planned time [ms] (NaN: no plan)."""
+    return 1e3 * (step["touchdown_time"] - step["planned_touchdown_time"])
 
 
 def _plan_config(overrides: tuple[str, ...]) -> Any:
@@ -136,7 +145,7 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
         return {"seed": seed, "outcome": "stopped by an error", "error": f"{type(exc).__name__}: {exc}", "span": None,
                 "plan": None, "nominal_plan": None, "board_lead": None, "cleared": None, "gap": gap,
                 "rotation": {}, "touchdown": {}, "thrust_index": None, "ankle_stop_peak": None,
-                "ankle_stop_impulse": None}
+                "ankle_stop_impulse": None, "run_on_late_ms": []}
     labels = [s.label for s in result.steps]
     if not result.sim.fell:
         outcome = "completed"
@@ -171,7 +180,9 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
             "nominal_plan": doc["plan"]["template_span"], "board_lead": board_lead,
             "cleared": doc["cleared_gap"], "gap": gap, "rotation": rotation, "touchdown": touchdown,
             "thrust_index": (doc["runup"] or {}).get("thrust_index"),  # running steps before the thrust
-            "ankle_stop_peak": stop_peak, "ankle_stop_impulse": stop_impulse}
+            "ankle_stop_peak": stop_peak, "ankle_stop_impulse": stop_impulse,
+            # how late each running touchdown after the landing came [ms] (the thirteenth session)
+            "run_on_late_ms": [_late_ms(st) for st in doc["steps"][labels.index("landing") + 1:]] if "landing" in labels else []}
 
 
 def robustness(case: str, jump: bool, overrides: tuple[str, ...] = (), robot: Robot = Robot()) -> dict[str, Any]:
@@ -197,6 +208,21 @@ def _ankle_pitch_limit(model_file: str | None = None) -> float:
 
     model, _ = load_mujoco(model_file)
     return float(model.actuator("right_ankle_pitch").ctrlrange[1])
+
+
+def _print_timing(runs: list[dict[str, Any]], skip: int = 2, late: float = 40.0) -> None:
+    """How late the steady runs' touchdowns came (after the first ``skip``, the release
+    transient), and how short of their stance reference's vertical velocity the stances lifted
+    off, for the completed and the fallen runs apart. A flight that starts short of its vertical
+    speed is short, and the swing foot meets the ground after the planned time."""
+    for name, group in (("completed", [r for r in runs if not r["fell"]]), ("fell", [r for r in runs if r["fell"]])):
+        lates = [ms for r in group for ms in r["late_ms"][skip:] if math.isfinite(ms)]
+        shortfalls = [v for r in group for v in r["liftoff_vz_shortfall"][skip:] if math.isfinite(v)]
+        if not lates or not shortfalls:
+            continue
+        print(f"  touchdowns of the {name} runs: {statistics.median(lates):+.0f} ms late (median), "
+              f"{sum(ms > late for ms in lates)} of {len(lates)} more than {late:.0f} ms; liftoffs "
+              f"{statistics.median(shortfalls):.2f} m/s short of the reference's vertical speed (median)")
 
 
 def _print_split(jumps: list[dict[str, Any]], value: Callable[[dict[str, Any]], float], threshold: float,
@@ -264,8 +290,9 @@ def main(argv: list[str] | None = None) -> int:
               f"fallback ticks {r['fallback_ticks']}; ankle stops {r['ankle_stop_impulse']:.0f} N m s; "
               f"step speeds [m/s] {sp}")
         if r["fell"]:
-            last = ", ".join(f"{x:+.2f} m / {p:.2f} rad" for x, p in zip(r["reach"][-4:], r["torso_pitch"][-4:]))
-            print(f"            last touchdowns, foot ahead of the CoM / torso pitch: {last}")
+            last = ", ".join(f"{x:+.2f} m / {p:.2f} rad / {ms:+.0f} ms"
+                             for x, p, ms in zip(r["reach"][-4:], r["torso_pitch"][-4:], r["late_ms"][-4:]))
+            print(f"            last touchdowns, foot ahead of the CoM / torso pitch / late: {last}")
     done = [r for r in runs if not r["fell"]]
     all_speeds = [v for r in runs for v in r["speeds"]]
     if runs:
@@ -277,6 +304,7 @@ def main(argv: list[str] | None = None) -> int:
             # the late swing of docs/humanoid-jump.md (thirteenth session): a foot behind the body
             behind = sum(min(r["reach"][-3:]) < 0.0 for r in fell)
             print(f"  of the {len(fell)} that fell, {behind} landed a foot behind the CoM in their last 3 touchdowns")
+        _print_timing(runs)
     if jumps:
         print(f"run-jump-run over a {jumps[0]['gap']:.3f} m pit" + (f", plan config --set {' '.join(overrides)}" if overrides else ""))
         for j in jumps:
@@ -285,7 +313,9 @@ def main(argv: list[str] | None = None) -> int:
             error = f"; {j['error']}" if "error" in j else ""
             stop = "" if j["ankle_stop_peak"] is None else (
                 f"; ankle stop {j['ankle_stop_peak']:.0f} N m, {j['ankle_stop_impulse']:.0f} N m s")
-            print(f"  seed {j['seed']:3d}: {j['outcome']}; span {span}; cleared {j['cleared']}; {rot}{stop}{error}")
+            late = ", ".join(f"{ms:+.0f}" for ms in j["run_on_late_ms"])
+            run_on = f"; run-on touchdowns late by {late} ms" if late else ""
+            print(f"  seed {j['seed']:3d}: {j['outcome']}; span {span}; cleared {j['cleared']}; {rot}{stop}{run_on}{error}")
         counts: dict[str, int] = {}
         for j in jumps:
             counts[j["outcome"]] = counts.get(j["outcome"], 0) + 1

@@ -178,6 +178,23 @@ def test_sim_json_steps_give_the_body_rotation_at_touchdown_and_liftoff(short_ru
         assert 0.7 < height < 1.0 and 0.0 < behind < 0.5, (height, behind)
 
 
+def test_sim_json_steps_give_the_planned_touchdown_time_and_the_reference_liftoff(short_run) -> None:
+    """Each step records when the placement expected its touchdown, and the velocity its stance
+    reference lifted off with. The state machine refuses a contact more than
+    ``early_touchdown`` before the planned time, so no touchdown is earlier than that."""
+    from ljump.control.running import RunnerSettings
+    from ljump.sim.jump import run_summary
+
+    early = RunnerSettings().early_touchdown
+    tick = float(np.median(np.diff(short_run.sim.t)))
+    steps = run_summary(short_run)["steps"]
+    for st, record in zip(steps, short_run.steps):
+        late = st["touchdown_time"] - st["planned_touchdown_time"]
+        assert -early - tick <= late < 0.2, late
+        assert st["reference_liftoff_velocity"] == list(record.reference_liftoff_velocity)
+        assert np.isfinite(st["reference_liftoff_velocity"]).all() and st["reference_liftoff_velocity"][0] > 5.0
+
+
 def _stance_ankle_stop_impulse(result) -> float:
     stops = result.sim.extras["joint_stops"]
     return sum(stops.get(f"{side}_ankle_pitch", {"impulse": 0.0})["impulse"] for side in ("right", "left"))

@@ -231,6 +231,8 @@ def test_state_machine_switches_on_contact_and_reference_end(gait) -> None:
     assert sm.phase == "flight" and sm.next_leg == "left"
     assert len(sm.steps) == 1 and sm.steps[0].leg == "right" and sm.steps[0].label == "run"
     assert sm.steps[0].touchdown_time == pytest.approx(0.15)
+    # the touchdown came this long after the placement's prediction, as recorded
+    assert sm.steps[0].planned_touchdown_time == pytest.approx(t_td, abs=1e-9) and t_td < 0.15
 
 
 @pytest.mark.parametrize(("error", "after_start", "after_one_step"), [(-0.3, 5.7, 5.85), (0.3, 6.3, 6.15), (-0.1, None, None)])

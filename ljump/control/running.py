@@ -823,6 +823,10 @@ class StepRecord:
     Attributes:
         leg: stance leg; label: ``run`` | ``thrust`` | ``landing``.
         touchdown_time, liftoff_time: [s] (liftoff: end of the stance reference).
+        planned_touchdown_time: the touchdown time the foot placement predicted at its last
+            re-plan in the flight before (``replan_until`` before it at the latest) [s]; NaN if
+            there was none. A touchdown later than this is a late swing foot, or a flight that
+            fell short of its prediction.
         foot: measured foot position at touchdown [m]; planned: planned touchdown point [m].
         touchdown_com, touchdown_velocity: measured CoM state at touchdown [m, m/s].
         tof_error: apex error used for the placement (NaN if none).
@@ -842,6 +846,7 @@ class StepRecord:
     liftoff_com: tuple[float, float, float] = (np.nan, np.nan, np.nan)
     liftoff_velocity: tuple[float, float, float] = (np.nan, np.nan, np.nan)
     reference_liftoff_velocity: tuple[float, float, float] = (np.nan, np.nan, np.nan)
+    planned_touchdown_time: float = np.nan
 
 
 class StepPlanner(Protocol):
@@ -1477,6 +1482,7 @@ class RunningStateMachine:
             "leg": leg,
             "label": self._label,
             "touchdown_time": t,
+            "planned_touchdown_time": float(pl.touchdown_time) if pl is not None else np.nan,
             "foot": tuple(float(x) for x in foot_ground),
             "planned": tuple(float(x) for x in (pl.foot if pl is not None else foot_ground)),
             "touchdown_com": tuple(float(x) for x in com),

@@ -541,6 +541,7 @@ def run_summary(
         {
             "foot": s.leg,
             "touchdown_time": s.touchdown_time,
+            "planned_touchdown_time": s.planned_touchdown_time,  # [s] the placement's prediction
             "liftoff_time": s.liftoff_time,
             "position": list(s.foot),
             "label": s.label,
@@ -548,6 +549,9 @@ def run_summary(
             "touchdown_com": list(s.touchdown_com),  # [m] the robot's CoM as the foot landed
             "touchdown_velocity": list(s.touchdown_velocity),
             "liftoff_velocity": list(s.liftoff_velocity),
+            # [m/s] what the stance reference lifted off with: the robot falls short of its
+            # vertical component when its flat foot runs out of ankle range late in the stance
+            "reference_liftoff_velocity": list(s.reference_liftoff_velocity),
             **_body_state(result, s),
             **_ankle_stop(result, s),
             **_qp_recoveries(result, s),
