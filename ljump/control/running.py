@@ -714,7 +714,9 @@ class SwingTrajectory:
     ground exactly at ``t_end`` with ``descent_speed`` downwards, decelerating at
     ``descent_deceleration`` (so it comes down faster earlier); past ``t_end`` it keeps going
     down to ``end_depth`` below the ground, so a late touchdown still comes. Only the time *to*
-    touchdown enters the descent: a re-planned touchdown time shifts it without a jump.
+    touchdown enters the descent, so a re-planned touchdown time moves the descending target by
+    its rate times the change (0.6-1.2 mm per ms in the last 0.1 s; the in-flight re-plans move
+    it by 0.15 ms or less in 95% of the ticks of a traced run, 8 ms at most).
 
     Attributes:
         start_rel, start_rel_velocity: foot - CoM (x, y) [m] and its rate [m/s] at ``t_anchor``.
