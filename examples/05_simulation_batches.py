@@ -181,7 +181,8 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
             "cleared": doc["cleared_gap"], "gap": gap, "rotation": rotation, "touchdown": touchdown,
             "thrust_index": (doc["runup"] or {}).get("thrust_index"),  # running steps before the thrust
             "ankle_stop_peak": stop_peak, "ankle_stop_impulse": stop_impulse,
-            # how late each running touchdown after the landing came [ms] (the thirteenth session)
+            # how late each running touchdown after the landing came [ms] (docs/humanoid-jump.md,
+            # thirteenth and fourteenth sessions)
             "run_on_late_ms": [_late_ms(st) for st in doc["steps"][labels.index("landing") + 1:]] if "landing" in labels else []}
 
 

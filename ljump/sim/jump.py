@@ -550,7 +550,8 @@ def run_summary(
             "touchdown_velocity": list(s.touchdown_velocity),
             "liftoff_velocity": list(s.liftoff_velocity),
             # [m/s] what the stance reference lifted off with: the robot falls short of its
-            # vertical component when its flat foot runs out of ankle range late in the stance
+            # vertical component when the QP's ground force drops to its floor late in a
+            # flat-footed stance (docs/humanoid-jump.md, fourteenth session)
             "reference_liftoff_velocity": list(s.reference_liftoff_velocity),
             **_body_state(result, s),
             **_ankle_stop(result, s),
