@@ -27,8 +27,11 @@ their toes at the ankle's stop, and a humanoid variant from ``models/build_human
       python models/build_humanoid.py --torque ankle_pitch=700 --range ankle_pitch=-0.9,0.9 --out ankles.xml
       python examples/05_simulation_batches.py --runs 0 --jumps 32 --toe-off --model ankles.xml --json b.json
 
+``--toe-off-stances run,landing`` limits the rolling feet to those stances (the thrust stays
+flat-footed; ``RunnerSettings.toe_off_stances``).
+
 Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--first-seed 0] [--workers 2] [--robustness]
-      [--release-offset -0.3] [--toe-off] [--model MJCF] [--set KEY=VALUE ...] [--json FILE]
+      [--release-offset -0.3] [--toe-off [--toe-off-stances run,landing]] [--model MJCF] [--set KEY=VALUE ...] [--json FILE]
       python examples/05_simulation_batches.py --compare BASELINE.json CHANGED.json
 """
 
@@ -83,6 +86,14 @@ class Robot:
 
     toe_off: bool = False
     model: str | None = None
+    #: the stance labels in which toe-off may act (``RunnerSettings.toe_off_stances``)
+    toe_off_stances: tuple[str, ...] = ("run", "thrust", "landing")
+
+    def settings(self) -> Any:
+        """The state machine's settings for this robot."""
+        from ljump.control.running import RunnerSettings
+
+        return RunnerSettings(toe_off_stances=self.toe_off_stances)
 
 
 def _ankle_stops(joint_stops: dict[str, dict[str, float]]) -> tuple[float, float]:
@@ -101,7 +112,8 @@ def steady_run(seed: int, jitter: float, duration: float, offset: float = 0.0, r
 
     gait = running_gait(SPEED)
     result = run_simulation(gait, duration=duration, release_velocity=_release(gait, seed, jitter, offset),
-                            gains=running_gains(robot.toe_off), models=load_models(None, robot.model))
+                            gains=running_gains(robot.toe_off), models=load_models(None, robot.model),
+                            settings=robot.settings())
     doc = run_summary(result)  # the sim.json document, as jump_run reads its own
     steps = doc["steps"]
     return {"seed": seed, "fell": result.sim.fell, "steps": len(result.steps),
@@ -140,7 +152,7 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
     gap = setup.template_span - GAP_BELOW_SPAN
     try:
         result, doc = simulate_jump(SPEED, gap=gap, setup=setup, release_velocity=_release(setup.gait, seed, jitter),
-                                    toe_off=robot.toe_off, model_file=robot.model)
+                                    toe_off=robot.toe_off, model_file=robot.model, settings=robot.settings())
     except LjumpError as exc:  # recorded as this run's outcome; the batch goes on
         return {"seed": seed, "outcome": "stopped by an error", "error": f"{type(exc).__name__}: {exc}", "span": None,
                 "plan": None, "nominal_plan": None, "board_lead": None, "cleared": None, "gap": gap,
@@ -246,6 +258,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="added to the steady runs' release speed [m/s] (e.g. -0.3: a slow start)")
     ap.add_argument("--toe-off", action="store_true",
                     help="the stance feet roll onto their toes at the ankle's stop, in every run (ljump simulate --toe-off)")
+    ap.add_argument("--toe-off-stances", metavar="LABELS", default="run,thrust,landing",
+                    help="with --toe-off: the stances whose feet may roll, from run,thrust,landing "
+                         "(e.g. run,landing: the thrust flat-footed); not with --robustness")
     ap.add_argument("--model", metavar="MJCF", default=None,
                     help="a humanoid variant written by 'python models/build_humanoid.py --out' (ljump simulate --model)")
     ap.add_argument("--workers", type=int, default=2)
@@ -267,7 +282,18 @@ def main(argv: list[str] | None = None) -> int:
         from ljump.sim.jump import load_models
 
         load_models(None, args.model)  # so does a missing or unreadable model
-    robot = Robot(args.toe_off, args.model)
+    stances = tuple(x.strip() for x in args.toe_off_stances.split(",") if x.strip())
+    from ljump.control.running import STANCE_LABELS
+
+    if not stances or set(stances) - set(STANCE_LABELS):
+        print(f"error: toe-off-stances={args.toe_off_stances!r} is not allowed: expected labels among "
+              f"{','.join(STANCE_LABELS)}", file=sys.stderr)
+        return 2
+    if args.robustness and set(stances) != set(STANCE_LABELS):
+        print(f"error: toe-off-stances={args.toe_off_stances!r} is not allowed with --robustness: "
+              "expected run,thrust,landing (the robustness cases run every stance alike)", file=sys.stderr)
+        return 2
+    robot = Robot(args.toe_off, args.model, stances)
 
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
         runs = list(pool.map(steady_run, range(args.runs), [args.jitter] * args.runs, [args.duration] * args.runs,

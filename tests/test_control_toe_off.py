@@ -128,6 +128,19 @@ def test_a_stance_foot_rolls_onto_its_toes_only_at_its_ankle_bound(running_robot
     assert ctrl.joint_limits()[0][idx] == pytest.approx(min(lower, ankle) if rolls else -1e3)
 
 
+def test_a_reference_without_toe_off_keeps_the_foot_flat_past_its_bound(running_robot) -> None:
+    """``ControlReference.toe_off = False`` (a stance the state machine keeps flat-footed): the
+    foot past its bound does not roll; the next tick that allows it, it does."""
+    robot, qpos = running_robot
+    ctrl = WholeBodyController(robot, ControllerGains(toe_off_margin=0.0))
+    state = _standing_state(ctrl, qpos, -0.56, 0.0)
+    ctrl.solve(state, ControlReference(state.com, stance=frozenset({"right", "left"}), toe_off=False))
+    assert ctrl.toe_off == frozenset()
+    assert not any(isinstance(c, ToeContact) for c in ctrl.contacts)
+    ctrl.solve(state, ControlReference(state.com, stance=frozenset({"right", "left"})))
+    assert ctrl.toe_off == {"right"}
+
+
 def test_toe_off_ends_with_the_stance_and_is_off_by_default(running_robot) -> None:
     robot, qpos = running_robot
     ctrl = WholeBodyController(robot, ControllerGains(toe_off_margin=0.0))

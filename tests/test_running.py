@@ -14,6 +14,7 @@ from ljump.control.running import (
     GaitSpec,
     JumpPlanner,
     PlanStep,
+    RunnerSettings,
     RunningStateMachine,
     SampledStance,
     SlipRunPlanner,
@@ -196,6 +197,27 @@ def test_swing_trajectory_ends_and_retargets_continuously() -> None:
     np.testing.assert_allclose(after.position, before.position, atol=1e-9)
     np.testing.assert_allclose(after.velocity, before.velocity, atol=1e-9)
     np.testing.assert_allclose(sw.at(0.75, com, vcom).position[:2], [0.5, -0.05], atol=1e-9)
+
+
+@pytest.mark.parametrize(("stances", "rolls"), [(("run", "thrust", "landing"), True), (("thrust", "landing"), False)])
+def test_a_stance_allows_toe_off_by_its_label(gait, stances, rolls) -> None:
+    g, spec = gait
+    settings = RunnerSettings(toe_off_stances=stances)
+    sm = RunningStateMachine(spec, SlipRunPlanner(spec, energy_matching=False), settings=settings)
+    com, vel = np.array(g.tof_position), np.array(g.tof_velocity)
+    feet = {"right": np.array(g.foot_position), "left": com + np.array([-0.6, 0.09, -0.5])}
+    sm.start(0.0, com, vel, feet)
+    flight = sm.reference(0.0, com, vel, feet, {"right": False, "left": False})
+    t = sm.current_placement.touchdown_time
+    stance = sm.reference(t, np.array(g.touchdown_position), np.array(g.touchdown_velocity), feet, {"right": True, "left": False})
+    assert flight.stance == frozenset() and stance.stance == frozenset({"right"}) and sm.label == "run"
+    assert stance.toe_off is rolls
+
+
+def test_unknown_toe_off_stances_are_refused(gait) -> None:
+    _, spec = gait
+    with pytest.raises(ConfigError, match="toe_off_stances='run,jump'.*run,thrust,landing"):
+        RunningStateMachine(spec, SlipRunPlanner(spec), settings=RunnerSettings(toe_off_stances=("run", "jump")))
 
 
 def test_state_machine_switches_on_contact_and_reference_end(gait) -> None:

@@ -161,6 +161,9 @@ class ControlReference:
             target holds its current pose.
         angular_momentum: centroidal angular momentum target [kg m²/s] (default 0).
         arm_targets: joint targets of the arm joints [rad] (default: nominal posture).
+        toe_off: a stance foot may roll onto its toes this tick (with
+            :attr:`ControllerGains.toe_off_margin` set); ``False`` keeps a flat foot flat. A
+            foot already on its toes stays there until it leaves stance.
     """
 
     com: np.ndarray
@@ -170,6 +173,7 @@ class ControlReference:
     foot_targets: Mapping[str, FootTarget] = field(default_factory=dict)
     angular_momentum: np.ndarray | None = None
     arm_targets: np.ndarray | None = None
+    toe_off: bool = True
 
 
 @dataclass(frozen=True, eq=False)
@@ -362,7 +366,8 @@ class WholeBodyController:
         t0 = time.perf_counter()
         self.ticks += 1
         self.set_stance(reference.stance, state)
-        self.update_toe_off(state)
+        if reference.toe_off:
+            self.update_toe_off(state)
         tasks = self.active_tasks(reference)
         joint_limits = self.joint_limits()
 

@@ -43,6 +43,7 @@ from ljump.errors import ConfigError
 
 GRAVITY = 9.81  # [m/s²]
 LEGS: tuple[str, str] = ("right", "left")
+STANCE_LABELS: tuple[str, ...] = ("run", "thrust", "landing")  # StepRecord.label's values
 MIRROR_Y = np.array([1.0, -1.0, 1.0])  # multiplies a world vector into its left-right mirror
 MIRROR_Y.setflags(write=False)
 
@@ -1225,6 +1226,11 @@ class RunnerSettings:
             thrust brakes too little and the span is 70-85% of the plan's); 3 cm: 96-98%.
         early_touchdown: a contact more than this long before the planned touchdown is a
             stumble (toe drag), not a touchdown: the swing goes on [s].
+        toe_off_stances: the stance labels (``run``, ``thrust``, ``landing``) in which a stance
+            foot may roll onto its toes, when the controller does toe-off at all
+            (:attr:`ControlReference.toe_off`). Toe-off in the running stances removes their
+            liftoff shortfall, but the jump, tuned on flat feet, completes less often behind it
+            (docs/humanoid-jump.md, fourteenth session).
         jump_tuck_height: the thrust leg's sole height above the ground at the end of its
             swing in the jump's flight [m] (its horizontal path is the running schedule's).
         contact_loss_time, min_stance_fraction: the stance ends early when the stance foot has
@@ -1258,6 +1264,7 @@ class RunnerSettings:
     contact_loss_time: float = 0.008
     jump_tuck_height: float = 0.3
     min_stance_fraction: float = 0.6
+    toe_off_stances: tuple[str, ...] = STANCE_LABELS
 
 
 @dataclass
@@ -1288,6 +1295,11 @@ class RunningStateMachine:
     def __post_init__(self) -> None:
         if self.first_leg not in LEGS:
             raise ConfigError(f"first_leg={self.first_leg!r} is not allowed: expected one of {LEGS}")
+        if set(self.settings.toe_off_stances) - set(STANCE_LABELS):
+            raise ConfigError(
+                f"toe_off_stances={','.join(self.settings.toe_off_stances)!r} is not allowed: "
+                f"expected labels among {','.join(STANCE_LABELS)}"
+            )
         if self.placement is None:
             self.placement = FootPlacement(self.gait)
         self.phase = "flight"
@@ -1459,7 +1471,8 @@ class RunningStateMachine:
                 swing_leg = other(self.stance_leg)
                 targets = {swing_leg: self.swing[swing_leg].at(t, com, com_velocity, a)} if swing_leg in self.swing else {}
                 return ControlReference(
-                    p, v, a, frozenset({self.stance_leg}), targets, np.zeros(3), self.arm_targets(com, feet)
+                    p, v, a, frozenset({self.stance_leg}), targets, np.zeros(3), self.arm_targets(com, feet),
+                    toe_off=self._label in s.toe_off_stances,
                 )
         # flight: the CoM is ballistic whatever the controller does
         grav = np.array([0.0, 0.0, -gs.g])

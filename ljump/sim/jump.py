@@ -804,6 +804,7 @@ class Board:
 def approach_board(
     setup: JumpSetup, steps_before: int = STEPS_BEFORE, plan_offset: float | None = None, replan: bool = True,
     *, gains: ControllerGains | None = None, model_file: str | Path | None = None,
+    settings: RunnerSettings | None = None,
 ) -> Board:
     """Where the thrust foot lands after ``steps_before`` running steps: the take-off board.
 
@@ -813,7 +814,8 @@ def approach_board(
     robot's running is flatter than the template's (lower flights, shorter steps at the same
     speed), so the template's step length would put the board metres off. Runs diverge slowly (chaotic dynamics, a QP warm start that
     is not bit-reproducible): the thrust foot of a repeated approach lands within ~0.15 m.
-    The calibration runs the jump's own controller ``gains`` and robot (``model_file``).
+    The calibration runs the jump's own controller ``gains``, robot (``model_file``) and
+    state-machine ``settings``.
     """
     mj_model, mj_data, pin_model = load_models(None, model_file)
     planner = JumpPlanner.from_plan(setup.plan, SlipRunPlanner(setup.gait), steps_before, plan_offset)
@@ -822,7 +824,7 @@ def approach_board(
     planner.replan = thrust_replanner(setup) if replan else None
     result = run_simulation(
         setup.gait, duration=(steps_before + 3) * setup.gait.step_time + 1.0, planner=planner,
-        models=(mj_model, mj_data, pin_model), stop_after_steps=steps_before + 1, gains=gains,
+        models=(mj_model, mj_data, pin_model), stop_after_steps=steps_before + 1, gains=gains, settings=settings,
     )
     thrust = [s for s in result.steps if s.label == "thrust"]
     if not thrust:
@@ -884,7 +886,8 @@ def simulate_jump(
     runup = None
     if gap is not None:
         calibrated = steps_before + runup_early
-        board = approach_board(js, calibrated, plan_offset, replan, gains=gains, model_file=model_file)
+        board = approach_board(js, calibrated, plan_offset, replan, gains=gains, model_file=model_file,
+                               settings=run_kwargs.get("settings"))
         board_x = board.x
         scene_gap = Gap(board_x + GAP_MARGIN, gap)
         runup = RunUp(board.x, board.lead, max(steps_before, 1), calibrated + RUNUP_STEPS)
