@@ -282,10 +282,10 @@ def main(argv: list[str] | None = None) -> int:
         from ljump.sim.jump import load_models
 
         load_models(None, args.model)  # so does a missing or unreadable model
-    stances = tuple(x.strip() for x in args.toe_off_stances.split(",") if x.strip())
     from ljump.control.running import STANCE_LABELS
 
-    if not stances or set(stances) - set(STANCE_LABELS):
+    stances = tuple(x.strip() for x in args.toe_off_stances.split(",") if x.strip())
+    if not stances:
         print(f"error: toe-off-stances={args.toe_off_stances!r} is not allowed: expected labels among "
               f"{','.join(STANCE_LABELS)}", file=sys.stderr)
         return 2
@@ -294,6 +294,11 @@ def main(argv: list[str] | None = None) -> int:
               "expected run,thrust,landing (the robustness cases run every stance alike)", file=sys.stderr)
         return 2
     robot = Robot(args.toe_off, args.model, stances)
+    try:
+        robot.settings()  # an unknown label stops here, before any simulation
+    except ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
 
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
         runs = list(pool.map(steady_run, range(args.runs), [args.jitter] * args.runs, [args.duration] * args.runs,

@@ -214,10 +214,9 @@ def test_a_stance_allows_toe_off_by_its_label(gait, stances, rolls) -> None:
     assert stance.toe_off is rolls
 
 
-def test_unknown_toe_off_stances_are_refused(gait) -> None:
-    _, spec = gait
+def test_unknown_toe_off_stances_are_refused() -> None:
     with pytest.raises(ConfigError, match="toe_off_stances='run,jump'.*run,thrust,landing"):
-        RunningStateMachine(spec, SlipRunPlanner(spec), settings=RunnerSettings(toe_off_stances=("run", "jump")))
+        RunnerSettings(toe_off_stances=("run", "jump"))
 
 
 def test_state_machine_switches_on_contact_and_reference_end(gait) -> None:

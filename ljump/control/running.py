@@ -1266,6 +1266,13 @@ class RunnerSettings:
     min_stance_fraction: float = 0.6
     toe_off_stances: tuple[str, ...] = STANCE_LABELS
 
+    def __post_init__(self) -> None:
+        if set(self.toe_off_stances) - set(STANCE_LABELS):
+            raise ConfigError(
+                f"toe_off_stances={','.join(self.toe_off_stances)!r} is not allowed: "
+                f"expected labels among {','.join(STANCE_LABELS)}"
+            )
+
 
 @dataclass
 class RunningStateMachine:
@@ -1295,11 +1302,6 @@ class RunningStateMachine:
     def __post_init__(self) -> None:
         if self.first_leg not in LEGS:
             raise ConfigError(f"first_leg={self.first_leg!r} is not allowed: expected one of {LEGS}")
-        if set(self.settings.toe_off_stances) - set(STANCE_LABELS):
-            raise ConfigError(
-                f"toe_off_stances={','.join(self.settings.toe_off_stances)!r} is not allowed: "
-                f"expected labels among {','.join(STANCE_LABELS)}"
-            )
         if self.placement is None:
             self.placement = FootPlacement(self.gait)
         self.phase = "flight"
