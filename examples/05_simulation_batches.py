@@ -86,13 +86,16 @@ class Robot:
 
     toe_off: bool = False
     model: str | None = None
-    #: the stance labels in which toe-off may act (``RunnerSettings.toe_off_stances``)
-    toe_off_stances: tuple[str, ...] = ("run", "thrust", "landing")
+    #: the stance labels in which toe-off may act (``RunnerSettings.toe_off_stances``; None:
+    #: the library's default, every stance)
+    toe_off_stances: tuple[str, ...] | None = None
 
     def settings(self) -> Any:
         """The state machine's settings for this robot."""
         from ljump.control.running import RunnerSettings
 
+        if self.toe_off_stances is None:
+            return RunnerSettings()
         return RunnerSettings(toe_off_stances=self.toe_off_stances)
 
 
@@ -258,9 +261,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="added to the steady runs' release speed [m/s] (e.g. -0.3: a slow start)")
     ap.add_argument("--toe-off", action="store_true",
                     help="the stance feet roll onto their toes at the ankle's stop, in every run (ljump simulate --toe-off)")
-    ap.add_argument("--toe-off-stances", metavar="LABELS", default="run,thrust,landing",
+    ap.add_argument("--toe-off-stances", metavar="LABELS", default=None,
                     help="with --toe-off: the stances whose feet may roll, from run,thrust,landing "
-                         "(e.g. run,landing: the thrust flat-footed); not with --robustness")
+                         "(default all; e.g. run,landing: the thrust flat-footed); not with --robustness")
     ap.add_argument("--model", metavar="MJCF", default=None,
                     help="a humanoid variant written by 'python models/build_humanoid.py --out' (ljump simulate --model)")
     ap.add_argument("--workers", type=int, default=2)
@@ -284,15 +287,17 @@ def main(argv: list[str] | None = None) -> int:
         load_models(None, args.model)  # so does a missing or unreadable model
     from ljump.control.running import STANCE_LABELS
 
-    stances = tuple(x.strip() for x in args.toe_off_stances.split(",") if x.strip())
-    if not stances:
-        print(f"error: toe-off-stances={args.toe_off_stances!r} is not allowed: expected labels among "
-              f"{','.join(STANCE_LABELS)}", file=sys.stderr)
-        return 2
-    if args.robustness and set(stances) != set(STANCE_LABELS):
-        print(f"error: toe-off-stances={args.toe_off_stances!r} is not allowed with --robustness: "
-              "expected run,thrust,landing (the robustness cases run every stance alike)", file=sys.stderr)
-        return 2
+    stances = None
+    if args.toe_off_stances is not None:
+        stances = tuple(x.strip() for x in args.toe_off_stances.split(",") if x.strip())
+        if not stances:
+            print(f"error: toe-off-stances={args.toe_off_stances!r} is not allowed: expected labels among "
+                  f"{','.join(STANCE_LABELS)}", file=sys.stderr)
+            return 2
+        if args.robustness and set(stances) != set(STANCE_LABELS):
+            print(f"error: toe-off-stances={args.toe_off_stances!r} is not allowed with --robustness: "
+                  f"expected {','.join(STANCE_LABELS)} (the robustness cases run every stance alike)", file=sys.stderr)
+            return 2
     robot = Robot(args.toe_off, args.model, stances)
     try:
         robot.settings()  # an unknown label stops here, before any simulation
