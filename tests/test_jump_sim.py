@@ -349,6 +349,18 @@ def test_a_short_plan_on_the_board_gives_way_to_the_free_plan_unless_its_foot_is
         assert replan.state["short_board_span"] is None and replan.state["span"] == 1.1
 
 
+def test_the_re_solve_starts_from_the_measured_apex_at_the_plan_origin(jump_setup) -> None:
+    """``apex_gait``: the plan's gait with its TOF at the measured apex's height and lateral
+    offset, at x = 0 (the plan's frame), with the apex's horizontal velocity and no vertical one."""
+    from ljump.sim.plans import apex_gait
+
+    gait = apex_gait(jump_setup, np.array([7.45, -0.02, 1.07]), np.array([6.09, -0.08, -0.01]))
+    assert gait.tof_position == (0.0, -0.02, 1.07)
+    assert gait.tof_velocity == (6.09, -0.08, 0.0)
+    plan_gait = jump_setup.result.gait
+    assert gait.speed == plan_gait.speed and gait.leg == plan_gait.leg  # the rest is the plan's
+
+
 @pytest.mark.parametrize("failing_builds", [1, 2])
 def test_a_plan_that_cannot_be_built_is_a_failed_re_solve_not_a_crash(jump_setup, monkeypatch, failing_builds) -> None:
     """A jittered run's on-board re-solve gave a plan whose gait step could not be built

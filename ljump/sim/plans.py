@@ -145,6 +145,19 @@ def jump_plan(speed: float, config: Any = None, plan_path: str | Path | None = N
     return JumpSetup(result, plan, gait, float(result.span["total"]))
 
 
+def apex_gait(setup: JumpSetup, apex: np.ndarray, velocity: np.ndarray) -> Any:
+    """The plan's gait with its TOF replaced by a measured apex: ``apex`` [m] (template point,
+    world; its x is dropped, the plan's TOF is at x = 0) and ``velocity`` [m/s] (its vertical
+    part is dropped: an apex). What a thrust re-solve (:func:`thrust_replanner`) starts from."""
+    from dataclasses import replace as dc_replace
+
+    return dc_replace(
+        setup.result.gait,
+        tof_position=(0.0, float(apex[1]), float(apex[2])),
+        tof_velocity=(float(velocity[0]), float(velocity[1]), 0.0),
+    )
+
+
 def thrust_replanner(
     setup: JumpSetup, config: Any = None, board_x: float | None = None,
     board_window: tuple[float, float] | None = None,
@@ -160,8 +173,6 @@ def thrust_replanner(
     pit. An on-board plan shorter than :data:`SHORT_PLAN_FRACTION` of the nominal span is
     re-solved without the board, and that plan is taken if its foot is not late
     (:func:`prefer_free_plan`; ``state['short_board_span']`` keeps the span set aside)."""
-    from dataclasses import replace as dc_replace
-
     from ljump.api import update_config
     from ljump.jump.pipeline import optimize_jump
     from ljump.jump.plan import build_plan
@@ -171,11 +182,7 @@ def thrust_replanner(
 
     def replan(apex: np.ndarray, velocity: np.ndarray) -> tuple[PlanStep, PlanStep] | None:
         t0 = time.perf_counter()
-        gait = dc_replace(
-            setup.result.gait,
-            tof_position=(0.0, float(apex[1]), float(apex[2])),
-            tof_velocity=(float(velocity[0]), float(velocity[1]), 0.0),
-        )
+        gait = apex_gait(setup, apex, velocity)
         errors: list[str] = []
 
         def solve(step_cfg: Any) -> tuple[Any, Any] | None:
