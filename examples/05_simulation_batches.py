@@ -153,12 +153,14 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
 
     setup = jump_plan(SPEED, _plan_config(overrides))
     gap = setup.template_span - GAP_BELOW_SPAN
+    tof_height = float(setup.result.gait.tof_position[2])  # the nominal plan's apex (template point) [m]
     try:
         result, doc = simulate_jump(SPEED, gap=gap, setup=setup, release_velocity=_release(setup.gait, seed, jitter),
                                     toe_off=robot.toe_off, model_file=robot.model, settings=robot.settings())
     except LjumpError as exc:  # recorded as this run's outcome; the batch goes on
         return {"seed": seed, "outcome": "stopped by an error", "error": f"{type(exc).__name__}: {exc}", "span": None,
-                "plan": None, "nominal_plan": None, "board_lead": None, "cleared": None, "gap": gap,
+                "plan": None, "nominal_plan": None, "board_lead": None, "approach_apex": None, "plan_tof_height": tof_height,
+                "cleared": None, "gap": gap,
                 "rotation": {}, "touchdown": {}, "thrust_index": None, "ankle_stop_peak": None,
                 "ankle_stop_impulse": None, "run_on_late_ms": []}
     labels = [s.label for s in result.steps]
@@ -190,9 +192,13 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
     apexes = [a["apex"] for a in replan.get("apex") or [] if a.get("step") == "thrust"]
     board = doc["plan"]["board_x"]
     board_lead = None if not apexes or board is None else board - apexes[0][0]
+    # the height of that apex (template point, robot CoM - PLAN_OFFSET) the thrust was
+    # re-solved from: the higher it is, the shorter the plan (examples/06_approach_apex.py)
+    approach_apex = apexes[0][2] if apexes else None
     stop_peak, stop_impulse = _ankle_stops(doc["joint_stops"])
     return {"seed": seed, "outcome": outcome, "span": doc["measured_span"], "plan": doc["template_span"],
-            "nominal_plan": doc["plan"]["template_span"], "board_lead": board_lead,
+            "nominal_plan": doc["plan"]["template_span"], "board_lead": board_lead, "approach_apex": approach_apex,
+            "plan_tof_height": tof_height,
             "cleared": doc["cleared_gap"], "gap": gap, "rotation": rotation, "touchdown": touchdown,
             "thrust_index": (doc["runup"] or {}).get("thrust_index"),  # running steps before the thrust
             "ankle_stop_peak": stop_peak, "ankle_stop_impulse": stop_impulse,
@@ -378,6 +384,10 @@ def main(argv: list[str] | None = None) -> int:
         if len(leads) > 1:
             print(f"  the approach's last flight peaked {min(leads):.2f}-{max(leads):.2f} m before the take-off board "
                   f"(sd {statistics.stdev(leads):.2f} m)")
+        apexes = [j["approach_apex"] for j in jumps if j["approach_apex"] is not None]
+        if apexes:
+            print(f"  the thrust was re-solved from an apex {statistics.median(apexes):.3f} m high (template point, "
+                  f"median; {min(apexes):.3f}-{max(apexes):.3f}); the nominal plan's is {jumps[0]['plan_tof_height']:.3f} m")
         planned = [j for j in jumps if j["plan"] is not None]
         _print_split(planned, lambda j: j["plan"] / j["nominal_plan"], PLAN_SPAN_SPLIT,
                      lambda name: f"re-solved plan {name} {PLAN_SPAN_SPLIT:g} of the nominal span")
