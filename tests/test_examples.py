@@ -21,7 +21,7 @@ def run(script: str, *args: str) -> str:
 
 def test_every_example_has_a_docstring_and_fast_flag() -> None:
     scripts = sorted(EXAMPLES.glob("[0-9][0-9]_*.py"))
-    assert len(scripts) == 5
+    assert len(scripts) == 6
     for path in scripts:
         text = path.read_text()
         assert text.startswith('"""Example '), path.name
@@ -92,3 +92,22 @@ def test_example5_simulation_batches(tmp_path: Path) -> None:
                              cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert missing.returncode == 2 and missing.stderr.count("\n") == 1 and "none.xml" in missing.stderr, missing.stderr
     assert missing.stdout == ""
+
+
+def test_example6_span_falls_with_the_approach_apex() -> None:
+    """The humanoid's re-solved thrust jumps shorter from a higher apex (its stance may neither
+    sink below 0.85 m nor push above 3.5 kN), and the table says how the robot's running apex
+    maps onto the template's."""
+    out = run("06_approach_apex.py")
+    rows = re.findall(r"^\s+(\d\.\d{3})\s+(\d\.\d{3})\s+(\d\.\d{3})\s+(\d\.\d{3})\s+(\d+\.\d)\s+(-\d\.\d\d)", out, re.M)
+    table = {float(z): (float(com), float(span), float(vz)) for z, com, span, _, _, vz in rows}
+    assert set(table) == {0.98, 1.07}, out
+    assert abs(table[0.98][0] - 0.92) < 1e-9  # the robot's CoM 6 cm below the template point
+    assert table[1.07][1] < table[0.98][1] - 0.1  # > 10 cm of span lost over 9 cm of height
+    assert table[1.07][2] < table[0.98][2]  # more downward speed at the touchdown
+    slope = float(re.search(r"span against apex height: (\S+) m/m", out)[1])  # type: ignore[index]
+    assert -4.0 < slope < -1.0
+    assert "enters the thrust from a template apex of 1.070 m (+0.090 m" in out
+    bad = subprocess.run([sys.executable, str(EXAMPLES / "06_approach_apex.py"), "--heights", "1.0,x"],
+                         cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and bad.stderr.strip().count("\n") == 0 and "--heights" in bad.stderr, bad.stderr

@@ -772,6 +772,9 @@ GAP_MARGIN = 0.15  # [m] take-off board (thrust foot centre) to the pit's near e
 #: (|p_c - p_f| = 1.0 m) a robot CoM 6 cm above the template point puts the hip beyond the
 #: leg's reach and the foot leaves early; 6 cm *below* lets the leg push to the end of the
 #: plan's stance (measured spans ~2.2-2.6 m vs 1.7-1.9 m at +6 cm, with the 4 kN plan of 2.66 m).
+#: It also sets where the thrust re-solve starts: running (CoM 3 cm above the template point)
+#: at the gait's apex target puts the re-solve's apex 9 cm above the plan's TOF, and the
+#: humanoid's plan loses ~2 m of span per metre of apex height (examples/06_approach_apex.py).
 PLAN_OFFSET = -0.06
 JUMP_ANGULAR_SCALE = 2.0  # angular-momentum weight factor in thrust and landing stances (3/3 flat jumps vs 2/3 at 1, spans shorter at 5)
 JUMP_FLIGHT_ORIENTATION = 0.3  # torso/pelvis weight factor in the jump's flight (1.0: 4 of 16 jittered jumps completed, 0.3: 7)
