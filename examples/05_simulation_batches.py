@@ -403,6 +403,13 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"  {name} ({len(group)}): at the landing touchdown {mean('speed'):.2f} m/s, "
                       f"k_y {mean('k_y'):.1f} kg m²/s, CoM {mean('height'):.3f} m above the foot; "
                       f"at its liftoff k_y {statistics.mean(j['rotation']['landing'][1] for j in group):.1f} kg m²/s (means)")
+        # The pitch momentum the thrust hands the jump's flight (conserved there): 4.5 kg m²/s
+        # (median) behind a flat-footed approach, 17-18 behind a toe-off one (docs/humanoid-jump.md,
+        # fifteenth session)
+        spins = [j["rotation"]["thrust"][1] for j in jumps if "thrust" in j["rotation"]]
+        if spins:
+            print(f"  the thrust lifted off with {statistics.median(spins):.1f} kg m²/s of pitch momentum (median of "
+                  f"{len(spins)}; {min(spins):.1f}-{max(spins):.1f})")
         # The thrust's touchdown of the runs that tipped over in the jump's flight
         thrusts = [j for j in jumps if "thrust" in j["touchdown"]]
         for name, group in (("completed", [j for j in thrusts if j["outcome"] == "completed"]),
