@@ -54,12 +54,17 @@ def _floats(text: str, name: str) -> tuple[float, ...]:
 
 def free_resolve(setup: Any, height: float, speed: float) -> Any:
     """The thrust and landing re-solved from an apex ``height`` [m] high at ``speed`` [m/s],
-    as the simulation's re-solve without a board does (a :class:`~ljump.jump.pipeline.JumpResult`)."""
+    as the simulation's re-solve without a board does (a :class:`~ljump.jump.pipeline.JumpResult`).
+    Like that re-solve, a result whose plan cannot be built (e.g. a landing flight that never
+    comes down to the gait's touchdown height) is a failure (:class:`ljump.LjumpError`)."""
     from ljump.jump.pipeline import optimize_jump
+    from ljump.jump.plan import build_plan
     from ljump.sim.plans import apex_gait
 
     gait = apex_gait(setup, np.array([0.0, 0.0, height]), np.array([speed, 0.0, 0.0]))
-    return optimize_jump(setup.result.speed, setup.result.config, gait=gait, warm_start=setup.result)
+    result = optimize_jump(setup.result.speed, setup.result.config, gait=gait, warm_start=setup.result)
+    build_plan(result, steps_before=0, steps_after=0)
+    return result
 
 
 def board_resolve(setup: Any, height: float, speed: float, lead: float) -> str:
