@@ -133,3 +133,27 @@ def test_commanded_torques_are_rounded_for_repeatable_runs(setup) -> None:
     q, v = mujoco_to_pinocchio(qpos, np.zeros(robot.model.nv))
     out = ctrl.solve(ctrl.measure(q, v), ControlReference(ctrl.measure(q, v).com))
     np.testing.assert_array_equal(out.tau, np.round(out.tau, TORQUE_DECIMALS))
+
+
+def test_the_planned_momentum_rate_is_the_planned_contact_wrench(setup) -> None:
+    """``RobotState.centroidal_momentum_rate`` of the QP's q̈ is the wrench its contact forces
+    put on the body about the CoM, plus gravity: the floating-base rows of the dynamics are the
+    whole body's Newton-Euler equations (the record behind sim.json's planned_angular_impulse)."""
+    robot, qpos = setup
+    ctrl = WholeBodyController(robot)
+    rng = np.random.default_rng(3)
+    v = 0.2 * rng.standard_normal(robot.model.nv)  # a moving body: Ȧ_g v matters
+    q, v = mujoco_to_pinocchio(qpos, v)
+    state = ctrl.measure(q, v)
+    # a CoM target ahead and an angular-momentum target: the QP plans a moment about the CoM
+    out = ctrl.solve(state, ControlReference(state.com + np.array([0.03, 0.0, 0.0]), angular_momentum=np.array([0.0, 2.0, 0.0])))
+    assert out.qp_ok and not out.recovered
+    force, moment = np.array([0.0, 0.0, -state.mass * 9.81]), np.zeros(3)
+    for contact in ctrl.contacts:
+        for point, f in zip(contact.point_positions(state), out.forces[contact.name]):
+            force += f
+            moment += np.cross(point - state.com, f)
+    rate = state.centroidal_momentum_rate(out.qdd)
+    assert np.linalg.norm(moment) > 5.0  # not a trivially zero moment
+    np.testing.assert_allclose(rate[:3], force, atol=1e-5 * state.mass * 9.81)
+    np.testing.assert_allclose(rate[3:], moment, atol=1e-5 * float(np.linalg.norm(moment)))

@@ -95,6 +95,12 @@ class RobotState:
         """Centroidal momentum ``[p; k]`` [kg m/s, kg m²/s], shape (6,)."""
         return self.centroidal_map @ self.v
 
+    def centroidal_momentum_rate(self, qdd: np.ndarray) -> np.ndarray:
+        """``ḣ = A_g q̈ + Ȧ_g v`` at joint accelerations ``qdd`` (nv,): the rate of centroidal
+        momentum [N, N m], shape (6,). For a QP's planned ``q̈`` it is the net external wrench
+        about the CoM (gravity included in the force) that the QP plans."""
+        return self.centroidal_map @ np.asarray(qdd, dtype=float) + self.centroidal_drift
+
     def frame(self, name: str) -> FrameState:
         """The :class:`FrameState` of ``name``; raises :class:`LjumpError` if not computed."""
         try:
