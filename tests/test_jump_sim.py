@@ -221,6 +221,27 @@ def test_sim_json_reports_the_joint_range_stops(short_run) -> None:
         assert st["ankle_stop_peak"] <= total["peak_torque"] + 1e-9
 
 
+def test_sim_json_steps_give_the_angular_impulse_the_qp_planned_and_the_robot_got(short_run) -> None:
+    """Per stance, the angular momentum the QP planned to give the body against what the ground
+    gave it. The yaw comes as planned; the pitch does not: in 3-s flat-footed runs the robot
+    got 1.2-9.0 kg m²/s more forward pitch per stance than planned (median 2.9), and 2.4
+    (-0.3-3.0) with toe-off (docs/humanoid-jump.md, sixteenth session)."""
+    from ljump.sim.jump import run_summary
+
+    steps = run_summary(short_run)["steps"]
+    assert short_run.planned_angular_rate.shape == short_run.angular_momentum.shape
+    for s in steps[:-1]:
+        planned, delivered = np.array(s["planned_angular_impulse"]), np.array(s["delivered_angular_impulse"])
+        assert planned.shape == delivered.shape == (3,) and np.all(np.isfinite(planned)) and np.all(np.isfinite(delivered))
+        # the delivered change is the body's, seen from the stance's ends (the touchdown and
+        # liftoff records are a tick before and the first airborne tick after it)
+        change = np.array(s["liftoff_angular_momentum"]) - np.array(s["touchdown_angular_momentum"])
+        np.testing.assert_allclose(delivered, change, atol=1.5)
+        # the yaw comes as planned, and it is not a small number
+        assert abs(planned[2] - delivered[2]) < 0.4 * abs(delivered[2]) + 1.0, (planned, delivered)
+    assert max(abs(s["delivered_angular_impulse"][2]) for s in steps[:-1]) > 3.0
+
+
 def test_sim_json_counts_the_recovery_qp_ticks_per_stance(short_run) -> None:
     """Ticks answered by the recovery QP are counted per stance and in all; the stances'
     counts are the run's ticks that fall inside a stance."""

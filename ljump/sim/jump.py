@@ -135,6 +135,10 @@ class RunResult:
         ankle_stop_torque: per tick, |torque| of the right and left ankle-pitch range stops
             [N m], (N, 2) (:func:`ljump.sim.mujoco_sim.joint_stop_torques`).
         qp_recovered: per tick, the rigid QP was infeasible and the recovery QP answered, (N,).
+        planned_angular_rate: per tick, the rate of centroidal angular momentum the QP planned
+            (``A_g q̈ + Ȧ_g v`` of its ``q̈``, the controller model's) [N m], (N, 3); NaN at a
+            tick whose QP failed. Against the change of ``angular_momentum`` it tells a spin the
+            controller chose from one the robot took on its own (:func:`stance_angular_impulse`).
     """
 
     sim: SimResult
@@ -148,6 +152,7 @@ class RunResult:
     angular_momentum: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     ankle_stop_torque: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     qp_recovered: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
+    planned_angular_rate: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
 
     def tick(self, t: float) -> int:
         """Index of the last controller tick not after ``t`` [s]."""
@@ -356,7 +361,7 @@ def run_simulation(
     pelvis_id = int(mj_model.body("pelvis").id)
     torso_id = int(mj_model.body("torso").id)
     limits = np.array(mj_model.actuator_ctrlrange[:, 1], dtype=float)
-    rec: dict[str, list[Any]] = {k: [] for k in ("t", "com", "com_ref", "com_vel", "tau", "pelvis", "tilt", "ok", "tick", "label", "phase", "pitch", "k", "stops")}
+    rec: dict[str, list[Any]] = {k: [] for k in ("t", "com", "com_ref", "com_vel", "tau", "pelvis", "tilt", "ok", "tick", "label", "phase", "pitch", "k", "k_plan", "stops")}
     ankle_ids = [int(mj_model.joint(f"{side}_ankle_pitch").id) for side in ("right", "left")]
     rec_grf: dict[str, list[np.ndarray]] = {s: [] for s in foot_geoms}
     rec_stance: dict[str, list[bool]] = {s: [] for s in foot_geoms}
@@ -398,6 +403,8 @@ def run_simulation(
             controller.gains = jump_flight_gains if (machine.phase == "flight" and machine.label == "landing") else base_gains
             out = controller.solve(state, ref, state_ms=state_ms)
             rec["tick"].append((time.perf_counter() - tick0) * 1e3)
+            # The angular momentum rate the QP planned (NaN on a failed tick: its q̈ is NaN)
+            rec["k_plan"].append(state.centroidal_momentum_rate(out.qdd)[3:])
             mj_data.ctrl[:] = np.clip(out.tau, -limits, limits)
             rec["t"].append(t)
             rec["com"].append(state.com)
@@ -464,6 +471,7 @@ def run_simulation(
         sim, tuple(machine.steps), tuple(machine.events), pit_hits, tuple(rec["label"]), tuple(rec["phase"]),
         {"qp_failure_status": statuses}, np.array(rec["pitch"]), np.array(rec["k"]).reshape(-1, 3),
         stop_torque[:, ankle_ids], np.array(recovered, dtype=bool),
+        planned_angular_rate=np.array(rec["k_plan"], dtype=float).reshape(-1, 3),
     )
 
 
@@ -504,6 +512,35 @@ def _ankle_stop(result: RunResult, step: StepRecord) -> dict[str, Any]:
     torque = result.ankle_stop_torque[result.stance_ticks(step), 0 if step.leg == "right" else 1]
     dt = float(np.median(np.diff(result.sim.t))) if len(result.sim.t) > 1 else 0.0
     return {"ankle_stop_peak": float(torque.max(initial=0.0)), "ankle_stop_impulse": float(torque.sum() * dt)}
+
+
+def stance_angular_impulse(result: RunResult, step: StepRecord) -> tuple[np.ndarray, np.ndarray]:
+    """Change of the centroidal angular momentum over ``step``'s stance ticks [kg m²/s], world
+    axes: ``(planned, delivered)``. Planned: the sum of the QP's planned rates
+    (:attr:`RunResult.planned_angular_rate`) times the tick; delivered: the robot's measured
+    momentum after the stance's last tick minus before its first. Only the ground's moment
+    about the CoM changes the momentum, so a difference is wrench the robot did not get as
+    planned (the QP's model: a rigid flat or toe-line contact, the controller's masses), and a
+    large planned change is spin the controller chose (docs/humanoid-jump.md, sixteenth
+    session). NaN where the record lacks the rates, or a stance tick's QP failed."""
+    nan = np.full(3, np.nan)
+    if len(result.planned_angular_rate) == 0 or len(result.angular_momentum) == 0:
+        return nan, nan.copy()
+    ticks = result.stance_ticks(step)
+    dt = float(np.median(np.diff(result.sim.t))) if len(result.sim.t) > 1 else 0.0
+    planned = result.planned_angular_rate[ticks].sum(axis=0) * dt
+    after = min(ticks.stop, len(result.angular_momentum) - 1)
+    delivered = result.angular_momentum[after] - result.angular_momentum[ticks.start]
+    return planned, delivered
+
+
+def _angular_impulse(result: RunResult, step: StepRecord) -> dict[str, Any]:
+    """sim.json step keys ``planned_angular_impulse`` and ``delivered_angular_impulse``
+    (:func:`stance_angular_impulse`; empty for a run recorded without the rates)."""
+    if len(result.planned_angular_rate) == 0:
+        return {}
+    planned, delivered = stance_angular_impulse(result, step)
+    return {"planned_angular_impulse": planned.tolist(), "delivered_angular_impulse": delivered.tolist()}
 
 
 def _qp_recoveries(result: RunResult, step: StepRecord) -> dict[str, Any]:
@@ -556,6 +593,7 @@ def run_summary(
             **_body_state(result, s),
             **_ankle_stop(result, s),
             **_qp_recoveries(result, s),
+            **_angular_impulse(result, s),
         }
         for s in result.steps
     ]
