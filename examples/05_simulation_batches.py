@@ -7,8 +7,10 @@ a batch repeats), and reports what happened:
 1. steady running at 6 m/s for ``--duration`` seconds: completed or fell, steps, step speeds;
 2. the run-jump-run over a pit of (nominal template span - 0.6 m), as in issue 8: completed,
    or where it failed (before the thrust, in the jump's flight, in the landing stance, or k
-   steps after the landing), the measured span against the re-solved plan's, and the torso
-   pitch and pitch momentum with which the body left the thrust and the landing.
+   steps after the landing), the measured span against the re-solved plan's, the torso
+   pitch and pitch momentum with which the body left the thrust and the landing, and the
+   pitch momentum the stances gave the body as the QP planned it against as the robot got it
+   (sim.json's ``planned_angular_impulse`` and ``delivered_angular_impulse``).
 
 3. with ``--robustness``: the six cases of :mod:`ljump.sim.robustness` (controller-model
    masses +-5%, a 30 N s lateral push, +-0.3 m/s at release), for 6 s of running and for the
@@ -162,7 +164,7 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
                 "plan": None, "nominal_plan": None, "board_lead": None, "approach_apex": None, "plan_tof_height": tof_height,
                 "cleared": None, "gap": gap,
                 "rotation": {}, "touchdown": {}, "thrust_index": None, "ankle_stop_peak": None,
-                "ankle_stop_impulse": None, "run_on_late_ms": []}
+                "ankle_stop_impulse": None, "run_on_late_ms": [], "pitch_impulse": {}}
     labels = [s.label for s in result.steps]
     if not result.sim.fell:
         outcome = "completed"
@@ -196,6 +198,15 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
     # re-solved from: the higher it is, the shorter the plan (examples/06_approach_apex.py)
     approach_apex = apexes[0][2] if apexes else None
     stop_peak, stop_impulse = _ankle_stops(doc["joint_stops"])
+    # the pitch momentum each stance gave the body, as the QP planned it and as the robot got it
+    # [kg m²/s]: the running stances' medians, the thrust's and the landing's own
+    pitch_impulse: dict[str, list[float]] = {}
+    for label in ("run", "thrust", "landing"):
+        pairs = [(st["planned_angular_impulse"][1], st["delivered_angular_impulse"][1])
+                 for st in doc["steps"] if st["label"] == label and "planned_angular_impulse" in st]
+        pairs = [p for p in pairs if all(math.isfinite(x) for x in p)]
+        if pairs:
+            pitch_impulse[label] = [statistics.median(p[0] for p in pairs), statistics.median(p[1] for p in pairs)]
     return {"seed": seed, "outcome": outcome, "span": doc["measured_span"], "plan": doc["template_span"],
             "nominal_plan": doc["plan"]["template_span"], "board_lead": board_lead, "approach_apex": approach_apex,
             "plan_tof_height": tof_height,
@@ -204,7 +215,8 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
             "ankle_stop_peak": stop_peak, "ankle_stop_impulse": stop_impulse,
             # how late each running touchdown after the landing came [ms] (docs/humanoid-jump.md,
             # thirteenth and fourteenth sessions)
-            "run_on_late_ms": [_late_ms(st) for st in doc["steps"][labels.index("landing") + 1:]] if "landing" in labels else []}
+            "run_on_late_ms": [_late_ms(st) for st in doc["steps"][labels.index("landing") + 1:]] if "landing" in labels else [],
+            "pitch_impulse": pitch_impulse}
 
 
 def robustness(case: str, jump: bool, overrides: tuple[str, ...] = (), robot: Robot = Robot()) -> dict[str, Any]:
@@ -410,6 +422,15 @@ def main(argv: list[str] | None = None) -> int:
         if spins:
             print(f"  the thrust lifted off with {statistics.median(spins):.1f} kg m²/s of pitch momentum (median of "
                   f"{len(spins)}; {min(spins):.1f}-{max(spins):.1f})")
+        # Spin the controller chose, or spin the robot took: the QP's planned pitch impulse of
+        # each stance against the one the robot got (docs/humanoid-jump.md, sixteenth session)
+        parts = []
+        for label, name in (("run", "running stances"), ("thrust", "thrust"), ("landing", "landing")):
+            pairs = [j["pitch_impulse"][label] for j in jumps if label in j.get("pitch_impulse", {})]
+            if pairs:
+                parts.append(f"{name} {statistics.median(p[0] for p in pairs):+.1f} / {statistics.median(p[1] for p in pairs):+.1f}")
+        if parts:
+            print("  pitch impulse of the stances, planned by the QP / delivered [kg m²/s, medians]: " + "; ".join(parts))
         # The thrust's touchdown of the runs that tipped over in the jump's flight
         thrusts = [j for j in jumps if "thrust" in j["touchdown"]]
         for name, group in (("completed", [j for j in thrusts if j["outcome"] == "completed"]),
