@@ -223,9 +223,9 @@ def test_sim_json_reports_the_joint_range_stops(short_run) -> None:
 
 def test_sim_json_steps_give_the_angular_impulse_the_qp_planned_and_the_robot_got(short_run) -> None:
     """Per stance, the angular momentum the QP planned to give the body against what the ground
-    gave it. The yaw comes as planned; the pitch does not: in 3-s flat-footed runs the robot
-    got 1.2-9.0 kg m²/s more forward pitch per stance than planned (median 2.9), and 2.4
-    (-0.3-3.0) with toe-off (docs/humanoid-jump.md, sixteenth session)."""
+    gave it. The yaw comes as planned; the pitch does not: in 3 s of flat-footed running the
+    robot got 1.2-9.0 kg m²/s more forward pitch per stance than planned (median 3.1), and
+    2.4 (-0.6-3.0) with toe-off (docs/humanoid-jump.md, sixteenth session)."""
     from ljump.sim.jump import run_summary
 
     steps = run_summary(short_run)["steps"]
@@ -257,6 +257,23 @@ def test_sim_json_counts_the_recovery_qp_ticks_per_stance(short_run) -> None:
         assert st["qp_recoveries"] == int(flags[i0 : i1 + 1].sum()) >= 0
     assert sum(st["qp_recoveries"] for st in doc["steps"]) <= doc["qp_recoveries"]
     assert sum(st["qp_recoveries"] for st in doc["steps"]) == int(flags[in_stance].sum())
+
+
+def test_sim_json_counts_the_fallback_ticks_per_stance(short_run) -> None:
+    """A stance's ``qp_failures`` counts its ticks whose QPs (rigid and recovery) both failed,
+    so that fallback torques acted; a failed tick in a flight is in no stance's count."""
+    from dataclasses import replace
+
+    from ljump.sim.jump import run_summary
+
+    ok = np.ones(short_run.sim.t.shape, dtype=bool)
+    third = short_run.steps[2]
+    start = short_run.tick(third.touchdown_time)
+    ok[start + 3 : start + 8] = False  # five failed ticks in the third stance
+    ok[short_run.tick(third.liftoff_time) + 5] = False  # one in the flight after it
+    steps = run_summary(replace(short_run, sim=replace(short_run.sim, qp_ok=ok)))["steps"]
+    assert [st["qp_failures"] for st in steps] == [0, 0, 5] + [0] * (len(steps) - 3)
+    assert all(st["qp_failures"] == 0 for st in run_summary(short_run)["steps"]) == bool(np.all(short_run.sim.qp_ok))
 
 
 def _joint_names() -> set[str]:

@@ -544,11 +544,14 @@ def _angular_impulse(result: RunResult, step: StepRecord) -> dict[str, Any]:
 
 
 def _qp_recoveries(result: RunResult, step: StepRecord) -> dict[str, Any]:
-    """sim.json step key ``qp_recoveries``: controller ticks from touchdown to liftoff answered
-    by the recovery QP (the rigid QP infeasible; empty for a run recorded without them)."""
+    """sim.json step keys ``qp_recoveries``: controller ticks from touchdown to liftoff answered
+    by the recovery QP (the rigid QP infeasible; empty for a run recorded without them), and
+    ``qp_failures``: those where the recovery QP failed too and fallback torques acted."""
     if len(result.qp_recovered) == 0:
         return {}
-    return {"qp_recoveries": int(np.count_nonzero(result.qp_recovered[result.stance_ticks(step)]))}
+    ticks = result.stance_ticks(step)
+    return {"qp_recoveries": int(np.count_nonzero(result.qp_recovered[ticks])),
+            "qp_failures": int(np.count_nonzero(~np.asarray(result.sim.qp_ok, dtype=bool)[ticks]))}
 
 
 def run_summary(
