@@ -10,7 +10,8 @@ a batch repeats), and reports what happened:
    steps after the landing), the measured span against the re-solved plan's, the torso
    pitch and pitch momentum with which the body left the thrust and the landing, and the
    pitch momentum the stances gave the body as the QP planned it against as the robot got it
-   (sim.json's ``planned_angular_impulse`` and ``delivered_angular_impulse``).
+   (sim.json's ``planned_angular_impulse`` and ``delivered_angular_impulse``), and the ticks at
+   which no QP answered and fallback torques acted, with the phase of the first.
 
 3. with ``--robustness``: the six cases of :mod:`ljump.sim.robustness` (controller-model
    masses +-5%, a 30 N s lateral push, +-0.3 m/s at release), for 6 s of running and for the
@@ -164,7 +165,8 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
                 "plan": None, "nominal_plan": None, "board_lead": None, "approach_apex": None, "plan_tof_height": tof_height,
                 "cleared": None, "gap": gap,
                 "rotation": {}, "touchdown": {}, "thrust_index": None, "ankle_stop_peak": None,
-                "ankle_stop_impulse": None, "run_on_late_ms": [], "pitch_impulse": {}}
+                "ankle_stop_impulse": None, "run_on_late_ms": [], "pitch_impulse": {},
+                "fallback_ticks": None, "first_fallback": None}
     labels = [s.label for s in result.steps]
     if not result.sim.fell:
         outcome = "completed"
@@ -198,6 +200,15 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
     # re-solved from: the higher it is, the shorter the plan (examples/06_approach_apex.py)
     approach_apex = apexes[0][2] if apexes else None
     stop_peak, stop_impulse = _ankle_stops(doc["joint_stops"])
+    # where the first tick came whose QPs (rigid and recovery) both failed, so fallback torques
+    # acted (docs/humanoid-jump.md, sixteenth session)
+    failed = [i for i, ok in enumerate(result.sim.qp_ok) if not ok]
+    first_fallback = None
+    if failed:
+        label = result.labels[failed[0]]
+        if label == "run":
+            label = "run-on" if "landing" in result.labels[:failed[0]] else "approach"
+        first_fallback = f"{label} {result.phase[failed[0]]}"
     # the pitch momentum each stance gave the body, as the QP planned it and as the robot got it
     # [kg m²/s]: the running stances' medians, the thrust's and the landing's own
     pitch_impulse: dict[str, list[float]] = {}
@@ -216,7 +227,8 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
             # how late each running touchdown after the landing came [ms] (docs/humanoid-jump.md,
             # thirteenth and fourteenth sessions)
             "run_on_late_ms": [_late_ms(st) for st in doc["steps"][labels.index("landing") + 1:]] if "landing" in labels else [],
-            "pitch_impulse": pitch_impulse}
+            "pitch_impulse": pitch_impulse,
+            "fallback_ticks": int(doc["qp_failures"]), "first_fallback": first_fallback}
 
 
 def robustness(case: str, jump: bool, overrides: tuple[str, ...] = (), robot: Robot = Robot()) -> dict[str, Any]:
@@ -431,6 +443,13 @@ def main(argv: list[str] | None = None) -> int:
                 parts.append(f"{name} {statistics.median(p[0] for p in pairs):+.1f} / {statistics.median(p[1] for p in pairs):+.1f}")
         if parts:
             print("  pitch impulse of the stances, planned by the QP / delivered [kg m²/s, medians]: " + "; ".join(parts))
+        # Ticks where no QP answered and fallback torques acted: in which runs, and where first
+        for name, group in (("completed", [j for j in jumps if j["outcome"] == "completed"]),
+                            ("fell", [j for j in jumps if j["outcome"].startswith("fell")])):
+            hit = [j for j in group if j.get("fallback_ticks")]
+            if group:
+                where = ", ".join(f"{j['first_fallback']} ({j['fallback_ticks']})" for j in hit)
+                print(f"  QP fallback ticks in {len(hit)} of the {len(group)} {name} runs" + (f"; first in: {where}" if hit else ""))
         # The thrust's touchdown of the runs that tipped over in the jump's flight
         thrusts = [j for j in jumps if "thrust" in j["touchdown"]]
         for name, group in (("completed", [j for j in thrusts if j["outcome"] == "completed"]),
