@@ -261,9 +261,11 @@ def test_sim_json_counts_the_recovery_qp_ticks_per_stance(short_run) -> None:
 
 def test_sim_json_counts_the_fallback_ticks_per_stance(short_run) -> None:
     """A stance's ``qp_failures`` counts its ticks whose QPs (rigid and recovery) both failed,
-    so that fallback torques acted; a failed tick in a flight is in no stance's count."""
+    so that fallback torques acted; a failed tick in a flight is in no stance's count. Such a
+    stance has no planned angular impulse (null in sim.json)."""
     from dataclasses import replace
 
+    from ljump.io import to_jsonable
     from ljump.sim.jump import run_summary
 
     ok = np.ones(short_run.sim.t.shape, dtype=bool)
@@ -271,8 +273,14 @@ def test_sim_json_counts_the_fallback_ticks_per_stance(short_run) -> None:
     start = short_run.tick(third.touchdown_time)
     ok[start + 3 : start + 8] = False  # five failed ticks in the third stance
     ok[short_run.tick(third.liftoff_time) + 5] = False  # one in the flight after it
-    steps = run_summary(replace(short_run, sim=replace(short_run.sim, qp_ok=ok)))["steps"]
+    rates = short_run.planned_angular_rate.copy()
+    rates[~ok] = np.nan  # a failed tick has no planned q̈
+    steps = run_summary(replace(short_run, sim=replace(short_run.sim, qp_ok=ok), planned_angular_rate=rates))["steps"]
     assert [st["qp_failures"] for st in steps] == [0, 0, 5] + [0] * (len(steps) - 3)
+    # the stance with failed ticks has no planned impulse (null in sim.json); the others keep theirs
+    assert all(np.isnan(steps[2]["planned_angular_impulse"]))
+    assert to_jsonable(steps[2])["planned_angular_impulse"] == [None, None, None]
+    assert all(np.all(np.isfinite(st["planned_angular_impulse"])) for i, st in enumerate(steps[:-1]) if i != 2)
     assert all(st["qp_failures"] == 0 for st in run_summary(short_run)["steps"]) == bool(np.all(short_run.sim.qp_ok))
 
 
