@@ -141,6 +141,18 @@ def test_a_reference_without_toe_off_keeps_the_foot_flat_past_its_bound(running_
     assert ctrl.toe_off == {"right"}
 
 
+def test_a_negative_toe_off_shift_lets_the_foot_roll_only_further_past_its_bound(running_robot) -> None:
+    """``ControlReference.toe_off_shift`` is added to the gains' margin: at -0.2 rad the foot
+    0.01 rad past its bound stays flat; 0.25 rad past it, it rolls."""
+    robot, qpos = running_robot
+    _, lower = robot.toe_off["right"]
+    for ankle, rolls in ((lower - 0.01, False), (lower - 0.25, True)):
+        ctrl = WholeBodyController(robot, ControllerGains(toe_off_margin=0.0))
+        state = _standing_state(ctrl, qpos, ankle, 0.0)
+        ctrl.solve(state, ControlReference(state.com, stance=frozenset({"right", "left"}), toe_off_shift=-0.2))
+        assert ("right" in ctrl.toe_off) is rolls, ankle
+
+
 def test_toe_off_ends_with_the_stance_and_is_off_by_default(running_robot) -> None:
     robot, qpos = running_robot
     ctrl = WholeBodyController(robot, ControllerGains(toe_off_margin=0.0))

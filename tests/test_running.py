@@ -19,6 +19,7 @@ from ljump.control.running import (
     SampledStance,
     SlipRunPlanner,
     SlipStanceReference,
+    StepRecord,
     SwingTrajectory,
     ballistic,
     energy_matched_stance,
@@ -217,6 +218,34 @@ def test_a_stance_allows_toe_off_by_its_label(gait, stances, rolls) -> None:
 def test_unknown_toe_off_stances_are_refused() -> None:
     with pytest.raises(ConfigError, match="toe_off_stances='run,jump'.*run,thrust,landing"):
         RunnerSettings(toe_off_stances=("run", "jump"))
+
+
+def _steps(*labels: str) -> list[StepRecord]:
+    nan3 = (np.nan, np.nan, np.nan)
+    return [StepRecord("right", label, 0.0, 0.1, nan3, nan3, nan3, nan3, nan3) for label in labels]
+
+
+def test_run_on_toe_off_rolls_after_the_landing_only_and_later_in_its_first_stances() -> None:
+    """``run-on``: the running stances after a jump's landing; the ramp shifts their toe-off
+    margin by -0.2 rad in the first, linearly to 0 at the n-th (docs/humanoid-jump.md,
+    sixteenth session)."""
+    run_on = RunnerSettings(toe_off_stances=("run-on",), toe_off_ramp_stances=4)
+    approach = _steps("run", "run", "run")
+    assert run_on.toe_off("run", approach) == (False, 0.0)
+    assert run_on.toe_off("thrust", approach)[0] is False
+    assert run_on.toe_off("landing", _steps("run", "thrust"))[0] is False
+    jump = _steps("run", "thrust", "landing")
+    shifts = [run_on.toe_off("run", jump + _steps(*["run"] * k)) for k in range(7)]
+    assert all(allowed for allowed, _ in shifts)
+    np.testing.assert_allclose([shift for _, shift in shifts], [-0.2, -0.15, -0.1, -0.05, 0.0, 0.0, 0.0], atol=1e-12)
+    # every running stance rolls with "run"; the ramp still shifts the run-on's only
+    everywhere = RunnerSettings(toe_off_stances=("run",), toe_off_ramp_stances=4)
+    assert everywhere.toe_off("run", approach) == (True, 0.0)
+    assert everywhere.toe_off("run", jump) == (True, pytest.approx(-0.2))
+    # without a ramp the run-on rolls at the stop at once, as the other stances do
+    assert RunnerSettings(toe_off_stances=("run-on",)).toe_off("run", jump) == (True, 0.0)
+    with pytest.raises(ConfigError, match="toe_off_ramp_stances=-1 is not allowed"):
+        RunnerSettings(toe_off_ramp_stances=-1)
 
 
 def test_state_machine_switches_on_contact_and_reference_end(gait) -> None:

@@ -164,6 +164,8 @@ class ControlReference:
         toe_off: a stance foot may roll onto its toes this tick (with
             :attr:`ControllerGains.toe_off_margin` set); ``False`` keeps a flat foot flat. A
             foot already on its toes stays there until it leaves stance.
+        toe_off_shift: added to :attr:`ControllerGains.toe_off_margin` this tick [rad]
+            (negative: the foot rolls only further past the ankle's bound, later in the stance).
     """
 
     com: np.ndarray
@@ -174,6 +176,7 @@ class ControlReference:
     angular_momentum: np.ndarray | None = None
     arm_targets: np.ndarray | None = None
     toe_off: bool = True
+    toe_off_shift: float = 0.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -297,16 +300,17 @@ class WholeBodyController:
         """The stance feet on their toe line this tick."""
         return frozenset(self._toe_off)
 
-    def update_toe_off(self, state: RobotState) -> None:
+    def update_toe_off(self, state: RobotState, shift: float = 0.0) -> None:
         """Roll a flat stance foot onto its toes when its ankle nears the dorsiflexion bound.
 
         The switch lasts until the foot leaves stance. The test uses the QP's own joint-range
         prediction (``q + v h`` with ``h = LIMIT_HORIZON``); from then on the ankle's range row
         (:meth:`joint_limits`) holds the shank and the foot pitches about its toe line.
+        ``shift`` [rad] is added to the gains' margin (:attr:`ControlReference.toe_off_shift`).
         """
-        margin = self.gains.toe_off_margin
-        if margin is None or not self.robot.toe_off:
+        if self.gains.toe_off_margin is None or not self.robot.toe_off:
             return
+        margin = self.gains.toe_off_margin + shift
         na = state.nv - N_BASE
         qa, va = state.q[state.model.nq - na :], state.v[N_BASE:]
         for name, (idx, lower) in self.robot.toe_off.items():
@@ -367,7 +371,7 @@ class WholeBodyController:
         self.ticks += 1
         self.set_stance(reference.stance, state)
         if reference.toe_off:
-            self.update_toe_off(state)
+            self.update_toe_off(state, reference.toe_off_shift)
         tasks = self.active_tasks(reference)
         joint_limits = self.joint_limits()
 

@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -44,6 +44,9 @@ from ljump.errors import ConfigError
 GRAVITY = 9.81  # [m/s²]
 LEGS: tuple[str, str] = ("right", "left")
 STANCE_LABELS: tuple[str, ...] = ("run", "thrust", "landing")  # StepRecord.label's values
+#: what RunnerSettings.toe_off_stances may name: the stance labels, and "run-on", the running
+#: stances after a jump's landing only
+TOE_OFF_LABELS: tuple[str, ...] = (*STANCE_LABELS, "run-on")
 MIRROR_Y = np.array([1.0, -1.0, 1.0])  # multiplies a world vector into its left-right mirror
 MIRROR_Y.setflags(write=False)
 
@@ -1228,9 +1231,17 @@ class RunnerSettings:
             stumble (toe drag), not a touchdown: the swing goes on [s].
         toe_off_stances: the stance labels (``run``, ``thrust``, ``landing``) in which a stance
             foot may roll onto its toes, when the controller does toe-off at all
-            (:attr:`ControlReference.toe_off`). Toe-off in the running stances removes their
-            liftoff shortfall, but the jump, tuned on flat feet, completes less often behind it
-            (docs/humanoid-jump.md, fourteenth session).
+            (:attr:`ControlReference.toe_off`); ``run-on``: the running stances after a jump's
+            landing only. Toe-off in the running stances removes their liftoff shortfall, but
+            the jump, tuned on flat feet, completes less often behind it (docs/humanoid-jump.md,
+            fourteenth session).
+        toe_off_ramp_stances, toe_off_ramp_shift: after a jump's landing, the k-th running
+            stance's toe-off margin is shifted by ``toe_off_ramp_shift * (1 - k / n)`` [rad]
+            (:attr:`ControlReference.toe_off_shift`), n = ``toe_off_ramp_stances`` (0: no
+            shift). A foot that rolls at once behind a flat-footed landing swings the leaning
+            body back and the run-on falls (9 of 32 jittered jumps); rolling later in the
+            first stances and at the stop from the n-th on completed 23 of 32, against 21 on
+            flat feet (docs/humanoid-jump.md, sixteenth session).
         jump_tuck_height: the thrust leg's sole height above the ground at the end of its
             swing in the jump's flight [m] (its horizontal path is the running schedule's).
         contact_loss_time, min_stance_fraction: the stance ends early when the stance foot has
@@ -1265,13 +1276,28 @@ class RunnerSettings:
     jump_tuck_height: float = 0.3
     min_stance_fraction: float = 0.6
     toe_off_stances: tuple[str, ...] = STANCE_LABELS
+    toe_off_ramp_stances: int = 0
+    toe_off_ramp_shift: float = -0.2
 
     def __post_init__(self) -> None:
-        if set(self.toe_off_stances) - set(STANCE_LABELS):
+        if set(self.toe_off_stances) - set(TOE_OFF_LABELS):
             raise ConfigError(
                 f"toe_off_stances={','.join(self.toe_off_stances)!r} is not allowed: "
-                f"expected labels among {','.join(STANCE_LABELS)}"
+                f"expected labels among {','.join(TOE_OFF_LABELS)}"
             )
+        if self.toe_off_ramp_stances < 0:
+            raise ConfigError(f"toe_off_ramp_stances={self.toe_off_ramp_stances!r} is not allowed: expected a number >= 0")
+
+    def toe_off(self, label: str, steps: Sequence[StepRecord]) -> tuple[bool, float]:
+        """Whether a stance foot may roll onto its toes in the stance labelled ``label`` that
+        follows the completed ``steps``, and the shift of its toe-off margin [rad]."""
+        labels = [st.label for st in steps]
+        run_on = label == "run" and "landing" in labels
+        allowed = label in self.toe_off_stances or (run_on and "run-on" in self.toe_off_stances)
+        if not (allowed and run_on and self.toe_off_ramp_stances):
+            return allowed, 0.0
+        k = len(labels) - labels.index("landing") - 1  # running stances since the landing
+        return allowed, self.toe_off_ramp_shift * max(0.0, 1.0 - k / self.toe_off_ramp_stances)
 
 
 @dataclass
@@ -1472,9 +1498,10 @@ class RunningStateMachine:
                 p, v, a = self.stance_ref.at(tau)
                 swing_leg = other(self.stance_leg)
                 targets = {swing_leg: self.swing[swing_leg].at(t, com, com_velocity, a)} if swing_leg in self.swing else {}
+                toe_off, shift = s.toe_off(self._label, self.steps)
                 return ControlReference(
                     p, v, a, frozenset({self.stance_leg}), targets, np.zeros(3), self.arm_targets(com, feet),
-                    toe_off=self._label in s.toe_off_stances,
+                    toe_off=toe_off, toe_off_shift=shift,
                 )
         # flight: the CoM is ballistic whatever the controller does
         grav = np.array([0.0, 0.0, -gs.g])
