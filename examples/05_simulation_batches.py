@@ -31,10 +31,15 @@ their toes at the ankle's stop, and a humanoid variant from ``models/build_human
       python examples/05_simulation_batches.py --runs 0 --jumps 32 --toe-off --model ankles.xml --json b.json
 
 ``--toe-off-stances run,landing`` limits the rolling feet to those stances (the thrust stays
-flat-footed; ``RunnerSettings.toe_off_stances``).
+flat-footed; ``RunnerSettings.toe_off_stances``); ``run-on`` names the running stances after
+the landing only, and ``--toe-off-ramp N`` lets their feet roll later in the first N of them
+(``RunnerSettings.toe_off_ramp_stances``; docs/humanoid-jump.md, sixteenth session):
+
+      python examples/05_simulation_batches.py --runs 0 --jumps 32 --toe-off --toe-off-stances run-on --toe-off-ramp 4
 
 Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--first-seed 0] [--workers 2] [--robustness]
-      [--release-offset -0.3] [--toe-off [--toe-off-stances run,landing]] [--model MJCF] [--set KEY=VALUE ...] [--json FILE]
+      [--release-offset -0.3] [--toe-off [--toe-off-stances run,landing] [--toe-off-ramp N]] [--model MJCF]
+      [--set KEY=VALUE ...] [--json FILE]
       python examples/05_simulation_batches.py --compare BASELINE.json CHANGED.json
 """
 
@@ -92,14 +97,17 @@ class Robot:
     #: the stance labels in which toe-off may act (``RunnerSettings.toe_off_stances``; None:
     #: the library's default, every stance)
     toe_off_stances: tuple[str, ...] | None = None
+    #: the run-on stances over which the feet come to roll at the stop
+    #: (``RunnerSettings.toe_off_ramp_stances``)
+    toe_off_ramp: int = 0
 
     def settings(self) -> Any:
         """The state machine's settings for this robot."""
         from ljump.control.running import RunnerSettings
 
         if self.toe_off_stances is None:
-            return RunnerSettings()
-        return RunnerSettings(toe_off_stances=self.toe_off_stances)
+            return RunnerSettings(toe_off_ramp_stances=self.toe_off_ramp)
+        return RunnerSettings(toe_off_stances=self.toe_off_stances, toe_off_ramp_stances=self.toe_off_ramp)
 
 
 def _ankle_stops(joint_stops: dict[str, dict[str, float]]) -> tuple[float, float]:
@@ -292,8 +300,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--toe-off", action="store_true",
                     help="the stance feet roll onto their toes at the ankle's stop, in every run (ljump simulate --toe-off)")
     ap.add_argument("--toe-off-stances", metavar="LABELS", default=None,
-                    help="with --toe-off: the stances whose feet may roll, from run,thrust,landing "
-                         "(default all; e.g. run,landing: the thrust flat-footed); not with --robustness")
+                    help="with --toe-off: the stances whose feet may roll, from run,thrust,landing,run-on "
+                         "(default all; e.g. run,landing: the thrust flat-footed; run-on: the running stances "
+                         "after the landing only); not with --robustness")
+    ap.add_argument("--toe-off-ramp", type=int, default=0, metavar="N",
+                    help="with --toe-off: after the landing the feet roll later, at the ankle's stop from the "
+                         "N-th running stance on (RunnerSettings.toe_off_ramp_stances; default 0: at once)")
     ap.add_argument("--model", metavar="MJCF", default=None,
                     help="a humanoid variant written by 'python models/build_humanoid.py --out' (ljump simulate --model)")
     ap.add_argument("--workers", type=int, default=2)
@@ -315,20 +327,24 @@ def main(argv: list[str] | None = None) -> int:
         from ljump.sim.jump import load_models
 
         load_models(None, args.model)  # so does a missing or unreadable model
-    from ljump.control.running import STANCE_LABELS
+    from ljump.control.running import STANCE_LABELS, TOE_OFF_LABELS
 
     stances = None
     if args.toe_off_stances is not None:
         stances = tuple(x.strip() for x in args.toe_off_stances.split(",") if x.strip())
         if not stances:
             print(f"error: toe-off-stances={args.toe_off_stances!r} is not allowed: expected labels among "
-                  f"{','.join(STANCE_LABELS)}", file=sys.stderr)
+                  f"{','.join(TOE_OFF_LABELS)}", file=sys.stderr)
             return 2
         if args.robustness and set(stances) != set(STANCE_LABELS):
             print(f"error: toe-off-stances={args.toe_off_stances!r} is not allowed with --robustness: "
                   f"expected {','.join(STANCE_LABELS)} (the robustness cases run every stance alike)", file=sys.stderr)
             return 2
-    robot = Robot(args.toe_off, args.model, stances)
+    if args.robustness and args.toe_off_ramp:
+        print(f"error: toe-off-ramp={args.toe_off_ramp!r} is not allowed with --robustness: expected 0",
+              file=sys.stderr)
+        return 2
+    robot = Robot(args.toe_off, args.model, stances, args.toe_off_ramp)
     try:
         robot.settings()  # an unknown label stops here, before any simulation
     except ConfigError as exc:
