@@ -1240,8 +1240,9 @@ class RunnerSettings:
             (:attr:`ControlReference.toe_off_shift`), n = ``toe_off_ramp_stances`` (0: no
             shift). A foot that rolls at once behind a flat-footed landing swings the leaning
             body back and the run-on falls (9 of 32 jittered jumps); rolling later in the
-            first stances and at the stop from the n-th on completed 23 of 32, against 21 on
-            flat feet (docs/humanoid-jump.md, sixteenth session).
+            first stances and at the stop from the n-th on (n = 4) completed 45 of 64, against
+            44 on flat feet, with less ankle-stop impulse (docs/humanoid-jump.md, sixteenth
+            session).
         jump_tuck_height: the thrust leg's sole height above the ground at the end of its
             swing in the jump's flight [m] (its horizontal path is the running schedule's).
         contact_loss_time, min_stance_fraction: the stance ends early when the stance foot has
