@@ -154,6 +154,11 @@ class RunResult:
     qp_recovered: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
     planned_angular_rate: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
 
+    @property
+    def tick_period(self) -> float:
+        """The controller tick [s] (the median spacing of the record; 0 for fewer than two)."""
+        return float(np.median(np.diff(self.sim.t))) if len(self.sim.t) > 1 else 0.0
+
     def tick(self, t: float) -> int:
         """Index of the last controller tick not after ``t`` [s]."""
         return min(max(int(np.searchsorted(self.sim.t, t + 1e-9)) - 1, 0), len(self.sim.t) - 1)
@@ -510,8 +515,7 @@ def _ankle_stop(result: RunResult, step: StepRecord) -> dict[str, Any]:
     if len(result.ankle_stop_torque) == 0:
         return {}
     torque = result.ankle_stop_torque[result.stance_ticks(step), 0 if step.leg == "right" else 1]
-    dt = float(np.median(np.diff(result.sim.t))) if len(result.sim.t) > 1 else 0.0
-    return {"ankle_stop_peak": float(torque.max(initial=0.0)), "ankle_stop_impulse": float(torque.sum() * dt)}
+    return {"ankle_stop_peak": float(torque.max(initial=0.0)), "ankle_stop_impulse": float(torque.sum() * result.tick_period)}
 
 
 def stance_angular_impulse(result: RunResult, step: StepRecord) -> tuple[np.ndarray, np.ndarray]:
@@ -527,8 +531,7 @@ def stance_angular_impulse(result: RunResult, step: StepRecord) -> tuple[np.ndar
     if len(result.planned_angular_rate) == 0 or len(result.angular_momentum) == 0:
         return nan, nan.copy()
     ticks = result.stance_ticks(step)
-    dt = float(np.median(np.diff(result.sim.t))) if len(result.sim.t) > 1 else 0.0
-    planned = result.planned_angular_rate[ticks].sum(axis=0) * dt
+    planned = result.planned_angular_rate[ticks].sum(axis=0) * result.tick_period
     after = min(ticks.stop, len(result.angular_momentum) - 1)
     delivered = result.angular_momentum[after] - result.angular_momentum[ticks.start]
     return planned, delivered
