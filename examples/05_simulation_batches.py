@@ -79,13 +79,6 @@ LANDING_PITCH_SPLIT = 12.0  # [deg] torso pitch at the landing's liftoff that th
 PLAN_SPAN_SPLIT = 0.93
 
 
-def _release(gait: Any, seed: int, jitter: float, offset: float = 0.0) -> Any:
-    import numpy as np
-
-    rng = np.random.default_rng(seed)
-    return gait.tof_velocity(gait.leg) + np.r_[rng.normal(0.0, jitter, 2), 0.0] + np.r_[offset, 0.0, 0.0]
-
-
 @dataclass(frozen=True)
 class Robot:
     """The simulated robot of a batch: ``toe_off`` (the stance feet roll onto their toes at the
@@ -123,9 +116,10 @@ def steady_run(seed: int, jitter: float, duration: float, offset: float = 0.0, r
     logging.disable(logging.WARNING)
     from ljump.sim.jump import load_models, run_simulation, run_summary, running_gains
     from ljump.sim.plans import running_gait
+    from ljump.sim.robustness import jittered_release
 
     gait = running_gait(SPEED)
-    result = run_simulation(gait, duration=duration, release_velocity=_release(gait, seed, jitter, offset),
+    result = run_simulation(gait, duration=duration, release_velocity=jittered_release(gait, seed, jitter, offset),
                             gains=running_gains(robot.toe_off), models=load_models(None, robot.model),
                             settings=robot.settings())
     doc = run_summary(result)  # the sim.json document, as jump_run reads its own
@@ -161,12 +155,13 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
     logging.disable(logging.WARNING)
     from ljump.sim.jump import simulate_jump
     from ljump.sim.plans import jump_plan
+    from ljump.sim.robustness import jittered_release
 
     setup = jump_plan(SPEED, _plan_config(overrides))
     gap = setup.template_span - GAP_BELOW_SPAN
     tof_height = float(setup.result.gait.tof_position[2])  # the nominal plan's apex (template point) [m]
     try:
-        result, doc = simulate_jump(SPEED, gap=gap, setup=setup, release_velocity=_release(setup.gait, seed, jitter),
+        result, doc = simulate_jump(SPEED, gap=gap, setup=setup, release_velocity=jittered_release(setup.gait, seed, jitter),
                                     toe_off=robot.toe_off, model_file=robot.model, settings=robot.settings())
     except LjumpError as exc:  # recorded as this run's outcome; the batch goes on
         return {"seed": seed, "outcome": "stopped by an error", "error": f"{type(exc).__name__}: {exc}", "span": None,

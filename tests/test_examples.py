@@ -21,7 +21,7 @@ def run(script: str, *args: str) -> str:
 
 def test_every_example_has_a_docstring_and_fast_flag() -> None:
     scripts = sorted(EXAMPLES.glob("[0-9][0-9]_*.py"))
-    assert len(scripts) == 6
+    assert len(scripts) == 7
     for path in scripts:
         text = path.read_text()
         assert text.startswith('"""Example '), path.name
@@ -111,3 +111,17 @@ def test_example6_span_falls_with_the_approach_apex() -> None:
     bad = subprocess.run([sys.executable, str(EXAMPLES / "06_approach_apex.py"), "--heights", "1.0,x"],
                          cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2 and bad.stderr.strip().count("\n") == 0 and "--heights" in bad.stderr, bad.stderr
+
+
+def test_example7_stance_trace() -> None:
+    """The thrust of a short run-jump-run, window by window: the header, the impulse line and a
+    row per 10 ms; a bad --stance is a one-line error with exit status 2."""
+    out = run("07_stance_trace.py", "--stance", "thrust")
+    assert re.search(r"thrust stance \((right|left) foot\), touchdown at \d\.\d{3} s, \d+ ms; pitch impulse planned "
+                     r"[+-]\d+\.\d, delivered [+-]\d+\.\d kg m²/s", out), out
+    rows = re.findall(r"^\s+\d+\s+[+-]\d\.\d{3} \d\.\d{3}\s", out, re.M)
+    assert len(rows) >= 8, out  # a thrust stance lasts ~130 ms
+    bad = subprocess.run([sys.executable, str(EXAMPLES / "07_stance_trace.py"), "--stance", "flight"], cwd=ROOT,
+                         capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2
+    assert bad.stderr.strip().count("\n") == 0 and "--stance='flight' is not allowed" in bad.stderr

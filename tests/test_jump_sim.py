@@ -588,3 +588,40 @@ def test_simulate_running_input_errors(argv, needle, capsys) -> None:
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.startswith("error: ") and needle in err
+
+
+def test_implied_cop_recovers_the_point_a_force_acts_at() -> None:
+    """A force through a known ground point has the pitch moment about the CoM that
+    ``implied_cop_x`` inverts; below the force floor there is no centre of pressure."""
+    from ljump.sim.stance_wrench import MIN_COP_FORCE, implied_cop_x
+
+    com, point = np.array([0.1, 0.0, 0.9]), np.array([0.35, 0.02, 0.0])
+    force = np.array([-900.0, 40.0, 3000.0])
+    moment = np.cross(point - com, force)
+    assert implied_cop_x(com, force, moment[1]) == pytest.approx(point[0], abs=1e-12)
+    lifted = np.array([0.0, 0.0, 0.5])  # the same on ground at z = 0.5
+    assert implied_cop_x(com + lifted, force, moment[1], ground_z=0.5) == pytest.approx(point[0], abs=1e-12)
+    assert np.isnan(implied_cop_x(com, np.array([0.0, 0.0, 0.5 * MIN_COP_FORCE]), 0.0))
+
+
+def test_stance_wrench_sums_to_the_stance_impulse_and_its_cop_lies_on_the_sole(short_run) -> None:
+    """Per stance of a short run the ticks' moments sum to ``stance_angular_impulse``'s, and
+    where the foot carries its weight the centre of pressure implied by the measured momentum
+    change lies on the sole (corner spheres 0.11 m before and behind the sole site, radius
+    0.01 m): the record's momentum, forces and positions agree with each other. The first and
+    last 10 ms are left out: there the force changes within a tick, and the one sample a tick
+    records (one physics step's force) is not the tick's mean (a liftoff window gave 0.36 m)."""
+    from ljump.sim.jump import stance_angular_impulse
+    from ljump.sim.stance_wrench import stance_wrench
+
+    loaded = 0
+    for step in short_run.steps:
+        trace = stance_wrench(short_run, step)
+        planned, delivered = stance_angular_impulse(short_run, step)
+        assert trace.impulses() == pytest.approx((planned[1], delivered[1]), abs=1e-9)
+        assert trace.time[0] == pytest.approx(0.0, abs=short_run.tick_period)
+        for row in trace.windows(0.01)[1:-1]:
+            if row["force_z"] > 1500.0 and row["other_force_z"] < 1.0:
+                loaded += 1
+                assert abs(row["cop_ahead"]) < 0.13, (step.label, row)
+    assert loaded >= 10

@@ -51,3 +51,16 @@ def test_lateral_push_moves_the_run_sideways_and_it_stays_up() -> None:
     assert pushed["case"] == "lateral_impulse_30Ns"
     assert not pushed["fell"] and pushed["completed"] and not nominal["fell"]
     assert pushed["lateral_drift"] > nominal["lateral_drift"] + 0.03, (pushed["lateral_drift"], nominal["lateral_drift"])
+
+
+def test_jittered_release_repeats_per_seed_and_adds_noise_only_in_the_ground_plane() -> None:
+    from ljump.sim.plans import running_gait
+    from ljump.sim.robustness import jittered_release
+
+    gait = running_gait(6.0)
+    tof = gait.tof_velocity(gait.leg)
+    a, b = jittered_release(gait, 7, 0.05), jittered_release(gait, 7, 0.05)
+    assert np.array_equal(a, b)
+    assert not np.array_equal(a, jittered_release(gait, 8, 0.05))
+    assert a[2] == tof[2] and 0.0 < np.linalg.norm(a[:2] - tof[:2]) < 0.3  # 0.3 m/s: 6 sigma
+    assert np.array_equal(jittered_release(gait, 7, 0.0, offset=-0.3), tof + np.array([-0.3, 0.0, 0.0]))

@@ -15,6 +15,7 @@ import numpy as np
 import pinocchio as pin
 
 from ljump.control.robot import load_pinocchio
+from ljump.control.running import GaitSpec
 from ljump.errors import ConfigError
 from ljump.sim.jump import run_simulation, run_summary, running_gains, simulate_jump
 from ljump.sim.plans import JumpSetup, running_gait
@@ -28,6 +29,14 @@ def scaled_mass_model(model: pin.Model, factor: float) -> pin.Model:
         inertia = out.inertias[i]
         out.inertias[i] = pin.Inertia(inertia.mass * factor, inertia.lever.copy(), inertia.inertia * factor)
     return out
+
+
+def jittered_release(gait: GaitSpec, seed: int, jitter: float, offset: float = 0.0) -> np.ndarray:
+    """A batch run's release velocity [m/s]: the gait's TOF velocity plus N(0, ``jitter``) [m/s]
+    in x and y from ``numpy.random.default_rng(seed)`` (so a batch repeats), plus ``offset``
+    [m/s] in x (examples/05 and 07)."""
+    rng = np.random.default_rng(seed)
+    return gait.tof_velocity(gait.leg) + np.r_[rng.normal(0.0, jitter, 2), 0.0] + np.r_[offset, 0.0, 0.0]
 
 
 ROBUSTNESS_CASES: dict[str, dict[str, Any]] = {

@@ -1,0 +1,109 @@
+"""Example 7: where one stance's pitch comes from, window by window.
+
+Runs one run-jump-run over the pit (as examples/05: seed ``--seed``'s jittered release, or the
+done-when command's own release without ``--seed``) and prints one stance of it
+(``--stance thrust``, ``landing`` or ``run``, the ``--index``-th of that label) in windows of
+``--window`` ms: where the CoM is over the stance foot, the ground force, the pitch moment
+about the CoM the QP planned and the one the body got, the centre of pressure that moment
+implies (ahead of the sole's centre; the sole reaches 0.11 m either way), the torso's pitch
+and the pitch momentum (:mod:`ljump.sim.stance_wrench`).
+
+The seventeenth session's comparison (docs/humanoid-jump.md): seed 4's thrust behind the
+flat-footed approach, which leaves the ground with the body's pitch momentum unchanged, and
+behind a toe-off approach, which leaves it spinning forward:
+
+      python examples/07_stance_trace.py --seed 4 --stance thrust
+      python examples/07_stance_trace.py --seed 4 --stance thrust --toe-off --toe-off-stances run,landing
+
+Run:  python examples/07_stance_trace.py [--seed N] [--stance thrust|landing|run] [--index K]
+      [--window MS] [--toe-off [--toe-off-stances LABELS]] [--flat] [--fast]
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import math
+import os
+import sys
+
+for _threads in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_threads, "1")  # as examples/05: a seed repeats bit for bit
+
+from ljump.errors import ConfigError, LjumpError  # noqa: E402
+
+SPEED = 6.0  # [m/s]
+GAP_BELOW_SPAN = 0.6  # [m] the pit is this much narrower than the nominal template span (issue 8)
+JITTER = 0.05  # [m/s] examples/05's release noise
+LABELS = ("run", "thrust", "landing")
+
+
+def parse(argv: list[str]) -> argparse.Namespace:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seed", type=int, default=None, help="examples/05's jittered release of this seed (default: the gait's own)")
+    ap.add_argument("--stance", default="thrust", help="the stance's label: run, thrust or landing")
+    ap.add_argument("--index", type=int, default=0, help="which stance of that label (0: the first)")
+    ap.add_argument("--window", type=float, default=10.0, help="window [ms]")
+    ap.add_argument("--toe-off", action="store_true", help="the stance feet roll onto their toes at the ankle's stop")
+    ap.add_argument("--toe-off-stances", default=None, metavar="LABELS",
+                    help="with --toe-off: the stances whose feet may roll (as examples/05)")
+    ap.add_argument("--flat", action="store_true", help="a flat runway instead of the pit")
+    ap.add_argument("--fast", action="store_true",
+                    help="a flat runway, 2 running stances before the thrust and 1 after (for the tests)")
+    args = ap.parse_args(argv)
+    if args.stance not in LABELS:
+        raise ConfigError(f"--stance={args.stance!r} is not allowed: expected one of {', '.join(LABELS)}")
+    if args.index < 0:
+        raise ConfigError(f"--index={args.index!r} is not allowed: expected a whole number >= 0")
+    if not (args.window > 0 and math.isfinite(args.window)):
+        raise ConfigError(f"--window={args.window!r} is not allowed: expected a number > 0 ms")
+    if args.toe_off_stances is not None and not args.toe_off:
+        raise ConfigError(f"--toe-off-stances={args.toe_off_stances!r} is not allowed without --toe-off")
+    return args
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        args = parse(sys.argv[1:] if argv is None else argv)
+        logging.disable(logging.WARNING)
+        from ljump.control.running import RunnerSettings
+        from ljump.sim.jump import simulate_jump
+        from ljump.sim.plans import jump_plan
+        from ljump.sim.robustness import jittered_release
+        from ljump.sim.stance_wrench import stance_wrench
+
+        settings = None
+        if args.toe_off_stances is not None:
+            settings = RunnerSettings(toe_off_stances=tuple(s for s in args.toe_off_stances.split(",") if s))
+        setup = jump_plan(SPEED)
+        release = None if args.seed is None else jittered_release(setup.gait, args.seed, JITTER)
+        gap = None if args.flat or args.fast else setup.template_span - GAP_BELOW_SPAN
+        short = {"steps_before": 2, "steps_after": 1} if args.fast else {}
+        result, doc = simulate_jump(SPEED, gap=gap, setup=setup, release_velocity=release, toe_off=args.toe_off,
+                                    settings=settings, **short)
+    except LjumpError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    chosen = [s for s in result.steps if s.label == args.stance]
+    outcome = "completed" if not result.sim.fell else f"fell at t = {result.sim.fall_time:.3f} s"
+    print(f"run-jump-run ({'seed ' + str(args.seed) if args.seed is not None else 'the gait release'}"
+          f"{', toe-off' if args.toe_off else ''}): {outcome}; span {doc['measured_span']} m, plan {doc['template_span']:.3f} m")
+    if len(chosen) <= args.index:
+        print(f"no {args.stance} stance number {args.index} (the run has {len(chosen)})")
+        return 1
+    step = chosen[args.index]
+    trace = stance_wrench(result, step)
+    planned, delivered = trace.impulses()
+    print(f"{step.label} stance ({step.leg} foot), touchdown at {step.touchdown_time:.3f} s, "
+          f"{1e3 * (step.liftoff_time - step.touchdown_time):.0f} ms; pitch impulse planned {planned:+.1f}, "
+          f"delivered {delivered:+.1f} kg m²/s (positive pitches the body forward)")
+    print("   t [ms]  CoM-foot x, z [m]   force x, z [N]   moment planned / got [N m]   CoP ahead [m]   torso [deg]   k_y [kg m²/s]")
+    for row in trace.windows(args.window / 1e3):
+        print(f"   {1e3 * row['time']:6.0f}  {row['com_x']:+.3f} {row['com_z']:.3f}     {row['force_x']:+6.0f} {row['force_z']:5.0f}"
+              f"        {row['planned_moment']:+6.0f} / {row['delivered_moment']:+6.0f}           {row['cop_ahead']:+.3f}"
+              f"        {math.degrees(row['torso_pitch']):5.1f}         {row['pitch_momentum']:+6.1f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
