@@ -37,8 +37,17 @@ the landing only, and ``--toe-off-ramp N`` lets their feet roll later in the fir
 
       python examples/05_simulation_batches.py --runs 0 --jumps 32 --toe-off --toe-off-stances run-on --toe-off-ramp 4
 
+``--approach-lean RAD`` pitches the torso's target forward from the sixth running stance
+(``--approach-lean-from N``, 0-based) until the thrust, so that a toe-off approach reaches the
+thrust leaning as a flat-footed one does (``RunnerSettings.approach_lean``), and
+``--board-shift M`` moves the pit and the re-solve's board window end M further on
+(``simulate_jump(board_shift=...)``; docs/humanoid-jump.md, seventeenth session):
+
+      python examples/05_simulation_batches.py --runs 0 --jumps 32 --toe-off --toe-off-stances run,landing --approach-lean 0.4 --board-shift 0.25
+
 Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--first-seed 0] [--workers 2] [--robustness]
       [--release-offset -0.3] [--toe-off [--toe-off-stances run,landing] [--toe-off-ramp N]] [--model MJCF]
+      [--approach-lean RAD [--approach-lean-from N]] [--board-shift M]
       [--set KEY=VALUE ...] [--json FILE]
       python examples/05_simulation_batches.py --compare BASELINE.json CHANGED.json
 """
@@ -93,14 +102,23 @@ class Robot:
     #: the run-on stances over which the feet come to roll at the stop
     #: (``RunnerSettings.toe_off_ramp_stances``)
     toe_off_ramp: int = 0
+    #: the torso target's extra forward pitch before the thrust [rad] and the running stance it
+    #: starts at (``RunnerSettings.approach_lean`` / ``approach_lean_from``)
+    approach_lean: float = 0.0
+    approach_lean_from: int = 5
+    #: the pit and the board window's end this much further from the calibrated board [m]
+    #: (``simulate_jump(board_shift=...)``)
+    board_shift: float = 0.0
 
     def settings(self) -> Any:
         """The state machine's settings for this robot."""
         from ljump.control.running import RunnerSettings
 
+        lean = {"toe_off_ramp_stances": self.toe_off_ramp, "approach_lean": self.approach_lean,
+                "approach_lean_from": self.approach_lean_from}
         if self.toe_off_stances is None:
-            return RunnerSettings(toe_off_ramp_stances=self.toe_off_ramp)
-        return RunnerSettings(toe_off_stances=self.toe_off_stances, toe_off_ramp_stances=self.toe_off_ramp)
+            return RunnerSettings(**lean)
+        return RunnerSettings(toe_off_stances=self.toe_off_stances, **lean)
 
 
 def _ankle_stops(joint_stops: dict[str, dict[str, float]]) -> tuple[float, float]:
@@ -162,7 +180,8 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
     tof_height = float(setup.result.gait.tof_position[2])  # the nominal plan's apex (template point) [m]
     try:
         result, doc = simulate_jump(SPEED, gap=gap, setup=setup, release_velocity=jittered_release(setup.gait, seed, jitter),
-                                    toe_off=robot.toe_off, model_file=robot.model, settings=robot.settings())
+                                    toe_off=robot.toe_off, model_file=robot.model, settings=robot.settings(),
+                                    board_shift=robot.board_shift)
     except LjumpError as exc:  # recorded as this run's outcome; the batch goes on
         return {"seed": seed, "outcome": "stopped by an error", "error": f"{type(exc).__name__}: {exc}", "span": None,
                 "plan": None, "nominal_plan": None, "board_lead": None, "approach_apex": None, "plan_tof_height": tof_height,
@@ -243,9 +262,11 @@ def robustness(case: str, jump: bool, overrides: tuple[str, ...] = (), robot: Ro
     if jump:
         setup = jump_plan(SPEED, _plan_config(overrides))
         doc = robustness_check(case, jump=setup, gap=setup.template_span - GAP_BELOW_SPAN, speed=SPEED,
-                               toe_off=robot.toe_off, model_file=robot.model)
+                               toe_off=robot.toe_off, model_file=robot.model, settings=robot.settings(),
+                               board_shift=robot.board_shift)
     else:
-        doc = robustness_check(case, duration=6.0, speed=SPEED, toe_off=robot.toe_off, model_file=robot.model)
+        doc = robustness_check(case, duration=6.0, speed=SPEED, toe_off=robot.toe_off, model_file=robot.model,
+                               settings=robot.settings())
     return {"case": case, "jump": jump, "fell": doc["fell"], "steps": len(doc["steps"]),
             "cleared": doc.get("cleared_gap"), "span": doc.get("measured_span"), "drift": doc["lateral_drift"],
             "runup": doc.get("runup")}
@@ -297,10 +318,18 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--toe-off-stances", metavar="LABELS", default=None,
                     help="with --toe-off: the stances whose feet may roll, from run,thrust,landing,run-on "
                          "(default all; e.g. run,landing: the thrust flat-footed; run-on: the running stances "
-                         "after the landing only); not with --robustness")
+                         "after the landing only)")
     ap.add_argument("--toe-off-ramp", type=int, default=0, metavar="N",
                     help="with --toe-off: after the landing the feet roll later, at the ankle's stop from the "
                          "N-th running stance on (RunnerSettings.toe_off_ramp_stances; default 0: at once)")
+    ap.add_argument("--approach-lean", type=float, default=0.0, metavar="RAD",
+                    help="the torso target's extra forward pitch from the running stance --approach-lean-from "
+                         "on until the thrust (RunnerSettings.approach_lean; e.g. 0.4 behind a toe-off approach)")
+    ap.add_argument("--approach-lean-from", type=int, default=5, metavar="N",
+                    help="the 0-based running stance the approach lean starts at (default 5: the sixth)")
+    ap.add_argument("--board-shift", type=float, default=0.0, metavar="M",
+                    help="the pit and the re-solve's board window end this much further from the calibrated "
+                         "board [m] (simulate_jump(board_shift=...); default 0)")
     ap.add_argument("--model", metavar="MJCF", default=None,
                     help="a humanoid variant written by 'python models/build_humanoid.py --out' (ljump simulate --model)")
     ap.add_argument("--workers", type=int, default=2)
@@ -322,7 +351,8 @@ def main(argv: list[str] | None = None) -> int:
         from ljump.sim.jump import load_models
 
         load_models(None, args.model)  # so does a missing or unreadable model
-    from ljump.control.running import STANCE_LABELS, TOE_OFF_LABELS
+    from ljump.control.running import TOE_OFF_LABELS
+    from ljump.sim.jump import board_layout
 
     stances = None
     if args.toe_off_stances is not None:
@@ -331,17 +361,11 @@ def main(argv: list[str] | None = None) -> int:
             print(f"error: toe-off-stances={args.toe_off_stances!r} is not allowed: expected labels among "
                   f"{','.join(TOE_OFF_LABELS)}", file=sys.stderr)
             return 2
-        if args.robustness and set(stances) != set(STANCE_LABELS):
-            print(f"error: toe-off-stances={args.toe_off_stances!r} is not allowed with --robustness: "
-                  f"expected {','.join(STANCE_LABELS)} (the robustness cases run every stance alike)", file=sys.stderr)
-            return 2
-    if args.robustness and args.toe_off_ramp:
-        print(f"error: toe-off-ramp={args.toe_off_ramp!r} is not allowed with --robustness: expected 0",
-              file=sys.stderr)
-        return 2
-    robot = Robot(args.toe_off, args.model, stances, args.toe_off_ramp)
+    robot = Robot(args.toe_off, args.model, stances, args.toe_off_ramp, args.approach_lean, args.approach_lean_from,
+                  args.board_shift)
     try:
-        robot.settings()  # an unknown label stops here, before any simulation
+        robot.settings()  # an unknown label or a bad lean stops here, before any simulation
+        board_layout(0.0, robot.board_shift)  # so does a bad board shift
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -625,3 +625,34 @@ def test_stance_wrench_sums_to_the_stance_impulse_and_its_cop_lies_on_the_sole(s
                 loaded += 1
                 assert abs(row["cop_ahead"]) < 0.13, (step.label, row)
     assert loaded >= 10
+
+
+def test_board_layout_moves_the_pit_and_the_window_end_together() -> None:
+    """The pit's near edge stays 5 cm past the latest foot the board window allows, whatever
+    the shift; a negative or non-finite shift is a one-line config error."""
+    from ljump.sim.jump import GAP_MARGIN, board_layout
+    from ljump.sim.plans import BOARD_WINDOW
+
+    assert board_layout(9.0) == (9.0 + GAP_MARGIN, BOARD_WINDOW)
+    pit, (lo, hi) = board_layout(9.0, 0.25)
+    assert pit == pytest.approx(9.0 + GAP_MARGIN + 0.25) and lo == BOARD_WINDOW[0]
+    assert pit - (9.0 + hi) == pytest.approx(GAP_MARGIN - BOARD_WINDOW[1])
+    for bad in (-0.1, float("nan")):
+        with pytest.raises(ConfigError, match="board_shift=.* is not allowed"):
+            board_layout(9.0, bad)
+
+
+def test_approach_lean_pitches_the_running_torso_forward(gait, short_run) -> None:
+    """``RunnerSettings.approach_lean`` reaches the controller: with 0.3 rad from the second
+    stance on (a run without a jump keeps it) the torso runs pitched further forward than in
+    the same run without it."""
+    from ljump.control.running import RunnerSettings
+    from ljump.sim.jump import run_simulation
+
+    leaning = run_simulation(gait, duration=1.0, settings=RunnerSettings(approach_lean=0.3, approach_lean_from=1))
+    t0 = short_run.steps[1].touchdown_time + 0.1  # the lean has had a stance to act
+
+    def mean_pitch(result) -> float:
+        return float(np.mean(result.torso_pitch[(result.sim.t > t0) & (result.sim.t < 1.0)]))
+
+    assert mean_pitch(leaning) > mean_pitch(short_run) + 0.1

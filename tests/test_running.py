@@ -248,6 +248,25 @@ def test_run_on_toe_off_rolls_after_the_landing_only_and_later_in_its_first_stan
         RunnerSettings(toe_off_ramp_stances=-1)
 
 
+def test_approach_lean_acts_from_its_stance_through_the_flight_into_the_thrust_only() -> None:
+    """The torso target's extra pitch before a thrust (docs/humanoid-jump.md, seventeenth
+    session): off before the stance with index ``approach_lean_from``, on from it through the
+    flight into the thrust, off from the thrust's touchdown on; validated."""
+    lean = RunnerSettings(approach_lean=0.4, approach_lean_from=5)
+    assert lean.torso_lean("run", "stance", _steps(*["run"] * 4)) == 0.0  # the fifth stance
+    assert lean.torso_lean("run", "flight", _steps(*["run"] * 4)) == 0.0
+    assert lean.torso_lean("run", "stance", _steps(*["run"] * 5)) == 0.4  # the sixth
+    assert lean.torso_lean("thrust", "flight", _steps(*["run"] * 6)) == 0.4  # into the thrust
+    assert lean.torso_lean("thrust", "stance", _steps(*["run"] * 6)) == 0.0
+    assert lean.torso_lean("landing", "flight", _steps(*["run"] * 6, "thrust")) == 0.0
+    assert lean.torso_lean("run", "stance", _steps(*["run"] * 6, "thrust", "landing")) == 0.0
+    assert RunnerSettings().torso_lean("run", "stance", _steps(*["run"] * 9)) == 0.0  # off by default
+    with pytest.raises(ConfigError, match="approach_lean_from=-1 is not allowed"):
+        RunnerSettings(approach_lean_from=-1)
+    with pytest.raises(ConfigError, match="approach_lean=2.0 is not allowed"):
+        RunnerSettings(approach_lean=2.0)
+
+
 def test_state_machine_switches_on_contact_and_reference_end(gait) -> None:
     g, spec = gait
     sm = RunningStateMachine(spec, SlipRunPlanner(spec, energy_matching=False))

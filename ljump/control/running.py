@@ -1243,6 +1243,16 @@ class RunnerSettings:
             first stances and at the stop from the n-th on (n = 4) completed 45 of 64, against
             44 on flat feet, with less ankle-stop impulse (docs/humanoid-jump.md, sixteenth
             session).
+        approach_lean, approach_lean_from: extra forward pitch of the torso's target [rad]
+            from the running stance with index ``approach_lean_from`` (0-based) on, through
+            the flight into the thrust; the target is upright again from the thrust's
+            touchdown (in a run without a jump it stays on). A flat-footed approach reaches the
+            thrust with the torso pitched ~25 deg forward, and the thrust's QP spends that lean
+            against the forward spin of its second half (the thrust leaves with the pitch
+            momentum it came with); a toe-off approach arrives upright and its thrust adds
+            ~14 kg m²/s of forward spin. 0.4 rad from the sixth stance (index 5) on gave the
+            toe-off approach's thrust -1.2 instead of +17.3 kg m²/s and 12 instead of 10 of 32
+            jittered jumps (docs/humanoid-jump.md, seventeenth session).
         jump_tuck_height: the thrust leg's sole height above the ground at the end of its
             swing in the jump's flight [m] (its horizontal path is the running schedule's).
         contact_loss_time, min_stance_fraction: the stance ends early when the stance foot has
@@ -1279,6 +1289,8 @@ class RunnerSettings:
     toe_off_stances: tuple[str, ...] = STANCE_LABELS
     toe_off_ramp_stances: int = 0
     toe_off_ramp_shift: float = -0.2
+    approach_lean: float = 0.0
+    approach_lean_from: int = 5
 
     def __post_init__(self) -> None:
         if set(self.toe_off_stances) - set(TOE_OFF_LABELS):
@@ -1288,6 +1300,20 @@ class RunnerSettings:
             )
         if self.toe_off_ramp_stances < 0:
             raise ConfigError(f"toe_off_ramp_stances={self.toe_off_ramp_stances!r} is not allowed: expected a number >= 0")
+        if self.approach_lean_from < 0:
+            raise ConfigError(f"approach_lean_from={self.approach_lean_from!r} is not allowed: expected a whole number >= 0")
+        if not (math.isfinite(self.approach_lean) and abs(self.approach_lean) < 0.5 * math.pi):
+            raise ConfigError(f"approach_lean={self.approach_lean!r} is not allowed: expected a pitch in (-pi/2, pi/2) rad")
+
+    def torso_lean(self, label: str, phase: str, steps: Sequence[StepRecord]) -> float:
+        """Extra forward pitch of the torso's target [rad] while the state machine is in
+        ``phase`` (``flight`` or ``stance``) before the stance labelled ``label``, after the
+        completed ``steps`` (see :attr:`approach_lean`)."""
+        if self.approach_lean == 0.0 or len(steps) < self.approach_lean_from:
+            return 0.0
+        if any(st.label == "thrust" for st in steps) or (phase == "stance" and label == "thrust"):
+            return 0.0
+        return self.approach_lean
 
     def toe_off(self, label: str, steps: Sequence[StepRecord]) -> tuple[bool, float]:
         """Whether a stance foot may roll onto its toes in the stance labelled ``label`` that
@@ -1349,6 +1375,11 @@ class RunningStateMachine:
     def label(self) -> str:
         """Label of the current / next stance (``run``, ``thrust``, ``landing``)."""
         return self._label
+
+    def torso_lean(self) -> float:
+        """Extra forward pitch of the torso's target at this tick [rad]
+        (:meth:`RunnerSettings.torso_lean`)."""
+        return self.settings.torso_lean(self._label, self.phase, self.steps)
 
     # -- helpers -----------------------------------------------------------------------------
 

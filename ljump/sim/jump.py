@@ -20,6 +20,7 @@ forward-leaning pelvis (hip range), a take-off board from a calibration approach
 from __future__ import annotations
 
 import logging
+import math
 import time
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
@@ -49,7 +50,7 @@ from ljump.errors import ConfigError, SimulationError
 from ljump.sim.bridge import FEET, controller_robot
 from ljump.sim.model import FOOT_CONTACT_GEOMS
 from ljump.sim.mujoco_sim import CONTACT_FORCE_THRESHOLD, SimResult, foot_forces, joint_stop_torques, records_to_result
-from ljump.sim.plans import JumpSetup, jump_plan, landing_replanner, running_gait, thrust_replanner
+from ljump.sim.plans import BOARD_WINDOW, JumpSetup, jump_plan, landing_replanner, running_gait, thrust_replanner
 from ljump.sim.scenarios import nominal_qpos
 from ljump.sim.scenes import Gap, load_runway, pit_geom_ids
 from ljump.sim.threads import single_threaded
@@ -80,6 +81,12 @@ PITCH_MOMENTUM_DEADBAND = 8.0
 #: must be ~0.8 rad behind the vertical: with an upright pelvis the hip reached its range, the
 #: QP cut the push (its range rows) and the whole body pitched forward 25-35 deg instead.
 PELVIS_LEAN = 0.3
+
+
+def pitch_rotation(angle: float) -> np.ndarray:
+    """Rotation about the world y axis by ``angle`` [rad] (positive pitches a body forward)."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
 
 
 # -- initial posture ---------------------------------------------------------------------------
@@ -329,9 +336,9 @@ def run_simulation(
     angular_weight_jump = angular_weight * jump_angular_scale
     for task, angle in ((controller.pelvis, pelvis_lean), (controller.torso, torso_lean)):
         # Runners lean forward: it leaves the hips room to extend behind the body at liftoff
-        # (hip pitch range ends at +0.5 rad). The controller keeps these targets.
-        c, s_ = np.cos(angle), np.sin(angle)
-        task.set_target(np.array([[c, 0.0, s_], [0.0, 1.0, 0.0], [-s_, 0.0, c]]))
+        # (hip pitch range ends at +0.5 rad). The controller keeps these targets (the torso's
+        # leans further before a thrust with RunnerSettings.approach_lean).
+        task.set_target(pitch_rotation(angle))
     for task in controller.swing.values():
         # The swing sole's orientation is a wish, its position a must: a stiff flat-foot
         # target behind the hip drives the ankle into its dorsiflexion limit.
@@ -377,6 +384,7 @@ def run_simulation(
     statuses: list[tuple[float, str]] = []
     recovered: list[bool] = []  # per tick: answered by the recovery QP
     push_t, push_imp, push_dur = lateral_impulse if lateral_impulse is not None else (np.inf, 0.0, 0.0)
+    torso_extra = 0.0  # [rad] the approach lean on the torso's target now
     wall0 = time.perf_counter()
     step = 0
     for step in range(n_steps):
@@ -398,6 +406,10 @@ def run_simulation(
             if step == 0:
                 machine.start(t, state.com, state.com_velocity, feet)
             ref = machine.reference(t, state.com, state.com_velocity, feet, touching, state.centroidal_momentum[3:])
+            lean = machine.torso_lean()
+            if lean != torso_extra:
+                controller.torso.set_target(pitch_rotation(torso_lean + lean))
+                torso_extra = lean
             # Thrust and landing end in long flights: the body must leave the ground without
             # spin (angular momentum is conserved in flight), so their stances weight the
             # angular-momentum rows more than running does.
@@ -824,6 +836,21 @@ JUMP_ANGULAR_SCALE = 2.0  # angular-momentum weight factor in thrust and landing
 JUMP_FLIGHT_ORIENTATION = 0.3  # torso/pelvis weight factor in the jump's flight (1.0: 4 of 16 jittered jumps completed, 0.3: 7)
 
 
+def board_layout(board_x: float, board_shift: float = 0.0) -> tuple[float, tuple[float, float]]:
+    """Where the pit's near edge lies [m, world] and the thrust re-solve's board window (the
+    thrust foot's range, offsets from ``board_x`` [m]) for a take-off board calibrated at
+    ``board_x``: the pit :data:`GAP_MARGIN` after it and the window :data:`BOARD_WINDOW`,
+    both with their far side ``board_shift`` [m] further on. A shift gives an approach that
+    arrives early room for an uncramped plan, and the jump the pit further to clear: 0.2 m
+    completed 17 of 32 flat-footed jittered jumps against 21; behind a toe-off approach with
+    the approach lean, 0.25 m completed 14 against 12 (docs/humanoid-jump.md, seventeenth
+    session)."""
+    if not (math.isfinite(board_shift) and board_shift >= 0.0):
+        raise ConfigError(f"board_shift={board_shift!r} is not allowed: expected a number >= 0 m")
+    lo, hi = BOARD_WINDOW
+    return board_x + (GAP_MARGIN + board_shift), (lo, hi + board_shift)
+
+
 def runs_after_landing(steps: list[StepRecord] | tuple[StepRecord, ...]) -> int:
     """Running stances completed after the landing stance (0 before the landing)."""
     labels = [s.label for s in steps]
@@ -902,6 +929,7 @@ def simulate_jump(
     toe_off: bool = False,
     model_file: str | Path | None = None,
     runup_early: int = RUNUP_EARLY,
+    board_shift: float = 0.0,
     **run_kwargs: Any,
 ) -> tuple[RunResult, dict[str, Any]]:
     """Run, thrust, flight, landing, run on (the humanoid in MuJoCo), optionally over a pit.
@@ -919,10 +947,12 @@ def simulate_jump(
     at the ankle's stop (:data:`TOE_OFF_MARGIN`) in every stance, the calibration approach's too;
     ``model_file``: a humanoid variant (:func:`load_models`). ``runup_early``: over a pit, the
     board is calibrated with the thrust this many stances after ``steps_before``, and the thrust
-    may still come after ``steps_before`` (see :data:`RUNUP_EARLY`).
+    may still come after ``steps_before`` (see :data:`RUNUP_EARLY`). ``board_shift``: the pit
+    and the end of the re-solve's board window that much further on [m] (:func:`board_layout`).
     """
     if runup_early < 0:
         raise ConfigError(f"runup_early={runup_early!r} is not allowed: expected a whole number >= 0")
+    board_layout(0.0, board_shift)  # a bad shift is an error before the calibration run
     if plan_offset is None:
         plan_offset = PLAN_OFFSET
     js = setup or jump_plan(speed, config, plan_path)
@@ -930,17 +960,19 @@ def simulate_jump(
     gains = running_gains(toe_off)
     scene_gap = None
     board_x = None
+    board_window = None
     runup = None
     if gap is not None:
         calibrated = steps_before + runup_early
         board = approach_board(js, calibrated, plan_offset, replan, gains=gains, model_file=model_file,
                                settings=run_kwargs.get("settings"))
         board_x = board.x
-        scene_gap = Gap(board_x + GAP_MARGIN, gap)
+        pit_start, board_window = board_layout(board_x, board_shift)
+        scene_gap = Gap(pit_start, gap)
         runup = RunUp(board.x, board.lead, max(steps_before, 1), calibrated + RUNUP_STEPS)
     mj_model, mj_data, pin_model = load_models(scene_gap, model_file)
     planner = JumpPlanner.from_plan(js.plan, SlipRunPlanner(gait), steps_before, plan_offset, runup=runup)
-    replanner = thrust_replanner(js, board_x=board_x) if replan else None
+    replanner = thrust_replanner(js, board_x=board_x, board_window=board_window) if replan else None
     planner.replan = replanner
     landing_replan = landing_replanner(js) if replan else None
     planner.replan_landing = landing_replan

@@ -15,7 +15,7 @@ import numpy as np
 import pinocchio as pin
 
 from ljump.control.robot import load_pinocchio
-from ljump.control.running import GaitSpec
+from ljump.control.running import GaitSpec, RunnerSettings
 from ljump.errors import ConfigError
 from ljump.sim.jump import run_simulation, run_summary, running_gains, simulate_jump
 from ljump.sim.plans import JumpSetup, running_gait
@@ -53,11 +53,13 @@ approach (30 N s over 0.1 s on the pelvis at t = 1 s), a release speed error."""
 
 def robustness_check(
     case: str, *, duration: float = 4.0, speed: float = 6.0, jump: JumpSetup | None = None, gap: float | None = None,
-    toe_off: bool = False, model_file: str | Path | None = None,
+    toe_off: bool = False, model_file: str | Path | None = None, settings: RunnerSettings | None = None,
+    board_shift: float = 0.0,
 ) -> dict[str, Any]:
     """Steady running (or, with ``jump``, the run-jump-run, over a pit ``gap`` m wide if given)
     under one of :data:`ROBUSTNESS_CASES`; returns the sim.json document plus ``case``.
-    ``toe_off`` and ``model_file`` (a humanoid variant) as in :func:`~ljump.sim.jump.simulate_jump`."""
+    ``toe_off``, ``model_file`` (a humanoid variant), ``settings`` (the state machine's) and
+    ``board_shift`` (the jump only) as in :func:`~ljump.sim.jump.simulate_jump`."""
     if case not in ROBUSTNESS_CASES:
         raise ConfigError(f"case={case!r} is not allowed: expected one of {sorted(ROBUSTNESS_CASES)}")
     spec = ROBUSTNESS_CASES[case]
@@ -65,9 +67,11 @@ def robustness_check(
     pin_model, _ = load_pinocchio(model_file)
     ctrl_model = scaled_mass_model(pin_model, spec["mass_factor"]) if "mass_factor" in spec else None
     v0 = gait.tof_velocity(gait.leg) + np.array([spec.get("speed_error", 0.0), 0.0, 0.0])
-    kwargs = {"controller_model": ctrl_model, "release_velocity": v0, "lateral_impulse": spec.get("lateral_impulse")}
+    kwargs = {"controller_model": ctrl_model, "release_velocity": v0, "lateral_impulse": spec.get("lateral_impulse"),
+              "settings": settings}
     if jump is not None:
-        _, doc = simulate_jump(speed, gap=gap, setup=jump, toe_off=toe_off, model_file=model_file, **kwargs)
+        _, doc = simulate_jump(speed, gap=gap, setup=jump, toe_off=toe_off, model_file=model_file,
+                               board_shift=board_shift, **kwargs)
     else:
         mj_model, mj_data = load_runway(None, model_file)
         result = run_simulation(gait, duration=duration, models=(mj_model, mj_data, pin_model),
