@@ -642,17 +642,21 @@ def test_board_layout_moves_the_pit_and_the_window_end_together() -> None:
             board_layout(9.0, bad)
 
 
-def test_approach_lean_pitches_the_running_torso_forward(gait, short_run) -> None:
-    """``RunnerSettings.approach_lean`` reaches the controller: with 0.3 rad from the second
-    stance on (a run without a jump keeps it) the torso runs pitched further forward than in
-    the same run without it."""
+def test_approach_lean_pitches_the_torso_into_the_thrust_and_not_in_a_steady_run(gait, short_run, jump_setup, short_jump) -> None:
+    """``RunnerSettings.approach_lean`` reaches the controller in a run-jump-run: with 0.3 rad
+    from the second stance on, the torso meets the thrust pitched further forward than in the
+    same jump without it; a steady run with the setting is the run without it, bit for bit."""
     from ljump.control.running import RunnerSettings
-    from ljump.sim.jump import run_simulation
+    from ljump.sim.jump import run_simulation, simulate_jump
 
-    leaning = run_simulation(gait, duration=1.0, settings=RunnerSettings(approach_lean=0.3, approach_lean_from=1))
-    t0 = short_run.steps[1].touchdown_time + 0.1  # the lean has had a stance to act
+    lean = RunnerSettings(approach_lean=0.3, approach_lean_from=1)
+    leaning, _ = simulate_jump(6.0, steps_before=2, steps_after=1, setup=jump_setup, settings=lean)
 
-    def mean_pitch(result) -> float:
-        return float(np.mean(result.torso_pitch[(result.sim.t > t0) & (result.sim.t < 1.0)]))
+    def thrust_touchdown_pitch(result) -> float:
+        thrust = next(st for st in result.steps if st.label == "thrust")
+        return float(result.torso_pitch[result.tick(thrust.touchdown_time)])
 
-    assert mean_pitch(leaning) > mean_pitch(short_run) + 0.1
+    _, (plain, _) = short_jump
+    assert thrust_touchdown_pitch(leaning) > thrust_touchdown_pitch(plain) + 0.05
+    steady = run_simulation(gait, duration=1.0, settings=lean)
+    np.testing.assert_array_equal(steady.sim.com, short_run.sim.com)

@@ -1245,8 +1245,9 @@ class RunnerSettings:
             session).
         approach_lean, approach_lean_from: extra forward pitch of the torso's target [rad]
             from the running stance with index ``approach_lean_from`` (0-based) on, through
-            the flight into the thrust; the target is upright again from the thrust's
-            touchdown (in a run without a jump it stays on). A flat-footed approach reaches the
+            the flight into the thrust of a run-jump-run (:class:`JumpPlanner`; a steady run
+            never leans); the target is upright again from the thrust's touchdown. A
+            flat-footed approach reaches the
             thrust with the torso pitched ~25 deg forward, and the thrust's QP spends that lean
             against the forward spin of its second half (the thrust leaves with the pitch
             momentum it came with); a toe-off approach arrives upright and its thrust adds
@@ -1378,7 +1379,10 @@ class RunningStateMachine:
 
     def torso_lean(self) -> float:
         """Extra forward pitch of the torso's target at this tick [rad]
-        (:meth:`RunnerSettings.torso_lean`)."""
+        (:meth:`RunnerSettings.torso_lean`); 0 in a run without a jump, which has no thrust to
+        lean into."""
+        if not isinstance(self.planner, JumpPlanner):
+            return 0.0
         return self.settings.torso_lean(self._label, self.phase, self.steps)
 
     # -- helpers -----------------------------------------------------------------------------
