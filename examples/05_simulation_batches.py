@@ -361,8 +361,9 @@ def main(argv: list[str] | None = None) -> int:
             print(f"error: toe-off-stances={args.toe_off_stances!r} is not allowed: expected labels among "
                   f"{','.join(TOE_OFF_LABELS)}", file=sys.stderr)
             return 2
-    robot = Robot(args.toe_off, args.model, stances, args.toe_off_ramp, args.approach_lean, args.approach_lean_from,
-                  args.board_shift)
+    robot = Robot(toe_off=args.toe_off, model=args.model, toe_off_stances=stances, toe_off_ramp=args.toe_off_ramp,
+                  approach_lean=args.approach_lean, approach_lean_from=args.approach_lean_from,
+                  board_shift=args.board_shift)
     try:
         robot.settings()  # an unknown label or a bad lean stops here, before any simulation
         board_layout(0.0, robot.board_shift)  # so does a bad board shift

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ljump.control.running import StepRecord
+from ljump.errors import ConfigError
 from ljump.sim.jump import RunResult
 
 #: [N] below this vertical force the centre of pressure is not computed (touchdown, liftoff)
@@ -75,12 +76,13 @@ class StanceWrench:
 
     def windows(self, width: float) -> list[dict[str, float]]:
         """The stance in consecutive windows of ``width`` seconds: each window's start [s], the
-        means of its CoM over the foot [m], force and the other foot's vertical force [N], planned and delivered moments [N m], the
-        centre of pressure ahead of the sole site that the mean force and delivered moment imply
-        [m] (mean values: a single tick's force is one physics step's and rings), the torso
-        pitch [rad] and the pitch momentum at its start [kg m²/s]."""
-        if width <= 0:
-            raise ValueError(f"width={width!r} is not allowed: expected a number > 0 s")
+        means of its CoM over the foot [m], its force and the other foot's vertical force [N],
+        its planned and delivered moments [N m], the centre of pressure ahead of the sole site
+        that the mean force and delivered moment imply [m] (means: a single tick's force is one
+        physics step's and rings), the torso pitch [rad] and the pitch momentum at its start
+        [kg m²/s]."""
+        if not width > 0:
+            raise ConfigError(f"width={width!r} is not allowed: expected a number > 0 s")
         per = max(int(round(width / self.tick)), 1)
         rows = []
         for start in range(0, len(self.time), per):
@@ -88,7 +90,7 @@ class StanceWrench:
             rel = self.com_from_foot[sl].mean(axis=0)
             f = self.force[sl].mean(axis=0)
             delivered = float(self.delivered_moment[sl].mean())
-            # the sole site lies on the ground, so the CoM's height over it is -ground_z
+            # relative to the sole site, which lies on the ground: the ground is at z = 0
             cop = implied_cop_x(rel, f, delivered, ground_z=0.0)
             rows.append({
                 "time": float(self.time[start]), "com_x": float(rel[0]), "com_z": float(rel[2]),
