@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ljump.control.running import StepRecord
+from ljump.control.running import StepRecord, other
 from ljump.errors import ConfigError
 from ljump.sim.jump import RunResult
 
@@ -108,8 +108,6 @@ def stance_wrench(result: RunResult, step: StepRecord) -> StanceWrench:
     of the record has no next one: its delivered moment is NaN."""
     ticks = result.stance_ticks(step)
     idx = np.arange(ticks.start, ticks.stop)
-    foot = next(name for name in result.sim.feet if name.startswith(step.leg))
-    other = next(name for name in result.sim.feet if name != foot)
     dt = result.tick_period
     k = result.angular_momentum[:, 1]
     nxt = np.minimum(idx + 1, len(k) - 1)
@@ -119,9 +117,9 @@ def stance_wrench(result: RunResult, step: StepRecord) -> StanceWrench:
     return StanceWrench(
         label=step.label, leg=step.leg,
         time=result.sim.t[idx] - step.touchdown_time,
-        com_from_foot=result.sim.com[idx] - result.sim.feet[foot][idx],
-        force=result.sim.grf[foot][idx],
-        other_force=result.sim.grf[other][idx],
+        com_from_foot=result.sim.com[idx] - result.sim.feet[step.leg][idx],
+        force=result.sim.grf[step.leg][idx],
+        other_force=result.sim.grf[other(step.leg)][idx],
         planned_moment=np.asarray(planned, float),
         delivered_moment=delivered,
         torso_pitch=result.torso_pitch[idx] if len(result.torso_pitch) else np.full(len(idx), np.nan),
