@@ -45,9 +45,9 @@ thrust leaning as a flat-footed one does (``RunnerSettings.approach_lean``), and
 
       python examples/05_simulation_batches.py --runs 0 --jumps 32 --toe-off --toe-off-stances run,landing --approach-lean 0.4 --board-shift 0.25
 
-Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--first-seed 0] [--workers 2] [--robustness]
+Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--first-seed 0] [--first-run-seed 0] [--workers 2] [--robustness]
       [--release-offset -0.3] [--toe-off [--toe-off-stances run,landing] [--toe-off-ramp N]] [--model MJCF]
-      [--approach-lean RAD [--approach-lean-from N]] [--board-shift M]
+      [--approach-lean RAD [--approach-lean-from N]] [--board-shift M] [--run-com-offset M] [--jump-com-offset M]
       [--set KEY=VALUE ...] [--json FILE]
       python examples/05_simulation_batches.py --compare BASELINE.json CHANGED.json
 """
@@ -109,6 +109,18 @@ class Robot:
     #: the pit and the board window's end this much further from the calibrated board [m]
     #: (``simulate_jump(board_shift=...)``)
     board_shift: float = 0.0
+    #: the robot's CoM above the template point in the steady runs and in the jumps' running
+    #: stances [m] (None: ``STEADY_COM_OFFSET`` and ``JUMP_COM_OFFSET`` of ljump.sim.plans)
+    run_com_offset: float | None = None
+    jump_com_offset: float | None = None
+
+    def run_gait_kwargs(self) -> dict[str, float]:
+        """``running_gait``'s keyword for the steady runs (empty: the library's default)."""
+        return {} if self.run_com_offset is None else {"com_offset": self.run_com_offset}
+
+    def jump_plan_kwargs(self) -> dict[str, float]:
+        """``jump_plan``'s keyword for the jumps (empty: the library's default)."""
+        return {} if self.jump_com_offset is None else {"com_offset": self.jump_com_offset}
 
     def settings(self) -> Any:
         """The state machine's settings for this robot."""
@@ -136,7 +148,7 @@ def steady_run(seed: int, jitter: float, duration: float, offset: float = 0.0, r
     from ljump.sim.plans import running_gait
     from ljump.sim.robustness import jittered_release
 
-    gait = running_gait(SPEED)
+    gait = running_gait(SPEED, **robot.run_gait_kwargs())
     result = run_simulation(gait, duration=duration, release_velocity=jittered_release(gait, seed, jitter, offset),
                             gains=running_gains(robot.toe_off), models=load_models(None, robot.model),
                             settings=robot.settings())
@@ -175,7 +187,7 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
     from ljump.sim.plans import jump_plan
     from ljump.sim.robustness import jittered_release
 
-    setup = jump_plan(SPEED, _plan_config(overrides))
+    setup = jump_plan(SPEED, _plan_config(overrides), **robot.jump_plan_kwargs())
     gap = setup.template_span - GAP_BELOW_SPAN
     tof_height = float(setup.result.gait.tof_position[2])  # the nominal plan's apex (template point) [m]
     try:
@@ -260,13 +272,13 @@ def robustness(case: str, jump: bool, overrides: tuple[str, ...] = (), robot: Ro
     from ljump.sim.robustness import robustness_check
 
     if jump:
-        setup = jump_plan(SPEED, _plan_config(overrides))
+        setup = jump_plan(SPEED, _plan_config(overrides), **robot.jump_plan_kwargs())
         doc = robustness_check(case, jump=setup, gap=setup.template_span - GAP_BELOW_SPAN, speed=SPEED,
                                toe_off=robot.toe_off, model_file=robot.model, settings=robot.settings(),
                                board_shift=robot.board_shift)
     else:
         doc = robustness_check(case, duration=6.0, speed=SPEED, toe_off=robot.toe_off, model_file=robot.model,
-                               settings=robot.settings())
+                               settings=robot.settings(), **robot.run_gait_kwargs())
     return {"case": case, "jump": jump, "fell": doc["fell"], "steps": len(doc["steps"]),
             "cleared": doc.get("cleared_gap"), "span": doc.get("measured_span"), "drift": doc["lateral_drift"],
             "runup": doc.get("runup")}
@@ -311,6 +323,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--duration", type=float, default=6.0, help="steady run length [s]")
     ap.add_argument("--jitter", type=float, default=0.05, help="release velocity noise, std [m/s]")
     ap.add_argument("--first-seed", type=int, default=0, help="seed of the first run-jump-run (the rest follow)")
+    ap.add_argument("--first-run-seed", type=int, default=0, help="seed of the first steady run (the rest follow)")
     ap.add_argument("--release-offset", type=float, default=0.0,
                     help="added to the steady runs' release speed [m/s] (e.g. -0.3: a slow start)")
     ap.add_argument("--toe-off", action="store_true",
@@ -330,6 +343,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--board-shift", type=float, default=0.0, metavar="M",
                     help="the pit and the re-solve's board window end this much further from the calibrated "
                          "board [m] (simulate_jump(board_shift=...); default 0)")
+    ap.add_argument("--run-com-offset", type=float, default=None, metavar="M",
+                    help="the steady runs' CoM above the template point [m] (default: STEADY_COM_OFFSET, 0; "
+                         "0.03 gives the seventeenth session's steady running)")
+    ap.add_argument("--jump-com-offset", type=float, default=None, metavar="M",
+                    help="the same in the jumps' running stances [m] (default: JUMP_COM_OFFSET, 0.03)")
     ap.add_argument("--model", metavar="MJCF", default=None,
                     help="a humanoid variant written by 'python models/build_humanoid.py --out' (ljump simulate --model)")
     ap.add_argument("--workers", type=int, default=2)
@@ -353,6 +371,7 @@ def main(argv: list[str] | None = None) -> int:
         load_models(None, args.model)  # so does a missing or unreadable model
     from ljump.control.running import TOE_OFF_LABELS
     from ljump.sim.jump import board_layout
+    from ljump.sim.plans import check_com_offset
 
     stances = None
     if args.toe_off_stances is not None:
@@ -363,16 +382,21 @@ def main(argv: list[str] | None = None) -> int:
             return 2
     robot = Robot(toe_off=args.toe_off, model=args.model, toe_off_stances=stances, toe_off_ramp=args.toe_off_ramp,
                   approach_lean=args.approach_lean, approach_lean_from=args.approach_lean_from,
-                  board_shift=args.board_shift)
+                  board_shift=args.board_shift, run_com_offset=args.run_com_offset,
+                  jump_com_offset=args.jump_com_offset)
     try:
         robot.settings()  # an unknown label or a bad lean stops here, before any simulation
         board_layout(0.0, robot.board_shift)  # so does a bad board shift
+        for offset in (args.run_com_offset, args.jump_com_offset):  # and a bad CoM offset
+            if offset is not None:
+                check_com_offset(offset)
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
 
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
-        runs = list(pool.map(steady_run, range(args.runs), [args.jitter] * args.runs, [args.duration] * args.runs,
+        run_seeds = range(args.first_run_seed, args.first_run_seed + args.runs)
+        runs = list(pool.map(steady_run, run_seeds, [args.jitter] * args.runs, [args.duration] * args.runs,
                              [args.release_offset] * args.runs, [robot] * args.runs))
         jumps = list(pool.map(jump_run, range(args.first_seed, args.first_seed + args.jumps), [args.jitter] * args.jumps,
                               [overrides] * args.jumps, [robot] * args.jumps))

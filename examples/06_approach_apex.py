@@ -90,7 +90,7 @@ def main(argv: list[str] | None = None) -> int:
     leads = _floats(args.leads, "--leads") if args.leads else (LEADS[-1:] if args.fast else LEADS)
 
     from ljump.sim.jump import PLAN_OFFSET
-    from ljump.sim.plans import jump_plan, running_gait
+    from ljump.sim.plans import jump_plan
 
     setup = jump_plan(args.speed, ljump.update_config(ljump.load_config(), FAST) if args.fast else None)
     speed = float(setup.result.gait.tof_velocity[0])
@@ -118,7 +118,7 @@ def main(argv: list[str] | None = None) -> int:
         z, s = np.array(spans).T
         slope = float(np.polyfit(z, s, 1)[0])
         print(f"span against apex height: {slope:+.2f} m/m (least squares over {len(spans)} heights)")
-    gait = running_gait(args.speed)
+    gait = setup.gait  # the approach's gait: the robot's CoM JUMP_COM_OFFSET above the template point
     robot_apex = gait.tof_height + gait.com_offset
     print(f"a robot whose flights peak at the running gait's target (CoM {robot_apex:.3f} m) enters the thrust "
           f"from a template apex of {robot_apex - PLAN_OFFSET:.3f} m ({robot_apex - PLAN_OFFSET - nominal_height:+.3f} m "

@@ -86,7 +86,7 @@ class GaitSpec:
             land on a bent knee and compress it far (knee torque ∝ GRF × knee lever). With an
             offset the template's point sits between the CoM and the hips: the robot lands on a
             more extended leg (an offset of the full 7 cm leaves the leg short of reach at
-            liftoff; see ``ljump.sim.plans.HUMANOID_COM_OFFSET``). All template quantities (TOF
+            liftoff; see ``ljump.sim.plans.STEADY_COM_OFFSET``). All template quantities (TOF
             height, placement, stance) are for ``CoM - offset``.
     """
 

@@ -10,6 +10,7 @@ measured jump flight (:func:`landing_replanner`). The simulation that uses them 
 from __future__ import annotations
 
 import logging
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -24,11 +25,32 @@ from ljump.errors import ConfigError, LjumpError
 _LOG = logging.getLogger(__name__)
 
 HUMANOID_LEG_STIFFNESS = 40e3  # [N/m] template stiffness the humanoid runs on (see running_gait)
-#: [m] robot CoM above the template point (see GaitSpec.com_offset). 3 cm, not the 7 cm
-#: from the CoM to the hips: with the template point at the hips the robot's leg ran out of
-#: reach before the template's liftoff (contact lost at a template leg of ~0.91 m with the knee
-#: still bent and saturated), lifted off slow and fell in 3 of 8 six-second runs; at 3 cm: 8/8.
-HUMANOID_COM_OFFSET = 0.03
+#: [m] robot CoM above the template point (see GaitSpec.com_offset) in steady running. With
+#: the template point at the hips (7 cm) the robot's leg ran out of reach before the
+#: template's liftoff (contact lost at a template leg of ~0.91 m with the knee still bent and
+#: saturated) and fell in 3 of 8 six-second runs. At 3 cm the flat-footed stance still ran out
+#: of leg: the stance knee's range row capped the push, the liftoffs fell 0.34 m/s short of
+#: their reference's vertical speed (median) and 15% of the touchdowns came > 40 ms late. At
+#: 0 the shortfall is 0.05 m/s and 0.6% come late; 31 of 32 jittered 6-s runs complete
+#: against 26 (docs/humanoid-jump.md, eighteenth session).
+STEADY_COM_OFFSET = 0.0
+#: [m] the same in a run-jump-run's approach and run-on: the thrust, the landing and the board
+#: were tuned behind an approach at 3 cm, and at 0 (or 1.5 cm) 6 (5) of 32 jittered jumps
+#: complete against 21 (docs/humanoid-jump.md, eighteenth session).
+JUMP_COM_OFFSET = 0.03
+
+
+#: [m] the CoM offsets a gait may take: the robot's CoM lies ~7 cm above its hips, and a
+#: template point more than 10 cm from the CoM either way leaves the leg out of reach.
+MAX_COM_OFFSET = 0.1
+
+
+def check_com_offset(com_offset: float) -> float:
+    """``com_offset`` [m] if it is a number within ±:data:`MAX_COM_OFFSET`, else a ConfigError."""
+    if not (isinstance(com_offset, (int, float)) and math.isfinite(com_offset) and abs(com_offset) <= MAX_COM_OFFSET):
+        raise ConfigError(f"com_offset={com_offset!r} is not allowed: expected a number of metres within "
+                          f"±{MAX_COM_OFFSET}")
+    return float(com_offset)
 
 
 def running_gait(
@@ -36,7 +58,7 @@ def running_gait(
     config: Any = None,
     *,
     leg_stiffness: float | None = HUMANOID_LEG_STIFFNESS,
-    com_offset: float = HUMANOID_COM_OFFSET,
+    com_offset: float = STEADY_COM_OFFSET,
 ) -> GaitSpec:
     """The gait the humanoid runs at ``speed`` [m/s]: a periodic 3D-SLIP gait and its dead-beat
     foot-placement gain (:func:`ljump.gait.feedback.foot_placement_gain`).
@@ -44,7 +66,9 @@ def running_gait(
     ``leg_stiffness`` [N/m] replaces ``config.gait.k_s`` (``None``: keep it). The humanoid's
     knees (700 N m) cannot compress a 20 kN/m template leg at 6 m/s: its ~3.5 kN peak with
     ~17 cm of compression needs a knee bent ~90 deg and ~1000 N m. A 40 kN/m template has the
-    same peak force with ~9 cm of compression, which the knee can hold.
+    same peak force with ~9 cm of compression, which the knee can hold. ``com_offset``: the
+    robot's CoM above the template point [m] (:data:`STEADY_COM_OFFSET`; a jump's approach
+    runs at :data:`JUMP_COM_OFFSET`).
     """
     from dataclasses import replace as dc_replace
 
@@ -52,6 +76,7 @@ def running_gait(
     from ljump.gait.feedback import foot_placement_gain
     from ljump.gait.running import solve_gait
 
+    check_com_offset(com_offset)
     cfg = load_config() if config is None else config
     settings = cfg.gait if leg_stiffness is None else dc_replace(cfg.gait, k_s=float(leg_stiffness))
     gait = solve_gait(speed, settings, cfg.model)
@@ -112,8 +137,11 @@ class JumpSetup:
     template_span: float
 
 
-def jump_plan(speed: float, config: Any = None, plan_path: str | Path | None = None) -> JumpSetup:
-    """The thrust/landing plan and the running gait of a run-jump-run at ``speed``.
+def jump_plan(
+    speed: float, config: Any = None, plan_path: str | Path | None = None, *, com_offset: float = JUMP_COM_OFFSET,
+) -> JumpSetup:
+    """The thrust/landing plan and the running gait of a run-jump-run at ``speed`` (the robot's
+    CoM ``com_offset`` [m] above the template point in its running stances).
 
     With ``plan_path`` (a ``result.json`` of ``ljump optimize``) the plan is re-optimized from
     that file's speed and config (deterministic, a few seconds). Otherwise ``config`` (default:
@@ -141,7 +169,7 @@ def jump_plan(speed: float, config: Any = None, plan_path: str | Path | None = N
     plan = build_plan(result, steps_before=2, steps_after=0)
     # The approach always runs on the humanoid's template stiffness (see running_gait), also
     # for a --plan optimized with another gait: thrust and landing come from the plan.
-    gait = running_gait(speed, cfg)
+    gait = running_gait(speed, cfg, com_offset=com_offset)
     return JumpSetup(result, plan, gait, float(result.span["total"]))
 
 
