@@ -204,8 +204,9 @@ def test_steady_running_stances_deliver_their_push(gait, short_run) -> None:
     from ljump.sim.jump import run_summary
     from ljump.sim.plans import STEADY_COM_OFFSET
 
-    assert gait.com_offset == STEADY_COM_OFFSET
-    steps = run_summary(short_run)["steps"][2:]
+    doc = run_summary(short_run)
+    assert gait.com_offset == STEADY_COM_OFFSET == doc["com_offset"]
+    steps = doc["steps"][2:]
     assert len(steps) >= 2
     shortfall = [st["reference_liftoff_velocity"][2] - st["liftoff_velocity"][2] for st in steps]
     assert float(np.median(shortfall)) < 0.4, shortfall
@@ -420,12 +421,14 @@ def test_a_short_plan_on_the_board_gives_way_to_the_free_plan_unless_its_foot_is
         assert replan.state["short_board_span"] is None and replan.state["span"] == 1.1
 
 
-def test_a_jump_runs_its_approach_at_the_offset_it_was_tuned_behind(jump_setup) -> None:
+def test_a_jump_runs_its_approach_at_the_offset_it_was_tuned_behind(short_jump) -> None:
     """The thrust, landing and board were tuned behind an approach with the CoM 3 cm above the
-    template point; a steady run has it at the point (see ``ljump.sim.plans``)."""
+    template point; a steady run has it at the point (see ``ljump.sim.plans``). sim.json
+    records it."""
     from ljump.sim.plans import JUMP_COM_OFFSET, STEADY_COM_OFFSET
 
-    assert jump_setup.gait.com_offset == JUMP_COM_OFFSET != STEADY_COM_OFFSET
+    setup, (_, doc) = short_jump
+    assert setup.gait.com_offset == JUMP_COM_OFFSET == doc["com_offset"] != STEADY_COM_OFFSET
 
 
 def test_the_re_solve_starts_from_the_measured_apex_at_the_plan_origin(jump_setup) -> None:

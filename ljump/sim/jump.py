@@ -480,6 +480,7 @@ def run_simulation(
         non_foot_contacts=non_foot, extras={
             "hook_time": hook_time, "replan_time": replan_time,
             "toe_off": base_gains.toe_off_margin is not None,
+            "com_offset": float(gait.com_offset),
             # joints whose stop carried load (MuJoCo also keeps rows open near a stop at 0 N m)
             "joint_stops": {
                 mj_model.joint(j).name: {"peak_torque": float(stop_peak[j]), "impulse": float(stop_torque[:, j].sum() / control_rate)}
@@ -626,6 +627,8 @@ def run_summary(
     doc["pit_contacts"] = int(result.pit_contacts)
     doc["joint_stops"] = result.sim.extras.get("joint_stops", {})
     doc["toe_off"] = bool(result.sim.extras.get("toe_off", False))
+    # [m] the robot's CoM above the template point in the running stances (ljump.sim.plans)
+    doc["com_offset"] = result.sim.extras.get("com_offset")
     lateral = [s.touchdown_com[1] for s in result.steps]
     doc["lateral_drift"] = float(np.max(np.abs(lateral))) if lateral else None
     return doc
