@@ -110,13 +110,15 @@ class Robot:
     #: (``simulate_jump(board_shift=...)``)
     board_shift: float = 0.0
     #: the robot's CoM above the template point in the steady runs and in the jumps' running
-    #: stances [m] (None: ``STEADY_COM_OFFSET`` and ``JUMP_COM_OFFSET`` of ljump.sim.plans)
+    #: stances [m] (None: ``steady_com_offset(toe_off)`` and ``JUMP_COM_OFFSET`` of ljump.sim.plans)
     run_com_offset: float | None = None
     jump_com_offset: float | None = None
 
     def run_gait_kwargs(self) -> dict[str, float]:
-        """``running_gait``'s keyword for the steady runs (empty: the library's default)."""
-        return {} if self.run_com_offset is None else {"com_offset": self.run_com_offset}
+        """``running_gait``'s keyword for the steady runs."""
+        from ljump.sim.plans import steady_com_offset
+
+        return {"com_offset": steady_com_offset(self.toe_off) if self.run_com_offset is None else self.run_com_offset}
 
     def jump_plan_kwargs(self) -> dict[str, float]:
         """``jump_plan``'s keyword for the jumps (empty: the library's default)."""
@@ -344,8 +346,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="the pit and the re-solve's board window end this much further from the calibrated "
                          "board [m] (simulate_jump(board_shift=...); default 0)")
     ap.add_argument("--run-com-offset", type=float, default=None, metavar="M",
-                    help="the steady runs' CoM above the template point [m] (default: STEADY_COM_OFFSET, 0; "
-                         "0.03 gives the seventeenth session's steady running)")
+                    help="the steady runs' CoM above the template point [m] (default: 0 on flat feet, 0.03 "
+                         "with --toe-off; 0.03 gives the seventeenth session's flat-footed steady running)")
     ap.add_argument("--jump-com-offset", type=float, default=None, metavar="M",
                     help="the same in the jumps' running stances [m] (default: JUMP_COM_OFFSET, 0.03)")
     ap.add_argument("--model", metavar="MJCF", default=None,

@@ -319,10 +319,14 @@ def _joint_names() -> set[str]:
 
 def test_toe_off_takes_load_off_the_ankle_stops(gait, short_run) -> None:
     """With ``toe_off_margin`` the stance foot rolls onto its toes at the ankle's stop instead
-    of leaning on it: in 6-s runs the stops' impulse fell from 105 + 85 to 36 + 43 N m s."""
+    of leaning on it: in 6-s runs the stops' impulse fell from 105 + 85 to 36 + 43 N m s (both
+    with the CoM 3 cm above the template point, toe-off's steady offset). Here the flat run is
+    at its own, the template point."""
     from ljump.sim.jump import run_simulation, running_gains
+    from ljump.sim.plans import running_gait, steady_com_offset
 
-    rolled = run_simulation(gait, duration=1.0, gains=running_gains(toe_off=True))
+    toe_gait = running_gait(6.0, com_offset=steady_com_offset(toe_off=True))
+    rolled = run_simulation(toe_gait, duration=1.0, gains=running_gains(toe_off=True))
     assert rolled.sim.extras["toe_off"] is True and short_run.sim.extras["toe_off"] is False
     assert not rolled.sim.fell and len(rolled.steps) >= 3
     assert _stance_ankle_stop_impulse(rolled) < 0.6 * _stance_ankle_stop_impulse(short_run)
@@ -534,6 +538,10 @@ def test_simulate_toe_off_records_it(tmp_path, capsys) -> None:
     assert rc == 0, capsys.readouterr()
     doc = json.loads((out / "sim.json").read_text())
     assert doc["toe_off"] is True and doc["completed"] is True
+    # toe-off runs at its own steady offset: with the flat feet's the toe-off runs fall
+    from ljump.sim.plans import STEADY_COM_OFFSET, TOE_OFF_COM_OFFSET
+
+    assert doc["com_offset"] == TOE_OFF_COM_OFFSET != STEADY_COM_OFFSET
 
 
 def _ankle_variant(builder, tmp_path) -> str:

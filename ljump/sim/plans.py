@@ -25,9 +25,9 @@ from ljump.errors import ConfigError, LjumpError
 _LOG = logging.getLogger(__name__)
 
 HUMANOID_LEG_STIFFNESS = 40e3  # [N/m] template stiffness the humanoid runs on (see running_gait)
-#: [m] robot CoM above the template point (see GaitSpec.com_offset) in steady running. With
-#: the template point at the hips (7 cm) the robot's leg ran out of reach before the
-#: template's liftoff (contact lost at a template leg of ~0.91 m with the knee still bent and
+#: [m] robot CoM above the template point (see GaitSpec.com_offset) in flat-footed steady
+#: running (toe-off: TOE_OFF_COM_OFFSET). With the template point at the hips (7 cm) the
+#: robot's leg ran out of reach before the template's liftoff (contact lost at a template leg of ~0.91 m with the knee still bent and
 #: saturated) and fell in 3 of 8 six-second runs. At 3 cm the flat-footed stance still ran out
 #: of leg: the stance knee's range row capped the push, the liftoffs fell 0.34 m/s short of
 #: their reference's vertical speed (median) and 15% of the touchdowns came > 40 ms late. At
@@ -38,6 +38,16 @@ STEADY_COM_OFFSET = 0.0
 #: were tuned behind an approach at 3 cm, and at 0 (or 1.5 cm) 6 (5) of 32 jittered jumps
 #: complete against 21 (docs/humanoid-jump.md, eighteenth session).
 JUMP_COM_OFFSET = 0.03
+#: [m] the same in steady running with toe-off: the foot's roll already gives the stance its
+#: last push, and with the CoM at the template point as well the toe-off runs fall (7 of 32
+#: jittered 6-s runs complete, against 29 at 3 cm; eighteenth session).
+TOE_OFF_COM_OFFSET = 0.03
+
+
+def steady_com_offset(toe_off: bool = False) -> float:
+    """The steady gait's CoM above the template point [m]: :data:`STEADY_COM_OFFSET` on flat
+    feet, :data:`TOE_OFF_COM_OFFSET` with the feet rolling onto their toes."""
+    return TOE_OFF_COM_OFFSET if toe_off else STEADY_COM_OFFSET
 
 
 #: [m] the CoM offsets a gait may take: the robot's CoM lies ~7 cm above its hips, and a

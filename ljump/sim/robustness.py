@@ -18,7 +18,7 @@ from ljump.control.robot import load_pinocchio
 from ljump.control.running import GaitSpec, RunnerSettings
 from ljump.errors import ConfigError
 from ljump.sim.jump import run_simulation, run_summary, running_gains, simulate_jump
-from ljump.sim.plans import STEADY_COM_OFFSET, JumpSetup, running_gait
+from ljump.sim.plans import JumpSetup, running_gait, steady_com_offset
 from ljump.sim.scenes import load_runway
 
 def scaled_mass_model(model: pin.Model, factor: float) -> pin.Model:
@@ -54,17 +54,19 @@ approach (30 N s over 0.1 s on the pelvis at t = 1 s), a release speed error."""
 def robustness_check(
     case: str, *, duration: float = 4.0, speed: float = 6.0, jump: JumpSetup | None = None, gap: float | None = None,
     toe_off: bool = False, model_file: str | Path | None = None, settings: RunnerSettings | None = None,
-    board_shift: float = 0.0, com_offset: float = STEADY_COM_OFFSET,
+    board_shift: float = 0.0, com_offset: float | None = None,
 ) -> dict[str, Any]:
     """Steady running (or, with ``jump``, the run-jump-run, over a pit ``gap`` m wide if given)
     under one of :data:`ROBUSTNESS_CASES`; returns the sim.json document plus ``case``.
     ``toe_off``, ``model_file`` (a humanoid variant), ``settings`` (the state machine's) and
     ``board_shift`` (the jump only) as in :func:`~ljump.sim.jump.simulate_jump`; ``com_offset``:
-    the steady run's CoM above the template point [m] (a jump runs at its ``jump.gait``'s)."""
+    the steady run's CoM above the template point [m] (default
+    :func:`~ljump.sim.plans.steady_com_offset`; a jump runs at its ``jump.gait``'s)."""
     if case not in ROBUSTNESS_CASES:
         raise ConfigError(f"case={case!r} is not allowed: expected one of {sorted(ROBUSTNESS_CASES)}")
     spec = ROBUSTNESS_CASES[case]
-    gait = running_gait(speed, com_offset=com_offset) if jump is None else jump.gait
+    offset = steady_com_offset(toe_off) if com_offset is None else com_offset
+    gait = running_gait(speed, com_offset=offset) if jump is None else jump.gait
     pin_model, _ = load_pinocchio(model_file)
     ctrl_model = scaled_mass_model(pin_model, spec["mass_factor"]) if "mass_factor" in spec else None
     v0 = gait.tof_velocity(gait.leg) + np.array([spec.get("speed_error", 0.0), 0.0, 0.0])
