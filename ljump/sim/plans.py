@@ -27,12 +27,12 @@ _LOG = logging.getLogger(__name__)
 HUMANOID_LEG_STIFFNESS = 40e3  # [N/m] template stiffness the humanoid runs on (see running_gait)
 #: [m] robot CoM above the template point (see GaitSpec.com_offset) in flat-footed steady
 #: running (toe-off: TOE_OFF_COM_OFFSET). With the template point at the hips (7 cm) the
-#: robot's leg ran out of reach before the template's liftoff (contact lost at a template leg of ~0.91 m with the knee still bent and
-#: saturated) and fell in 3 of 8 six-second runs. At 3 cm the flat-footed stance still ran out
-#: of leg: the stance knee's range row capped the push, the liftoffs fell 0.34 m/s short of
-#: their reference's vertical speed (median) and 15% of the touchdowns came > 40 ms late. At
-#: 0 the shortfall is 0.05 m/s and 0.6% come late; 31 of 32 jittered 6-s runs complete
-#: against 26 (docs/humanoid-jump.md, eighteenth session).
+#: robot's leg ran out of reach before the template's liftoff (contact lost at a template leg
+#: of ~0.91 m with the knee still bent and saturated) and fell in 3 of 8 six-second runs. At
+#: 3 cm the flat-footed stance still ran out of leg: the stance knee's range row capped the
+#: push, the liftoffs fell 0.34 m/s short of their reference's vertical speed (median) and 15%
+#: of the touchdowns came > 40 ms late. At 0 the shortfall is 0.05 m/s and 0.6% come late; 61
+#: of 64 jittered 6-s runs complete against 48 (docs/humanoid-jump.md, eighteenth session).
 STEADY_COM_OFFSET = 0.0
 #: [m] the same in a run-jump-run's approach and run-on: the thrust, the landing and the board
 #: were tuned behind an approach at 3 cm, and at 0 (or 1.5 cm) 6 (5) of 32 jittered jumps
@@ -77,8 +77,9 @@ def running_gait(
     knees (700 N m) cannot compress a 20 kN/m template leg at 6 m/s: its ~3.5 kN peak with
     ~17 cm of compression needs a knee bent ~90 deg and ~1000 N m. A 40 kN/m template has the
     same peak force with ~9 cm of compression, which the knee can hold. ``com_offset``: the
-    robot's CoM above the template point [m] (:data:`STEADY_COM_OFFSET`; a jump's approach
-    runs at :data:`JUMP_COM_OFFSET`).
+    robot's CoM above the template point [m] (default :data:`STEADY_COM_OFFSET`, flat feet;
+    :func:`steady_com_offset` gives toe-off's, and a jump's approach runs at
+    :data:`JUMP_COM_OFFSET`).
     """
     from dataclasses import replace as dc_replace
 
