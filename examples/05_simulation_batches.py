@@ -114,12 +114,6 @@ class Robot:
     run_com_offset: float | None = None
     jump_com_offset: float | None = None
 
-    def run_gait_kwargs(self) -> dict[str, float]:
-        """``running_gait``'s keyword for the steady runs."""
-        from ljump.sim.plans import steady_com_offset
-
-        return {"com_offset": steady_com_offset(self.toe_off) if self.run_com_offset is None else self.run_com_offset}
-
     def jump_plan_kwargs(self) -> dict[str, float]:
         """``jump_plan``'s keyword for the jumps (empty: the library's default)."""
         return {} if self.jump_com_offset is None else {"com_offset": self.jump_com_offset}
@@ -150,7 +144,7 @@ def steady_run(seed: int, jitter: float, duration: float, offset: float = 0.0, r
     from ljump.sim.plans import running_gait
     from ljump.sim.robustness import jittered_release
 
-    gait = running_gait(SPEED, **robot.run_gait_kwargs())
+    gait = running_gait(SPEED, com_offset=robot.run_com_offset, toe_off=robot.toe_off)
     result = run_simulation(gait, duration=duration, release_velocity=jittered_release(gait, seed, jitter, offset),
                             gains=running_gains(robot.toe_off), models=load_models(None, robot.model),
                             settings=robot.settings())
@@ -280,7 +274,7 @@ def robustness(case: str, jump: bool, overrides: tuple[str, ...] = (), robot: Ro
                                board_shift=robot.board_shift)
     else:
         doc = robustness_check(case, duration=6.0, speed=SPEED, toe_off=robot.toe_off, model_file=robot.model,
-                               settings=robot.settings(), **robot.run_gait_kwargs())
+                               settings=robot.settings(), com_offset=robot.run_com_offset)
     return {"case": case, "jump": jump, "fell": doc["fell"], "steps": len(doc["steps"]),
             "cleared": doc.get("cleared_gap"), "span": doc.get("measured_span"), "drift": doc["lateral_drift"],
             "runup": doc.get("runup")}

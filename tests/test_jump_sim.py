@@ -323,9 +323,10 @@ def test_toe_off_takes_load_off_the_ankle_stops(gait, short_run) -> None:
     with the CoM 3 cm above the template point, toe-off's steady offset). Here the flat run is
     at its own, the template point."""
     from ljump.sim.jump import run_simulation, running_gains
-    from ljump.sim.plans import running_gait, steady_com_offset
+    from ljump.sim.plans import TOE_OFF_COM_OFFSET, running_gait
 
-    toe_gait = running_gait(6.0, com_offset=steady_com_offset(toe_off=True))
+    toe_gait = running_gait(6.0, toe_off=True)
+    assert toe_gait.com_offset == TOE_OFF_COM_OFFSET
     rolled = run_simulation(toe_gait, duration=1.0, gains=running_gains(toe_off=True))
     assert rolled.sim.extras["toe_off"] is True and short_run.sim.extras["toe_off"] is False
     assert not rolled.sim.fell and len(rolled.steps) >= 3

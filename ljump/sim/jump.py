@@ -51,7 +51,7 @@ from ljump.sim.bridge import FEET, controller_robot
 from ljump.sim.model import FOOT_CONTACT_GEOMS
 from ljump.sim.mujoco_sim import CONTACT_FORCE_THRESHOLD, SimResult, foot_forces, joint_stop_torques, records_to_result
 from ljump.sim.plans import (
-    BOARD_WINDOW, JumpSetup, jump_plan, landing_replanner, running_gait, steady_com_offset, thrust_replanner,
+    BOARD_WINDOW, JumpSetup, jump_plan, landing_replanner, running_gait, thrust_replanner,
 )
 from ljump.sim.scenarios import nominal_qpos
 from ljump.sim.scenes import Gap, load_runway, pit_geom_ids
@@ -734,8 +734,7 @@ def simulate_run(
     (:func:`load_models`); ``com_offset``: the robot's CoM above the template point [m]
     (default :func:`~ljump.sim.plans.steady_com_offset`, which depends on ``toe_off``).
     Returns the result and its sim.json document."""
-    offset = steady_com_offset(toe_off) if com_offset is None else com_offset
-    gait = running_gait(speed, config, com_offset=offset)
+    gait = running_gait(speed, config, com_offset=com_offset, toe_off=toe_off)
     scene_gap = Gap(200.0 - 20.0 - 10.0, gap) if gap is not None else None
     mj_model, mj_data, pin_model = load_models(scene_gap, model_file)
     with _frame_hooks(mj_model, mj_data, video, viewer, fps) as on_step:

@@ -68,7 +68,8 @@ def running_gait(
     config: Any = None,
     *,
     leg_stiffness: float | None = HUMANOID_LEG_STIFFNESS,
-    com_offset: float = STEADY_COM_OFFSET,
+    com_offset: float | None = None,
+    toe_off: bool = False,
 ) -> GaitSpec:
     """The gait the humanoid runs at ``speed`` [m/s]: a periodic 3D-SLIP gait and its dead-beat
     foot-placement gain (:func:`ljump.gait.feedback.foot_placement_gain`).
@@ -77,8 +78,8 @@ def running_gait(
     knees (700 N m) cannot compress a 20 kN/m template leg at 6 m/s: its ~3.5 kN peak with
     ~17 cm of compression needs a knee bent ~90 deg and ~1000 N m. A 40 kN/m template has the
     same peak force with ~9 cm of compression, which the knee can hold. ``com_offset``: the
-    robot's CoM above the template point [m] (default :data:`STEADY_COM_OFFSET`, flat feet;
-    :func:`steady_com_offset` gives toe-off's, and a jump's approach runs at
+    robot's CoM above the template point [m] (default: :func:`steady_com_offset` of
+    ``toe_off``, the feet rolling onto their toes or flat; a jump's approach runs at
     :data:`JUMP_COM_OFFSET`).
     """
     from dataclasses import replace as dc_replace
@@ -87,12 +88,12 @@ def running_gait(
     from ljump.gait.feedback import foot_placement_gain
     from ljump.gait.running import solve_gait
 
-    check_com_offset(com_offset)
+    offset = check_com_offset(steady_com_offset(toe_off) if com_offset is None else com_offset)
     cfg = load_config() if config is None else config
     settings = cfg.gait if leg_stiffness is None else dc_replace(cfg.gait, k_s=float(leg_stiffness))
     gait = solve_gait(speed, settings, cfg.model)
     gain = foot_placement_gain(gait, settings, cfg.model)
-    return GaitSpec.from_gait(gait, gain, cfg.model.m, cfg.model.g, com_offset=com_offset)
+    return GaitSpec.from_gait(gait, gain, cfg.model.m, cfg.model.g, com_offset=offset)
 
 
 HUMANOID_JUMP_SETTINGS: dict[str, Any] = {

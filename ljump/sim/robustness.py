@@ -18,7 +18,7 @@ from ljump.control.robot import load_pinocchio
 from ljump.control.running import GaitSpec, RunnerSettings
 from ljump.errors import ConfigError
 from ljump.sim.jump import run_simulation, run_summary, running_gains, simulate_jump
-from ljump.sim.plans import JumpSetup, running_gait, steady_com_offset
+from ljump.sim.plans import JumpSetup, running_gait
 from ljump.sim.scenes import load_runway
 
 def scaled_mass_model(model: pin.Model, factor: float) -> pin.Model:
@@ -65,8 +65,7 @@ def robustness_check(
     if case not in ROBUSTNESS_CASES:
         raise ConfigError(f"case={case!r} is not allowed: expected one of {sorted(ROBUSTNESS_CASES)}")
     spec = ROBUSTNESS_CASES[case]
-    offset = steady_com_offset(toe_off) if com_offset is None else com_offset
-    gait = running_gait(speed, com_offset=offset) if jump is None else jump.gait
+    gait = running_gait(speed, com_offset=com_offset, toe_off=toe_off) if jump is None else jump.gait
     pin_model, _ = load_pinocchio(model_file)
     ctrl_model = scaled_mass_model(pin_model, spec["mass_factor"]) if "mass_factor" in spec else None
     v0 = gait.tof_velocity(gait.leg) + np.array([spec.get("speed_error", 0.0), 0.0, 0.0])
