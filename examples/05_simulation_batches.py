@@ -114,10 +114,6 @@ class Robot:
     run_com_offset: float | None = None
     jump_com_offset: float | None = None
 
-    def jump_plan_kwargs(self) -> dict[str, float]:
-        """``jump_plan``'s keyword for the jumps (empty: the library's default)."""
-        return {} if self.jump_com_offset is None else {"com_offset": self.jump_com_offset}
-
     def settings(self) -> Any:
         """The state machine's settings for this robot."""
         from ljump.control.running import RunnerSettings
@@ -183,7 +179,7 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
     from ljump.sim.plans import jump_plan
     from ljump.sim.robustness import jittered_release
 
-    setup = jump_plan(SPEED, _plan_config(overrides), **robot.jump_plan_kwargs())
+    setup = jump_plan(SPEED, _plan_config(overrides), com_offset=robot.jump_com_offset)
     gap = setup.template_span - GAP_BELOW_SPAN
     tof_height = float(setup.result.gait.tof_position[2])  # the nominal plan's apex (template point) [m]
     try:
@@ -268,7 +264,7 @@ def robustness(case: str, jump: bool, overrides: tuple[str, ...] = (), robot: Ro
     from ljump.sim.robustness import robustness_check
 
     if jump:
-        setup = jump_plan(SPEED, _plan_config(overrides), **robot.jump_plan_kwargs())
+        setup = jump_plan(SPEED, _plan_config(overrides), com_offset=robot.jump_com_offset)
         doc = robustness_check(case, jump=setup, gap=setup.template_span - GAP_BELOW_SPAN, speed=SPEED,
                                toe_off=robot.toe_off, model_file=robot.model, settings=robot.settings(),
                                board_shift=robot.board_shift)

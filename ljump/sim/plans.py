@@ -150,10 +150,11 @@ class JumpSetup:
 
 
 def jump_plan(
-    speed: float, config: Any = None, plan_path: str | Path | None = None, *, com_offset: float = JUMP_COM_OFFSET,
+    speed: float, config: Any = None, plan_path: str | Path | None = None, *, com_offset: float | None = None,
 ) -> JumpSetup:
     """The thrust/landing plan and the running gait of a run-jump-run at ``speed`` (the robot's
-    CoM ``com_offset`` [m] above the template point in its running stances).
+    CoM ``com_offset`` [m] above the template point in its running stances; default
+    :data:`JUMP_COM_OFFSET`).
 
     With ``plan_path`` (a ``result.json`` of ``ljump optimize``) the plan is re-optimized from
     that file's speed and config (deterministic, a few seconds). Otherwise ``config`` (default:
@@ -181,7 +182,7 @@ def jump_plan(
     plan = build_plan(result, steps_before=2, steps_after=0)
     # The approach always runs on the humanoid's template stiffness (see running_gait), also
     # for a --plan optimized with another gait: thrust and landing come from the plan.
-    gait = running_gait(speed, cfg, com_offset=com_offset)
+    gait = running_gait(speed, cfg, com_offset=JUMP_COM_OFFSET if com_offset is None else com_offset)
     return JumpSetup(result, plan, gait, float(result.span["total"]))
 
 
