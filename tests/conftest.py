@@ -10,6 +10,12 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import pytest  # noqa: E402
 
+from ljump.control.proxqp_backend import load_proxqp  # noqa: E402
+
+# ProxSuite's portable build before any test module's `importorskip("proxsuite")` loads a
+# vectorised one: the tests then run the solver the package runs.
+load_proxqp()
+
 
 @pytest.fixture(scope="session")
 def humanoid_robot():

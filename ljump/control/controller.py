@@ -390,10 +390,11 @@ class WholeBodyController:
         t2 = time.perf_counter()
         limits = self.robot.torque_limits
         if sol.ok:
-            # Rounded to 0.1 mN m: ProxSuite's dense solve differs between processes in the
-            # last bits (~1e-13), and a running robot amplifies that until two runs of the same
-            # command part ways. With cold-started QPs (QpSolver) the rounding makes runs
-            # repeatable bit for bit (tests/test_sim_reproducible.py).
+            # Rounded to 0.1 mN m: ProxSuite's vectorised builds solve to last bits (~1e-13)
+            # that differ between processes, and a running robot amplifies them until two runs
+            # of one command part ways. The rounding absorbed most of it; the portable build
+            # (ljump.control.proxqp_backend) removes the cause. The rounding stays, as every
+            # measured run had it (tests/test_sim_reproducible.py).
             tau = np.round(np.clip(problem.torques(sol.x), -limits, limits), TORQUE_DECIMALS)
             self._last_tau = tau
             self._failure_streak = 0

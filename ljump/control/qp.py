@@ -244,13 +244,15 @@ class QpSolver:
     matrices are passed with ``update``. Each solve starts from ProxSuite's default point unless
     ``warm_start``, which seeds it with the previous primal/dual solution.
 
-    Why not warm-started by default: ProxSuite's dense solve is not bit-reproducible between
-    processes (the same data give solutions that differ by ~1e-13 in about half the ticks of
-    a run). From a cold start that stays in the last bits, which the controller's torque
-    rounding absorbs. From a warm start the difference is carried into the next tick's start,
-    and sooner or later (0.15-2 s into a run) one tick's solve stops an iteration earlier than
-    in the other process: two runs of the same command part ways (one completed the issue-8
-    jump while the other fell). The cold start costs ~0.03 ms of median solve time: 0.17
+    Why not warm-started by default: ProxSuite's vectorised builds solve the same data to
+    solutions that differ by ~1e-13 between processes (in about half the ticks of a run; the
+    cause and the portable build that removes it: :mod:`ljump.control.proxqp_backend`). From a
+    cold start that mostly stayed in the last bits, which the controller's torque rounding
+    absorbed. From a warm start the difference was carried into the next tick's start, and
+    sooner or later (0.15-2 s into a run) one tick's solve stopped an iteration earlier than
+    in the other process: two runs of the same command parted ways (one completed the issue-8
+    jump while the other fell). With the portable build a warm start would repeat too; it
+    was not retried, since it changes every run. The cold start costs ~0.03 ms of median solve time: 0.17
     against 0.14 ms (1.24x; means 0.44 against 0.32 ms), 13 against 7 iterations on average,
     in three alternating 1-s runs of each at 6 m/s in one process.
 
@@ -265,9 +267,9 @@ class QpSolver:
 
     def __init__(self, *, eps_abs: float = 1e-6, max_iter: int = 100, max_iter_in: int = 50,
                  warm_start: bool = False) -> None:
-        from proxsuite import proxqp  # heavy import kept local to the backend
+        from ljump.control.proxqp_backend import load_proxqp  # heavy import kept local
 
-        self._proxqp = proxqp
+        self._proxqp = load_proxqp()
         self._eps_abs = eps_abs
         self._max_iter = max_iter
         self._max_iter_in = max_iter_in

@@ -1,0 +1,77 @@
+"""ProxSuite's portable build, so that a QP's solution does not depend on where its memory lies.
+
+ProxSuite's wheels carry three builds of the same solver: a portable one (SSE2) and two
+vectorised ones (AVX2, AVX-512), and ``import proxsuite`` loads the widest the CPU runs. In the
+vectorised builds the solver's working arrays are not aligned to the vector width, so Eigen's
+kernels split each sum at a point set by the array's address: the same QP, solved twice, gives
+solutions that differ in the last bits (3e-13 relative) depending on what the process allocated
+before. A running humanoid amplifies those bits. On this machine (AVX2), the 6-m/s steady run
+of two fresh processes whose heaps differed by a few arrays parted at t = 2.524 s, the controller
+commanding different torques from the same state; `ljump simulate --speed 6` gave one of two
+runs (25 or 24 steps), and a batch's seed could depend on which runs its worker had done before.
+With the portable build, 600 running QPs solved after 0, 5, 50 and 500 padding arrays gave the
+same bits each time (the AVX2 build: three different results), and so did the whole 6-s run.
+
+Cost: the QP solve of a 3-s steady run took 0.240 against 0.231 ms (median of three runs'
+medians; means 0.535 against 0.483 ms), the controller tick 1.28 against 1.25 ms: runs of the
+two builds alternated in fresh processes, since the two cannot be loaded into one.
+"""
+
+from __future__ import annotations
+
+import logging
+import sys
+import types
+from typing import Any
+
+#: The module of ProxSuite's wheel that holds its portable (SSE2) build.
+PORTABLE_BUILD = "proxsuite.proxsuite_pywrap"
+
+_LOG = logging.getLogger(__name__)
+_warned = False
+
+
+def _import_portable() -> None:
+    """``import proxsuite`` with its CPU check answering "no AVX2, no AVX-512", so that its
+    loader picks the portable build. The stand-in check is gone again afterwards."""
+    check = types.ModuleType("proxsuite.instructionset")
+    check.has_AVX512F = lambda: False  # type: ignore[attr-defined]
+    check.has_AVX2 = lambda: False  # type: ignore[attr-defined]
+    sys.modules["proxsuite.instructionset"] = check
+    try:
+        import proxsuite
+    finally:
+        sys.modules.pop("proxsuite.instructionset", None)
+    if vars(proxsuite).get("instructionset") is check:
+        del proxsuite.instructionset  # type: ignore[attr-defined]
+
+
+def loaded_build() -> str | None:
+    """Name of the ProxSuite build this process has loaded (None: not imported yet)."""
+    module = sys.modules.get("proxsuite")
+    if module is None:
+        return None
+    build = vars(module).get("_submodule")
+    return getattr(build, "__name__", None)
+
+
+def load_proxqp() -> Any:
+    """ProxSuite's ``proxqp`` namespace from its portable build.
+
+    If something imported ProxSuite earlier, its build stays (one process cannot hold two);
+    a vectorised one is used with a warning that runs may then not repeat bit for bit.
+    """
+    global _warned
+    if "proxsuite" not in sys.modules:
+        _import_portable()
+    build = loaded_build()
+    if build is None:
+        raise ImportError("proxsuite loaded none of its builds (is the wheel complete?)")
+    if build != PORTABLE_BUILD and not _warned:
+        _warned = True
+        _LOG.warning("proxsuite was imported before ljump loaded its portable build; %s is in use, "
+                     "so simulations may not repeat bit for bit", build)
+    return sys.modules["proxsuite"].proxqp
+
+
+__all__ = ["PORTABLE_BUILD", "load_proxqp", "loaded_build"]
