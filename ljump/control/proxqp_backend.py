@@ -51,8 +51,14 @@ def loaded_build() -> str | None:
     module = sys.modules.get("proxsuite")
     if module is None:
         return None
-    build = vars(module).get("_submodule")
-    return getattr(build, "__name__", None)
+    build = vars(module).get("_submodule")  # recent versions (0.8.0 here) keep the loaded build here
+    if getattr(build, "__name__", None) is not None:
+        return str(build.__name__)
+    # older ones copy its names into the package, and its module stays in sys.modules
+    for name in (f"{PORTABLE_BUILD}_avx512", f"{PORTABLE_BUILD}_avx2", PORTABLE_BUILD):
+        if name in sys.modules:
+            return name
+    return None
 
 
 def load_proxqp() -> Any:
@@ -71,7 +77,7 @@ def load_proxqp() -> Any:
         _warned = True
         _LOG.warning("proxsuite was imported before ljump loaded its portable build; %s is in use, "
                      "so simulations may not repeat bit for bit", build)
-    return sys.modules["proxsuite"].proxqp
+    return sys.modules["proxsuite"].proxqp  # type: ignore[attr-defined]
 
 
 __all__ = ["PORTABLE_BUILD", "load_proxqp", "loaded_build"]
