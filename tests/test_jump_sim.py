@@ -206,6 +206,7 @@ def test_steady_running_stances_deliver_their_push(gait, short_run) -> None:
 
     doc = run_summary(short_run)
     assert gait.com_offset == STEADY_COM_OFFSET == doc["com_offset"]
+    assert doc["proxsuite_build"] == "proxsuite.proxsuite_pywrap"  # the portable build
     steps = doc["steps"][2:]
     assert len(steps) >= 2
     shortfall = [st["reference_liftoff_velocity"][2] - st["liftoff_velocity"][2] for st in steps]

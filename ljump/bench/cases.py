@@ -337,6 +337,7 @@ def sweep_throughput(speeds: list[float], workers: int, stages: str = "full") ->
 # -- controller and simulation ----------------------------------------------------------------
 def controller(duration: float, scenario: str = "stand") -> list[Row]:
     """Controller tick (median, p95) and simulation real-time factor of one scenario run."""
+    from ljump.control.proxqp_backend import loaded_build
     from ljump.sim.runner import run_scenario
 
     result, _ = run_scenario(scenario, duration=duration)
@@ -344,7 +345,7 @@ def controller(duration: float, scenario: str = "stand") -> list[Row]:
     stats = result.tick_stats_ms()
     tick = Stats.of(ticks, "ms")
     detail = {"ticks": len(ticks), "p95": stats["p95"], "scenario": scenario,
-              "sim_time": result.sim_time, "fell": bool(result.fell)}
+              "sim_time": result.sim_time, "fell": bool(result.fell), "proxsuite_build": loaded_build()}
     rtf = float(result.realtime_factor)
     return [Row("controller_tick_median", f"controller tick [{scenario}, {duration:g} s]",
                 tick, detail, note=f"p95 {stats['p95']:.2f} ms"),

@@ -33,6 +33,7 @@ import numpy as np
 import pinocchio as pin
 
 from ljump.control.controller import ControllerGains, ControllerRobot, WholeBodyController
+from ljump.control.proxqp_backend import loaded_build
 from ljump.control.robot import JOINT_NAMES, mujoco_to_pinocchio, pinocchio_to_mujoco
 from ljump.control.running import (
     FootPlacement,
@@ -629,6 +630,9 @@ def run_summary(
     doc["toe_off"] = bool(result.sim.extras.get("toe_off", False))
     # [m] the robot's CoM above the template point in the running stances (ljump.sim.plans)
     doc["com_offset"] = result.sim.extras.get("com_offset")
+    # which of ProxSuite's builds solved the QPs: the vectorised ones' last bits move with the
+    # heap, the portable one's do not (ljump.control.proxqp_backend)
+    doc["proxsuite_build"] = loaded_build()
     lateral = [s.touchdown_com[1] for s in result.steps]
     doc["lateral_drift"] = float(np.max(np.abs(lateral))) if lateral else None
     return doc
