@@ -2,19 +2,23 @@
 
 ProxSuite's wheels carry three builds of the same solver: a portable one (SSE2) and two
 vectorised ones (AVX2, AVX-512), and ``import proxsuite`` loads the widest the CPU runs. In the
-vectorised builds the solver's working arrays are not aligned to the vector width, so Eigen's
-kernels split each sum at a point set by the array's address: the same QP, solved twice, gives
-solutions that differ in the last bits (3e-13 relative) depending on what the process allocated
-before. A running humanoid amplifies those bits. On this machine (AVX2), the 6-m/s steady run
+AVX2 build the same QP, solved twice, gives solutions that differ in the last bits (3e-13
+relative) depending on what the process allocated before. Most likely the solver's working
+arrays are aligned to 16 bytes, not to the 32 of an AVX2 vector, so where Eigen's vector loops
+start, and so the order of each sum, follows the address; the portable build's 16-byte vectors
+always start aligned. (Not traced into the C++; the differences' size is that of a reordered
+sum.) A running humanoid amplifies those bits. On this machine (AVX2), the 6-m/s steady run
 of two fresh processes whose heaps differed by a few arrays parted at t = 2.524 s, the controller
 commanding different torques from the same state; `ljump simulate --speed 6` gave one of two
 runs (25 or 24 steps), and a batch's seed could depend on which runs its worker had done before.
 With the portable build, 600 running QPs solved after 0, 5, 50 and 500 padding arrays gave the
 same bits each time (the AVX2 build: three different results), and so did the whole 6-s run.
 
-Cost: the QP solve of a 3-s steady run took 0.240 against 0.231 ms (median of three runs'
-medians; means 0.535 against 0.483 ms), the controller tick 1.28 against 1.25 ms: runs of the
-two builds alternated in fresh processes, since the two cannot be loaded into one.
+Cost, in five pairs of 2-s steady runs alternating the two builds in fresh processes (they
+cannot share one): QP solve 0.243 against 0.254 ms (medians of the runs' medians; paired
+ratio 0.99), means 0.524 against 0.486 ms (1.08: the larger QPs lose the wider vectors),
+controller tick 1.39 against 1.44 ms (paired ratio 1.03): within the shared machine's noise,
+except the mean solve.
 """
 
 from __future__ import annotations
