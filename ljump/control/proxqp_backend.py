@@ -17,8 +17,10 @@ same bits each time (the AVX2 build: three different results), and so did the wh
 Cost, in five pairs of 2-s steady runs alternating the two builds in fresh processes (they
 cannot share one): QP solve 0.243 against 0.254 ms (medians of the runs' medians; paired
 ratio 0.99), means 0.524 against 0.486 ms (1.08: the larger QPs lose the wider vectors),
-controller tick 1.39 against 1.44 ms (paired ratio 1.03): within the shared machine's noise,
-except the mean solve.
+controller tick 1.39 against 1.44 ms (paired ratio 1.03). The bench's controller row (standing,
+two feet in contact: a larger QP), five such pairs: tick median 1.71 against 1.55 ms (paired
+ratio 1.075), real-time factor 0.51 against 0.55. A few per cent of the tick, for runs that
+repeat.
 """
 
 from __future__ import annotations
