@@ -1,8 +1,8 @@
 """ProxSuite's portable build: its solutions do not depend on where the process's memory lies.
 
-The vectorised builds split their sums at points set by the arrays' addresses
-(:mod:`ljump.control.proxqp_backend`); the same QPs solved in a fresh solver after other
-allocations then differ in the last bits. Run with the AVX2 build (a subprocess that imports
+In the vectorised builds the last bits follow where the solver's arrays lie
+(:mod:`ljump.control.proxqp_backend`): the same QPs solved in a fresh solver after other
+allocations differ there. Run with the AVX2 build (a subprocess that imports
 ``proxsuite`` first), this module's identity test failed for 10 of the 40 QPs (three runs).
 """
 
@@ -61,7 +61,7 @@ def test_solutions_do_not_depend_on_earlier_allocations() -> None:
     first = solve_all(qps)
     padding = [np.empty(1 + 3 * k) for k in range(7)]  # shifts where the solvers' arrays land
     second = solve_all(qps)
-    assert len(padding) == 7
+    del padding
     assert all(np.array_equal(a, b) for a, b in zip(first, second))
 
 

@@ -252,9 +252,9 @@ class QpSolver:
     sooner or later (0.15-2 s into a run) one tick's solve stopped an iteration earlier than
     in the other process: two runs of the same command parted ways (one completed the issue-8
     jump while the other fell). With the portable build a warm start would repeat too; it
-    was not retried, since it changes every run. The cold start costs ~0.03 ms of median solve time: 0.17
-    against 0.14 ms (1.24x; means 0.44 against 0.32 ms), 13 against 7 iterations on average,
-    in three alternating 1-s runs of each at 6 m/s in one process.
+    was not retried, since it changes every run. The cold start costs ~0.03 ms of median
+    solve time: 0.17 against 0.14 ms (1.24x; means 0.44 against 0.32 ms), 13 against 7
+    iterations on average, in three alternating 1-s runs of each at 6 m/s in one process.
 
     Args:
         eps_abs: absolute tolerance of the primal/dual residuals.
