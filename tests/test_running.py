@@ -63,6 +63,53 @@ def test_plain_slip_stance_conserves_energy_and_lifts_off_at_rest_length() -> No
     assert st.liftoff_velocity[2] > 0.0 and np.min(st.position[:, 2]) < com[2] - 0.05
 
 
+def _vector_slip_reference(com, vel, foot, k_s, mass, extension, extension_time, t0, dt=5e-4):
+    """The SLIP stance as 3-vector numpy RK4 (the form slip_stance had until the nineteenth
+    session), liftoff interpolated to r = rest: (t, p - foot, v) samples."""
+    grav = np.array([0.0, 0.0, -9.81])
+    p, v, t = com - foot, vel.copy(), t0
+    r0 = float(np.linalg.norm(p))
+
+    def rest(t: float) -> float:
+        s = min(max(t / extension_time, 0.0), 1.0)
+        return r0 + extension * (3 * s * s - 2 * s**3)
+
+    def acc(t: float, x: np.ndarray) -> np.ndarray:
+        r = float(np.linalg.norm(x))
+        return max(k_s * (rest(t) - r), 0.0) / mass * x / r + grav
+
+    ts, ps, vs = [t], [p], [v]
+    while True:
+        k1v, k1a = v, acc(t, p)
+        k2v, k2a = v + 0.5 * dt * k1a, acc(t + 0.5 * dt, p + 0.5 * dt * k1v)
+        k3v, k3a = v + 0.5 * dt * k2a, acc(t + 0.5 * dt, p + 0.5 * dt * k2v)
+        k4v, k4a = v + dt * k3a, acc(t + dt, p + dt * k3v)
+        p_new = p + dt / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
+        v_new = v + dt / 6.0 * (k1a + 2 * k2a + 2 * k3a + k4a)
+        r_new = float(np.linalg.norm(p_new))
+        if t + dt > 0.02 and r_new >= rest(t + dt) and float(p_new @ v_new) > 0.0:
+            d_old, d_new = float(np.linalg.norm(p)) - rest(t), r_new - rest(t + dt)
+            w = min(max(-d_old / (d_new - d_old), 0.0), 1.0)
+            return np.array(ts + [t + w * dt]), np.array(ps + [(1 - w) * p + w * p_new]), np.array(vs + [(1 - w) * v + w * v_new])
+        p, v, t = p_new, v_new, t + dt
+        ts.append(t), ps.append(p), vs.append(v)
+
+
+def test_slip_stance_equals_the_vector_rk4_to_the_bit() -> None:
+    # slip_stance integrates in scalar floats for speed (6.7x: 1.5 against 10 ms per stance);
+    # its samples must stay the vector form's bits, since every simulation re-plans with it.
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        com, vel, foot = _touchdown(float(rng.uniform(0.3, 0.5)))
+        vel = vel + rng.normal(0.0, 0.3, 3)
+        extension, t0 = float(rng.uniform(-0.06, 0.06)), float(rng.choice([0.0, 0.03]))
+        st = slip_stance(com, vel, foot, 40e3, MASS, extension=extension, extension_time=0.12, t0=t0, g=9.81)
+        t, p, v = _vector_slip_reference(com, vel, foot, 40e3, MASS, extension, 0.12, t0)
+        assert st.t.tobytes() == t.tobytes()
+        assert st.position.tobytes() == (p + foot).tobytes()
+        assert st.velocity.tobytes() == v.tobytes()
+
+
 def test_vertical_slip_bounce_is_symmetric() -> None:
     foot = np.zeros(3)
     st = slip_stance(np.array([0.0, 0.0, 0.97]), np.array([0.0, 0.0, -1.5]), foot, 20e3, MASS)

@@ -320,50 +320,67 @@ def slip_stance(
     Raises:
         ConfigError: no liftoff within ``max_time`` (e.g. the CoM falls through the leg).
     """
+    # Scalar floats, not 3-vectors: the stance is re-planned every few controller ticks (up to
+    # eight integrations per re-plan, energy_matched_stance), and numpy's per-call overhead on
+    # 3-vectors made it most of a running tick's Python time. Every operation is the one the
+    # vector form did, in its order (numpy's norm and dot of a 3-vector are the plain sums here),
+    # so the samples are the same to the bit (tests/test_control_running.py).
     foot = np.asarray(foot, dtype=float)
-    p = np.asarray(com, dtype=float) - foot
-    v = np.asarray(com_velocity, dtype=float).copy()
-    r_td = float(np.linalg.norm(p))
-    r0 = r_td if rest_length is None else float(rest_length)
-    grav = np.array([0.0, 0.0, -g])
+    fx, fy, fz = (float(c) for c in foot)
+    px, py, pz = (float(c) for c in np.asarray(com, dtype=float))
+    px, py, pz = px - fx, py - fy, pz - fz
+    vx, vy, vz = (float(c) for c in np.asarray(com_velocity, dtype=float))
+    r0 = math.sqrt(px * px + py * py + pz * pz) if rest_length is None else float(rest_length)
+    k_s, mass, g, dt = float(k_s), float(mass), float(g), float(dt)
+    half, sixth = 0.5 * dt, dt / 6.0
 
-    def acc(t: float, pos: np.ndarray) -> np.ndarray:
-        r = float(np.linalg.norm(pos))
-        rest = r0 + extension * _smoothstep(t / extension_time)[0]
-        f = max(k_s * (rest - r), 0.0)
-        return f / mass * pos / r + grav
+    def rest_at(t: float) -> float:
+        return r0 + extension * _smoothstep(t / extension_time)[0]
+
+    def acc(t: float, x: float, y: float, z: float) -> tuple[float, float, float]:
+        r = math.sqrt(x * x + y * y + z * z)
+        c = max(k_s * (rest_at(t) - r), 0.0) / mass
+        return c * x / r + 0.0, c * y / r + 0.0, c * z / r - g
 
     t = float(t0)
-    ts, ps, vs, as_ = [t], [p.copy()], [v.copy()], [acc(t, p)]
-    n_max = int(max_time / dt)
-    for _ in range(n_max):
-        k1v, k1a = v, acc(t, p)
-        k2v, k2a = v + 0.5 * dt * k1a, acc(t + 0.5 * dt, p + 0.5 * dt * k1v)
-        k3v, k3a = v + 0.5 * dt * k2a, acc(t + 0.5 * dt, p + 0.5 * dt * k2v)
-        k4v, k4a = v + dt * k3a, acc(t + dt, p + dt * k3v)
-        p_new = p + dt / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
-        v_new = v + dt / 6.0 * (k1a + 2 * k2a + 2 * k3a + k4a)
+    a = acc(t, px, py, pz)
+    ts, ps, vs, as_ = [t], [(px, py, pz)], [(vx, vy, vz)], [a]
+    for _ in range(int(max_time / dt)):
+        (k1ax, k1ay, k1az) = a
+        k2vx, k2vy, k2vz = vx + half * k1ax, vy + half * k1ay, vz + half * k1az
+        k2ax, k2ay, k2az = acc(t + half, px + half * vx, py + half * vy, pz + half * vz)
+        k3vx, k3vy, k3vz = vx + half * k2ax, vy + half * k2ay, vz + half * k2az
+        k3ax, k3ay, k3az = acc(t + half, px + half * k2vx, py + half * k2vy, pz + half * k2vz)
+        k4vx, k4vy, k4vz = vx + dt * k3ax, vy + dt * k3ay, vz + dt * k3az
+        k4ax, k4ay, k4az = acc(t + dt, px + dt * k3vx, py + dt * k3vy, pz + dt * k3vz)
+        nx = px + sixth * (vx + 2 * k2vx + 2 * k3vx + k4vx)
+        ny = py + sixth * (vy + 2 * k2vy + 2 * k3vy + k4vy)
+        nz = pz + sixth * (vz + 2 * k2vz + 2 * k3vz + k4vz)
+        nvx = vx + sixth * (k1ax + 2 * k2ax + 2 * k3ax + k4ax)
+        nvy = vy + sixth * (k1ay + 2 * k2ay + 2 * k3ay + k4ay)
+        nvz = vz + sixth * (k1az + 2 * k2az + 2 * k3az + k4az)
         t_new = t + dt
-        rest = r0 + extension * _smoothstep(t_new / extension_time)[0]
-        r_new = float(np.linalg.norm(p_new))
-        if t_new > 0.02 and r_new >= rest and float(p_new @ v_new) > 0.0 and r_new > 0.0:
+        rest = rest_at(t_new)
+        r_new = math.sqrt(nx * nx + ny * ny + nz * nz)
+        if t_new > 0.02 and r_new >= rest and nx * nvx + ny * nvy + nz * nvz > 0.0 and r_new > 0.0:
             # Liftoff between t and t_new: interpolate to the crossing of r = rest.
-            r_old = float(np.linalg.norm(p))
-            rest_old = r0 + extension * _smoothstep(t / extension_time)[0]
-            d_old, d_new = r_old - rest_old, r_new - rest
-            w = float(np.clip(-d_old / (d_new - d_old), 0.0, 1.0)) if d_new != d_old else 1.0
+            d_old = math.sqrt(px * px + py * py + pz * pz) - rest_at(t)
+            d_new = r_new - rest
+            w = min(max(-d_old / (d_new - d_old), 0.0), 1.0) if d_new != d_old else 1.0
+            u = 1 - w
             ts.append(t + w * dt)
-            ps.append((1 - w) * p + w * p_new)
-            vs.append((1 - w) * v + w * v_new)
-            as_.append(grav.copy())
+            ps.append((u * px + w * nx, u * py + w * ny, u * pz + w * nz))
+            vs.append((u * vx + w * nvx, u * vy + w * nvy, u * vz + w * nvz))
+            as_.append((0.0, 0.0, -g))
             break
-        if p_new[2] <= 0.0:
+        if nz <= 0.0:
             raise ConfigError("SLIP stance: the CoM fell to the foot height before liftoff")
-        p, v, t = p_new, v_new, t_new
+        px, py, pz, vx, vy, vz, t = nx, ny, nz, nvx, nvy, nvz, t_new
+        a = acc(t, px, py, pz)
         ts.append(t)
-        ps.append(p.copy())
-        vs.append(v.copy())
-        as_.append(acc(t, p))
+        ps.append((px, py, pz))
+        vs.append((vx, vy, vz))
+        as_.append(a)
     else:
         raise ConfigError(f"SLIP stance: no liftoff within {max_time:g} s")
     pos = np.array(ps) + foot[None, :]
