@@ -119,7 +119,7 @@ class FootContact:
         """Total wrench ``[f; τ]`` of the point forces about the sole origin, world axes [N, N m]."""
         f = np.asarray(forces, dtype=float).reshape(self.n_points, 3)
         r = self.point_offsets(state)
-        return np.r_[f.sum(axis=0), np.cross(r, f).sum(axis=0)]
+        return np.concatenate((f.sum(axis=0), np.cross(r, f).sum(axis=0)))
 
     def friction_constraints(self) -> FrictionConstraints:
         """Pyramid, unilateral and total-normal-force rows over this contact's forces."""
@@ -181,7 +181,7 @@ class ToeContact(FootContact):
         v_point = vl + np.cross(w, r)
         axes = fs.rotation[:, [0, 2]].T  # the sole's x (roll) and z (yaw) axes, world
         jac = np.vstack([j_point, axes @ ja])
-        rhs = np.r_[-drift_point - self.motion_damping * v_point, -(axes @ da) - self.motion_damping * (axes @ w)]
+        rhs = np.concatenate((-drift_point - self.motion_damping * v_point, -(axes @ da) - self.motion_damping * (axes @ w)))
         return jac, rhs
 
 

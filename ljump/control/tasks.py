@@ -171,7 +171,7 @@ class CentroidalMomentumTask(Task):
 
     def compute_error(self, state: RobotState) -> np.ndarray:
         k = state.centroidal_momentum[3:]
-        return np.r_[self.com_ref - state.com, self.angular_ref - k]
+        return np.concatenate((self.com_ref - state.com, self.angular_ref - k))
 
     def compute_jacobian(self, state: RobotState) -> np.ndarray:
         return state.centroidal_map
@@ -181,7 +181,8 @@ class CentroidalMomentumTask(Task):
 
     def reference_rates(self) -> tuple[np.ndarray, np.ndarray]:
         # Unused by desired_acceleration (overridden); kept for the Task contract.
-        return np.r_[self.com_vel_ref, self.angular_ref], np.r_[self.com_acc_ref, self.angular_rate_ref]
+        return (np.concatenate((self.com_vel_ref, self.angular_ref)),
+                np.concatenate((self.com_acc_ref, self.angular_rate_ref)))
 
     def least_squares(self, state: RobotState) -> LeastSquaresTerm:
         # Weights apply to the momentum rate divided by the mass (m/s² for the linear rows), so
@@ -194,7 +195,7 @@ class CentroidalMomentumTask(Task):
         e = self.compute_error(state)
         lin = m * (self.com_acc_ref + self.kp[:3] * e[:3] + self.kd[:3] * (self.com_vel_ref - state.com_velocity))
         ang = self.angular_rate_ref + self.kd[3:] * e[3:]
-        return np.r_[lin, ang]
+        return np.concatenate((lin, ang))
 
 
 class FramePoseTask(Task):
@@ -237,7 +238,7 @@ class FramePoseTask(Task):
 
     def compute_error(self, state: RobotState) -> np.ndarray:
         fs = state.frame(self.frame)
-        return np.r_[self.position_ref - fs.position, _rotation_error(self.rotation_ref, fs.rotation)]
+        return np.concatenate((self.position_ref - fs.position, _rotation_error(self.rotation_ref, fs.rotation)))
 
     def compute_jacobian(self, state: RobotState) -> np.ndarray:
         return state.frame(self.frame).jacobian
