@@ -322,9 +322,10 @@ def slip_stance(
     """
     # Scalar floats, not 3-vectors: the stance is re-planned every few controller ticks (up to
     # eight integrations per re-plan, energy_matched_stance), and numpy's per-call overhead on
-    # 3-vectors made it most of a running tick's Python time. Every operation is the one the
-    # vector form did, in its order (numpy's norm and dot of a 3-vector are the plain sums here),
-    # so the samples are the same to the bit (tests/test_control_running.py).
+    # 3-vectors made it a quarter of a profiled steady run. Every operation is the one the
+    # vector form did, in its order (numpy's norm and dot of a 3-vector equalled the plain sums
+    # on 200 000 random vectors here), so the samples are the same to the bit
+    # (tests/test_running.py).
     foot = np.asarray(foot, dtype=float)
     fx, fy, fz = (float(c) for c in foot)
     px, py, pz = (float(c) for c in np.asarray(com, dtype=float))
