@@ -92,7 +92,9 @@ def _vector_slip_reference(com, vel, foot, k_s, mass, extension, extension_time,
             w = min(max(-d_old / (d_new - d_old), 0.0), 1.0)
             return np.array(ts + [t + w * dt]), np.array(ps + [(1 - w) * p + w * p_new]), np.array(vs + [(1 - w) * v + w * v_new])
         p, v, t = p_new, v_new, t + dt
-        ts.append(t), ps.append(p), vs.append(v)
+        ts.append(t)
+        ps.append(p)
+        vs.append(v)
 
 
 def test_slip_stance_equals_the_vector_rk4_to_the_bit() -> None:
