@@ -822,8 +822,8 @@ class SwingTrajectory:
         acc_c = np.zeros(3) if com_acceleration is None else np.asarray(com_acceleration, float)
         rel, drel, ddrel = self._horizontal(t)
         z, vz, az = self._vertical(t)
-        # np.concatenate and np.array, not np.r_: the same arrays, a tenth of the call's time
-        # (np.r_ was the controller tick's costliest numpy helper)
+        # np.concatenate, not np.r_: the same arrays without np.r_'s parsing (its 25 000 calls
+        # took 0.43 s of a profiled 5.0-s run of 2 s of steady running, most of them here)
         pos = np.concatenate((np.asarray(com, float)[:2] + rel, (z,)))
         vel = np.concatenate((np.asarray(com_velocity, float)[:2] + drel, (vz,)))
         acc = np.concatenate((acc_c[:2] + ddrel, (az,)))
