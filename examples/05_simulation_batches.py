@@ -273,7 +273,7 @@ def robustness(case: str, jump: bool, overrides: tuple[str, ...] = (), robot: Ro
                                settings=robot.settings(), com_offset=robot.run_com_offset)
     return {"case": case, "jump": jump, "fell": doc["fell"], "steps": len(doc["steps"]),
             "cleared": doc.get("cleared_gap"), "span": doc.get("measured_span"), "drift": doc["lateral_drift"],
-            "runup": doc.get("runup")}
+            "runup": doc.get("runup"), "approach_speed": doc.get("approach_speed")}
 
 
 def _ankle_pitch_limit(model_file: str | None = None) -> float:
@@ -517,8 +517,9 @@ def main(argv: list[str] | None = None) -> int:
         runup = c["runup"]
         if runup is not None and "thrust_index" in runup:
             span += f", thrust after {runup['thrust_index']} running steps off the {runup['leg']} leg"
+        speed = "" if c.get("approach_speed") is None else f", approach {c['approach_speed']:.2f} m/s"
         print(f"robustness {c['case']:22s} {what:13s}: {'FELL' if c['fell'] else 'completed'} after {c['steps']} steps"
-              f"{span}, lateral drift {c['drift']:.2f} m")
+              f"{span}{speed}, lateral drift {c['drift']:.2f} m")
     if args.json:
         write_json(args.json, {"args": vars(args), "runs": runs, "jumps": jumps, "robustness": checks})
         print(f"wrote {args.json}")

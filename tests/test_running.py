@@ -375,6 +375,50 @@ def test_a_release_off_the_gait_speed_is_ramped_back(gait, error, after_start, a
     assert (target is None) if after_one_step is None else target == pytest.approx(after_one_step)
 
 
+@pytest.mark.parametrize("error", [0.3, -0.3])
+def test_an_approach_speed_error_is_held_until_the_landing(gait, error) -> None:
+    """RunnerSettings.approach_speed_error: the aim stays at the gait's speed plus the error
+    through the approach's running stances (no ramp back, unlike a release off the speed),
+    and after the landing the run aims at the speed it has, as after any landing."""
+    g, spec = gait
+
+    class RunRunLanding(SlipRunPlanner):
+        def next_label(self, index: int) -> str:
+            return ("run", "run", "landing")[index] if index < 3 else "run"
+
+    settings = RunnerSettings(approach_speed_error=error)
+    sm = RunningStateMachine(spec, RunRunLanding(spec, energy_matching=False), placement=FootPlacement(spec),
+                             settings=settings)
+    com, vel = np.array(g.tof_position), np.array(g.tof_velocity) + np.array([error, 0.0, 0.0])
+    feet = {"right": com + np.array([0.3, -0.09, -0.85]), "left": com + np.array([-0.6, 0.09, -0.5])}
+    sm.start(0.0, com, vel, feet)
+    held = spec.speed + error
+    assert sm.placement.speed_target == pytest.approx(held) and sm.planner.speed_target == pytest.approx(held)
+    t = 0.0
+    landing_speed = 6.45
+    for k, label in enumerate(("run", "run", "landing")):
+        leg = sm.next_leg
+        t = max(sm.current_placement.touchdown_time, t + 0.06)
+        td_com, td_vel = ballistic(com, vel, 0.1)
+        feet[leg] = np.array([td_com[0] + 0.3, feet[leg][1], 0.0])
+        touching = {"right": leg == "right", "left": leg == "left"}
+        sm.reference(t, td_com, td_vel, feet, touching)
+        assert sm.phase == "stance" and sm.label == label
+        t += sm.stance_ref.duration + 1e-3
+        lo_speed = landing_speed if label == "landing" else held
+        sm.reference(t, td_com, np.array([lo_speed, 0.0, 1.0]), feet, touching)
+        assert sm.phase == "flight" and sm.steps[-1].label == label
+        if label == "run":
+            assert sm.placement.speed_target == pytest.approx(held), f"stance {k}: the aim moved"
+    assert sm.placement.speed_target == pytest.approx(landing_speed)  # the landing's rule takes over
+
+
+def test_an_approach_speed_error_beyond_a_metre_per_second_is_a_config_error() -> None:
+    for bad in (1.5, -2.0, float("nan")):
+        with pytest.raises(ConfigError, match="approach_speed_error"):
+            RunnerSettings(approach_speed_error=bad)
+
+
 @pytest.mark.parametrize(("liftoff_speed", "aim"), [(6.45, 6.45), (5.6, 5.6), (6.1, None)])
 def test_the_run_after_a_landing_aims_at_the_landing_speed_either_way(gait, liftoff_speed, aim) -> None:
     # braking from a 6.3-6.6 m/s landing to 6 m/s in one step: 8 and 8 of 32 jittered

@@ -47,6 +47,9 @@ STANCE_LABELS: tuple[str, ...] = ("run", "thrust", "landing")  # StepRecord.labe
 #: what RunnerSettings.toe_off_stances may name: the stance labels, and "run-on", the running
 #: stances after a jump's landing only
 TOE_OFF_LABELS: tuple[str, ...] = (*STANCE_LABELS, "run-on")
+#: [m/s] bound on RunnerSettings.approach_speed_error: an error perturbs the gait; a run at
+#: another speed is another gait (``ljump.sim.plans.running_gait(speed)``).
+MAX_APPROACH_SPEED_ERROR = 1.0
 MIRROR_Y = np.array([1.0, -1.0, 1.0])  # multiplies a world vector into its left-right mirror
 MIRROR_Y.setflags(write=False)
 
@@ -1289,6 +1292,12 @@ class RunnerSettings:
             foot far under the body (or far ahead, braking) and the next steps stumble: after
             a landing at 6.3-6.6 m/s, braking to 6 m/s at once completed 8 and 8 of 32 jittered
             run-jump-runs over the pit, ramped down 11 and 12 of 32.
+        approach_speed_error: the run aims at the gait's speed plus this [m/s] from the
+            release until the jump's landing (a run without a jump: throughout), with no ramp
+            back: issue 8's "±0.3 m/s error in approach speed" held over the whole approach.
+            A release off the gait's speed alone is gone within two stances (the ramp above):
+            released 0.3 m/s fast, the jump's approach averaged 5.79 m/s against the
+            unperturbed 5.91 (docs/humanoid-jump.md, twentieth session).
     """
 
     swing_height: float = 0.35
@@ -1312,6 +1321,7 @@ class RunnerSettings:
     toe_off_ramp_shift: float = -0.2
     approach_lean: float = 0.0
     approach_lean_from: int = 5
+    approach_speed_error: float = 0.0
 
     def __post_init__(self) -> None:
         if set(self.toe_off_stances) - set(TOE_OFF_LABELS):
@@ -1325,6 +1335,11 @@ class RunnerSettings:
             raise ConfigError(f"approach_lean_from={self.approach_lean_from!r} is not allowed: expected a whole number >= 0")
         if not (math.isfinite(self.approach_lean) and abs(self.approach_lean) < 0.5 * math.pi):
             raise ConfigError(f"approach_lean={self.approach_lean!r} is not allowed: expected a pitch in (-pi/2, pi/2) rad")
+        if not (math.isfinite(self.approach_speed_error) and abs(self.approach_speed_error) <= MAX_APPROACH_SPEED_ERROR):
+            raise ConfigError(
+                f"approach_speed_error={self.approach_speed_error!r} is not allowed: "
+                f"expected a speed within ±{MAX_APPROACH_SPEED_ERROR} m/s"
+            )
 
     def torso_lean(self, label: str, phase: str, steps: Sequence[StepRecord]) -> float:
         """Extra forward pitch of the torso's target [rad] while the state machine is in
@@ -1391,6 +1406,8 @@ class RunningStateMachine:
         self._label = self.planner.next_label(0)
         self._no_contact_since: float | None = None
         self._pitch_momentum = 0.0  # [kg m²/s] the body's k_y, as last given to reference()
+        # the approach's speed aim is held off the gait's until the landing (settings.approach_speed_error)
+        self._holding_approach_speed = False
 
     @property
     def label(self) -> str:
@@ -1431,6 +1448,9 @@ class RunningStateMachine:
         # 6 of 16 six-second runs released 0.3 m/s slow completed (two batches; the falls at
         # steps 5-6); ramped, 11 and 14 of 16. 0.3 m/s fast: 15 of 16 either way.
         self._aim_at_measured_speed(float(com_velocity[0]))
+        if s.approach_speed_error != 0.0:
+            self._holding_approach_speed = True
+            self._set_speed_target(gs.speed + s.approach_speed_error)
         pl = self._plan(t, com, com_velocity)
         lead, trail = self.next_leg, other(self.next_leg)
         zero = np.zeros(2)
@@ -1614,8 +1634,9 @@ class RunningStateMachine:
         self.planner.steer(len(self.steps), self.next_leg, com, vel)
         self._label = self.planner.next_label(len(self.steps))
         if finished == "landing":
+            self._holding_approach_speed = False
             self._aim_at_measured_speed(float(vel[0]))
-        elif finished == "run" and self.placement.speed_target is not None:  # type: ignore[union-attr]
+        elif finished == "run" and self.placement.speed_target is not None and not self._holding_approach_speed:  # type: ignore[union-attr]
             self._ramp_speed_target(self.placement.speed_target)  # type: ignore[union-attr]
         pl = self._plan(t, com, vel)
         self.current_placement = pl

@@ -898,11 +898,14 @@ def approach_board(
     touchdown, as a long jumper measures the run-up. The board's lead over the last apex lets
     a perturbed run-up choose its thrust stance (:class:`~ljump.control.runup.RunUp`). The
     robot's running is flatter than the template's (lower flights, shorter steps at the same
-    speed), so the template's step length would put the board metres off. Runs diverge slowly (chaotic dynamics, a QP warm start that
-    is not bit-reproducible): the thrust foot of a repeated approach lands within ~0.15 m.
+    speed), so the template's step length would put the board metres off. A jittered approach (examples/05) puts its
+    last apex within ~0.15 m (sd) of the calibration's lead.
     The calibration runs the jump's own controller ``gains``, robot (``model_file``) and
-    state-machine ``settings``.
+    state-machine ``settings``, without their ``approach_speed_error``: the board is where the
+    unperturbed approach takes off, and a perturbed run meets it as it is.
     """
+    if settings is not None and settings.approach_speed_error != 0.0:
+        settings = replace(settings, approach_speed_error=0.0)
     mj_model, mj_data, pin_model = load_models(None, model_file)
     planner = JumpPlanner.from_plan(setup.plan, SlipRunPlanner(setup.gait), steps_before, plan_offset)
     # The thrust placement comes from the re-solved plan when the real run re-solves it: the

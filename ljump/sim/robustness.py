@@ -3,11 +3,13 @@ start or the body perturbed; each returns the run's ``sim.json`` document plus `
 
 The perturbations act only where a real robot would meet them: link masses and inertias wrong
 in the controller's Pinocchio model (the simulated robot keeps its own), a push on the pelvis
-through MuJoCo's ``xfrc_applied``, a release (approach) speed error.
+through MuJoCo's ``xfrc_applied``, a release off the gait's speed, and an approach speed error
+(the speed the run aims at held off the gait's, as a biased speed estimate would).
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -44,11 +46,16 @@ ROBUSTNESS_CASES: dict[str, dict[str, Any]] = {
     "mass_plus_5pct": {"mass_factor": 1.05},
     "mass_minus_5pct": {"mass_factor": 0.95},
     "lateral_impulse_30Ns": {"lateral_impulse": (1.0, 30.0, 0.1)},
-    "approach_plus_0.3": {"speed_error": 0.3},
-    "approach_minus_0.3": {"speed_error": -0.3},
+    "release_plus_0.3": {"speed_error": 0.3},
+    "release_minus_0.3": {"speed_error": -0.3},
+    "approach_plus_0.3": {"speed_error": 0.3, "approach_speed_error": 0.3},
+    "approach_minus_0.3": {"speed_error": -0.3, "approach_speed_error": -0.3},
 }
 """Robustness checks of issue #8: controller model mass error, a lateral push during the
-approach (30 N s over 0.1 s on the pelvis at t = 1 s), a release speed error."""
+approach (30 N s over 0.1 s on the pelvis at t = 1 s), a release speed error (``release_*``:
+released off the gait's speed, the run aims back at it within two stances) and an approach
+speed error (``approach_*``: released so and held there until the landing,
+:attr:`~ljump.control.running.RunnerSettings.approach_speed_error`)."""
 
 
 def robustness_check(
@@ -69,6 +76,8 @@ def robustness_check(
     pin_model, _ = load_pinocchio(model_file)
     ctrl_model = scaled_mass_model(pin_model, spec["mass_factor"]) if "mass_factor" in spec else None
     v0 = gait.tof_velocity(gait.leg) + np.array([spec.get("speed_error", 0.0), 0.0, 0.0])
+    if "approach_speed_error" in spec:
+        settings = replace(settings or RunnerSettings(), approach_speed_error=spec["approach_speed_error"])
     kwargs = {"controller_model": ctrl_model, "release_velocity": v0, "lateral_impulse": spec.get("lateral_impulse"),
               "settings": settings}
     if jump is not None:
