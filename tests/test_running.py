@@ -572,6 +572,23 @@ def test_a_late_runup_takes_one_more_step_and_thrusts_off_the_other_leg(gait) ->
     assert jp.steering["stride"] == pytest.approx(1.2, abs=1e-9)
 
 
+def test_the_runup_judges_the_next_apex_by_the_mean_stride_not_the_last(gait) -> None:
+    """Apexes 1.2, 1.2, 1.0 then 0.8 m apart: at stance 6 the board is 0.45 m beyond the
+    calibrated lead. Half the last stride (0.4 m) would wait for stance 7, 0.35 m past the
+    lead; half the mean stride (1.05 m) takes stance 6, the nearer one. The twentieth
+    session's 0.3 m/s slow approach met this case (0.415 m against half of 0.822 m), and its
+    stance 7 lay 0.92 m past the lead, where no thrust plan reached the board."""
+    _, spec = gait
+    jp = _runup_planner(spec)
+    for index, leg, apex_x in ((2, "right", 3.05), (3, "left", 4.25), (4, "right", 5.45), (5, "left", 6.45),
+                               (6, "right", 7.25)):
+        jp.steer(index, leg, *_flight_to_apex(apex_x))
+    assert jp.steering is not None and jp.steering["thrust_index"] == 6
+    assert jp.steering["stride"] == pytest.approx(1.05, abs=1e-9)
+    assert jp.steering["lead_error"] == pytest.approx(0.45, abs=1e-9)
+    assert jp.next_label(6) == "thrust" and not jp.mirrored
+
+
 def test_a_runup_on_its_lead_thrusts_at_the_planned_stance_on_the_plan_leg(gait) -> None:
     _, spec = gait
     jp = _runup_planner(spec)

@@ -1,5 +1,6 @@
 """The robustness checks of issue 8 (ljump.sim.robustness): the controller-model mass error is
-what it says, bad case names are one-line errors, and a pushed run is pushed and stays up."""
+what it says, bad case names are one-line errors, a pushed run is pushed and stays up, and an
+approach speed error holds the run off the gait's speed."""
 
 from __future__ import annotations
 
@@ -64,3 +65,17 @@ def test_jittered_release_repeats_per_seed_and_adds_noise_only_in_the_ground_pla
     assert not np.array_equal(a, jittered_release(gait, 8, 0.05))
     assert a[2] == tof[2] and 0.0 < np.linalg.norm(a[:2] - tof[:2]) < 0.3  # 0.3 m/s: 6 sigma
     assert np.array_equal(jittered_release(gait, 7, 0.0, offset=-0.3), tof + np.array([-0.3, 0.0, 0.0]))
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_an_approach_speed_error_holds_the_run_off_the_gait_speed_where_a_release_error_fades(sign) -> None:
+    """``approach_±0.3`` holds the speed aim at 6 ± 0.3 m/s; ``release_±0.3`` is released so and
+    aims back at 6 m/s within two stances. Measured over 2-s runs (last half of the steps):
+    6.27 against 5.74 m/s fast, 5.69 against 5.87 slow."""
+    from ljump.sim.robustness import robustness_check
+
+    tag = "plus" if sign > 0 else "minus"
+    held = robustness_check(f"approach_{tag}_0.3", duration=2.0)
+    faded = robustness_check(f"release_{tag}_0.3", duration=2.0)
+    assert not held["fell"] and not faded["fell"]
+    assert sign * (held["final_speed"] - faded["final_speed"]) > 0.1, (held["final_speed"], faded["final_speed"])

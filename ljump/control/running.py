@@ -1105,7 +1105,8 @@ class JumpPlanner:
         #: stance index of the thrust; with a run-up, None until :meth:`steer` decides it
         self.thrust_index: int | None = self.steps_before if self.runup is None else None
         self.steering: dict[str, object] | None = None  # the run-up's decision (sim.json)
-        self._last_apex_x: float | None = None  # [m] the last flight's apex, seen by steer()
+        self._first_apex_x: float | None = None  # [m] the first flight apex steer() saw
+        self._strides_seen = 0  # apex-to-apex strides since then
 
     def steer(self, index: int, leg: str, com: np.ndarray, vel: np.ndarray) -> None:
         """At a liftoff: whether stance ``index`` (on ``leg``, after the flight from ``com``,
@@ -1115,9 +1116,7 @@ class JumpPlanner:
         if self.thrust_index is None:
             assert self.runup is not None
             apex_x = self.apex_x(com, vel)
-            # the stride to the next apex: the last measured one (first: the gait's step at this speed)
-            last, self._last_apex_x = self._last_apex_x, apex_x
-            stride = apex_x - last if last is not None else float(vel[0]) * self.run.gait.step_time
+            stride = self._mean_stride(apex_x, float(vel[0]))
             if not self.runup.thrust_now(index, apex_x, stride):
                 return
             self.thrust_index = index
@@ -1126,6 +1125,21 @@ class JumpPlanner:
         if index == self.thrust_index and leg != self.thrust.leg:
             self._mirrored = not self._mirrored
             self.thrust, self.landing = self.thrust.mirrored(), self.landing.mirrored()
+
+    def _mean_stride(self, apex_x: float, speed: float) -> float:
+        """The stride to the next apex [m]: the mean apex-to-apex distance since the first apex
+        :meth:`steer` saw, ``apex_x`` [m] being the latest (before any: the gait's step at
+        ``speed`` [m/s]). A single apex-to-apex distance scatters: a high flight peaks late, a
+        low one early (0.82-1.36 m in one approach, against a mean of 1.09 m). With the last
+        one as the stride, the 0.3 m/s slow approach passed over the stance 0.415 m short of
+        the calibrated lead (half its 0.82 m stride: 0.411 m) and took the next, 0.92 m past
+        it, where the re-solve found no thrust on the board (docs/humanoid-jump.md,
+        twentieth session)."""
+        if self._first_apex_x is None:
+            self._first_apex_x = apex_x
+            return speed * self.run.gait.step_time
+        self._strides_seen += 1
+        return (apex_x - self._first_apex_x) / self._strides_seen
 
     def apex_x(self, com: np.ndarray, vel: np.ndarray) -> float:
         """Forward position [m] of the apex of the ballistic flight from the robot CoM ``com``
