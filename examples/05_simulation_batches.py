@@ -13,9 +13,9 @@ a batch repeats), and reports what happened:
    (sim.json's ``planned_angular_impulse`` and ``delivered_angular_impulse``), and the ticks at
    which no QP answered and fallback torques acted, with the phase of the first.
 
-3. with ``--robustness``: the six cases of :mod:`ljump.sim.robustness` (controller-model
-   masses +-5%, a 30 N s lateral push, +-0.3 m/s at release), for 6 s of running and for the
-   run-jump-run over the pit.
+3. with ``--robustness``: the eight cases of :mod:`ljump.sim.robustness` (controller-model
+   masses +-5%, a 30 N s lateral push, +-0.3 m/s at release, +-0.3 m/s held over the
+   approach), for 6 s of running and for the run-jump-run over the pit.
 
 Runs go to ``--workers`` processes (each simulation is single-threaded). Completion counts come
 with their 95% Wilson interval (:mod:`ljump.sim.batch_stats`): 19 of 32 is 42-74%, so a change
@@ -343,7 +343,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--model", metavar="MJCF", default=None,
                     help="a humanoid variant written by 'python models/build_humanoid.py --out' (ljump simulate --model)")
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--robustness", action="store_true", help="also the robustness cases (12 simulations)")
+    ap.add_argument("--robustness", action="store_true", help="also the robustness cases (16 simulations)")
     ap.add_argument("--fast", action="store_true", help="2 short steady runs, no jump (for the tests)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="config override for the jump plan, as in 'ljump simulate --set' (repeatable), "
