@@ -1650,8 +1650,10 @@ class RunningStateMachine:
         if finished == "landing":
             self._holding_approach_speed = False
             self._aim_at_measured_speed(float(vel[0]))
-        elif finished == "run" and self.placement.speed_target is not None and not self._holding_approach_speed:  # type: ignore[union-attr]
-            self._ramp_speed_target(self.placement.speed_target)  # type: ignore[union-attr]
+        elif finished == "run" and not self._holding_approach_speed:
+            target = self.placement.speed_target  # type: ignore[union-attr]
+            if target is not None:
+                self._ramp_speed_target(target)
         pl = self._plan(t, com, vel)
         self.current_placement = pl
         lo = np.asarray(feet[leg], float)

@@ -13,7 +13,8 @@ apex does the rest.
 The decision for stance ``index`` is taken at the liftoff before it, from the apex the
 current flight will reach (ballistic prediction): of this apex and the next one (a stride
 further, as the mean apex-to-apex distance of the approach so far), the thrust comes after the
-one whose distance to the board is nearer the calibration run's. Pure Python; units SI, world frame, x forward.
+one whose distance to the board is nearer the calibration run's. Pure Python; units SI, world
+frame, x forward.
 """
 
 from __future__ import annotations

@@ -898,9 +898,9 @@ def approach_board(
     touchdown, as a long jumper measures the run-up. The board's lead over the last apex lets
     a perturbed run-up choose its thrust stance (:class:`~ljump.control.runup.RunUp`). The
     robot's running is flatter than the template's (lower flights, shorter steps at the same
-    speed), so the template's step length would put the board metres off. A jittered approach (examples/05) puts its
-    last apex within ~0.15 m (sd) of the calibration's lead.
-    The calibration runs the jump's own controller ``gains``, robot (``model_file``) and
+    speed), so the template's step length would put the board metres off. The last apexes of
+    jittered approaches (examples/05) scatter about the board with an sd of 0.15 m. The
+    calibration runs the jump's own controller ``gains``, robot (``model_file``) and
     state-machine ``settings``, without their ``approach_speed_error``: the board is where the
     unperturbed approach takes off, and a perturbed run meets it as it is.
     """
