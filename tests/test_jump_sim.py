@@ -708,3 +708,25 @@ def test_approach_lean_pitches_the_torso_into_the_thrust_and_not_in_a_steady_run
     assert thrust_touchdown_pitch(leaning) > thrust_touchdown_pitch(plain) + 0.05
     steady = run_simulation(gait, duration=1.0, settings=lean)
     np.testing.assert_array_equal(steady.sim.com, short_run.sim.com)
+
+
+def test_the_board_is_calibrated_on_the_unperturbed_approach(jump_setup, monkeypatch) -> None:
+    """An approach speed error is the run's, not the calibration's: the board stays where the
+    unperturbed approach takes off, and the perturbed run meets it as it is."""
+    import ljump.sim.jump as jump_module
+    from ljump.control.running import RunnerSettings
+
+    seen: list[RunnerSettings | None] = []
+
+    class Stop(Exception):
+        pass
+
+    def calibration_run(*args, settings=None, **kwargs):
+        seen.append(settings)
+        raise Stop
+
+    monkeypatch.setattr(jump_module, "run_simulation", calibration_run)
+    held = RunnerSettings(approach_speed_error=0.3, swing_height=0.3)
+    with pytest.raises(Stop):
+        jump_module.approach_board(jump_setup, settings=held)
+    assert seen[0].approach_speed_error == 0.0 and seen[0].swing_height == 0.3  # the rest is the run's
