@@ -375,6 +375,25 @@ def test_a_release_off_the_gait_speed_is_ramped_back(gait, error, after_start, a
     assert (target is None) if after_one_step is None else target == pytest.approx(after_one_step)
 
 
+def _one_stance(sm: RunningStateMachine, t: float, com: np.ndarray, vel: np.ndarray, feet: dict[str, np.ndarray],
+                label: str, liftoff_speed: float) -> float:
+    """Drive ``sm`` through its next stance, expected to be ``label``: touchdown at the
+    placement's time (at least 60 ms after ``t`` [s]) with the foot 0.3 m ahead of the CoM,
+    liftoff after the reference's duration at ``liftoff_speed`` forward and 1 m/s up [m/s].
+    Returns the liftoff time [s]."""
+    leg = sm.next_leg
+    t = max(sm.current_placement.touchdown_time, t + 0.06)
+    td_com, td_vel = ballistic(com, vel, 0.1)
+    feet[leg] = np.array([td_com[0] + 0.3, feet[leg][1], 0.0])
+    touching = {"right": leg == "right", "left": leg == "left"}
+    sm.reference(t, td_com, td_vel, feet, touching)
+    assert sm.phase == "stance" and sm.label == label
+    t += sm.stance_ref.duration + 1e-3
+    sm.reference(t, td_com, np.array([liftoff_speed, 0.0, 1.0]), feet, touching)
+    assert sm.phase == "flight" and sm.steps[-1].label == label
+    return t
+
+
 @pytest.mark.parametrize("error", [0.3, -0.3])
 def test_an_approach_speed_error_is_held_until_the_landing(gait, error) -> None:
     """RunnerSettings.approach_speed_error: the aim stays at the gait's speed plus the error
@@ -397,17 +416,7 @@ def test_an_approach_speed_error_is_held_until_the_landing(gait, error) -> None:
     t = 0.0
     landing_speed = 6.45
     for k, label in enumerate(("run", "run", "landing")):
-        leg = sm.next_leg
-        t = max(sm.current_placement.touchdown_time, t + 0.06)
-        td_com, td_vel = ballistic(com, vel, 0.1)
-        feet[leg] = np.array([td_com[0] + 0.3, feet[leg][1], 0.0])
-        touching = {"right": leg == "right", "left": leg == "left"}
-        sm.reference(t, td_com, td_vel, feet, touching)
-        assert sm.phase == "stance" and sm.label == label
-        t += sm.stance_ref.duration + 1e-3
-        lo_speed = landing_speed if label == "landing" else held
-        sm.reference(t, td_com, np.array([lo_speed, 0.0, 1.0]), feet, touching)
-        assert sm.phase == "flight" and sm.steps[-1].label == label
+        t = _one_stance(sm, t, com, vel, feet, label, landing_speed if label == "landing" else held)
         if label == "run":
             assert sm.placement.speed_target == pytest.approx(held), f"stance {k}: the aim moved"
     assert sm.placement.speed_target == pytest.approx(landing_speed)  # the landing's rule takes over
@@ -462,16 +471,8 @@ def test_the_thrust_leg_comes_down_like_a_running_foot_after_the_landing(gait) -
     feet = {"right": com + np.array([0.3, -0.09, -0.85]), "left": com + np.array([-0.6, 0.09, -0.5])}
     sm.start(0.0, com, vel, feet)
     t = 0.0
-    for leg, label in (("right", "thrust"), ("left", "landing")):
-        t = max(sm.current_placement.touchdown_time, t + 0.06)
-        td_com, td_vel = ballistic(com, vel, 0.1)
-        feet[leg] = np.array([td_com[0] + 0.3, feet[leg][1], 0.0])
-        touching = {"right": leg == "right", "left": leg == "left"}
-        sm.reference(t, td_com, td_vel, feet, touching)
-        assert sm.phase == "stance" and sm.label == label
-        t += sm.stance_ref.duration + 1e-3
-        sm.reference(t, td_com, np.array([6.0, 0.0, 1.0]), feet, touching)
-        assert sm.phase == "flight" and sm.steps[-1].label == label
+    for label in ("thrust", "landing"):
+        t = _one_stance(sm, t, com, vel, feet, label, 6.0)
         if label == "thrust":
             assert sm.swing["right"].descent_speed == 0.0  # the tuck through the jump's flight
     swing = sm.swing["right"]
