@@ -1420,8 +1420,6 @@ class RunningStateMachine:
         self._label = self.planner.next_label(0)
         self._no_contact_since: float | None = None
         self._pitch_momentum = 0.0  # [kg m²/s] the body's k_y, as last given to reference()
-        # the approach's speed aim is held off the gait's until the landing (settings.approach_speed_error)
-        self._holding_approach_speed = False
 
     @property
     def label(self) -> str:
@@ -1463,7 +1461,6 @@ class RunningStateMachine:
         # steps 5-6); ramped, 11 and 14 of 16. 0.3 m/s fast: 15 of 16 either way.
         self._aim_at_measured_speed(float(com_velocity[0]))
         if s.approach_speed_error != 0.0:
-            self._holding_approach_speed = True
             self._set_speed_target(gs.speed + s.approach_speed_error)
         pl = self._plan(t, com, com_velocity)
         lead, trail = self.next_leg, other(self.next_leg)
@@ -1494,6 +1491,10 @@ class RunningStateMachine:
         setter = getattr(self.planner, "set_speed_target", None)
         if setter is not None:
             setter(speed)
+
+    def _holding_approach_speed(self) -> bool:
+        """The aim is held at the approach's speed error: one is set and no landing is done."""
+        return self.settings.approach_speed_error != 0.0 and all(st.label != "landing" for st in self.steps)
 
     def _near_gait_speed(self, speed: float) -> bool:
         """``speed`` [m/s] is within one ``recovery_rate`` of the gait's."""
@@ -1648,9 +1649,8 @@ class RunningStateMachine:
         self.planner.steer(len(self.steps), self.next_leg, com, vel)
         self._label = self.planner.next_label(len(self.steps))
         if finished == "landing":
-            self._holding_approach_speed = False
             self._aim_at_measured_speed(float(vel[0]))
-        elif finished == "run" and not self._holding_approach_speed:
+        elif finished == "run" and not self._holding_approach_speed():
             target = self.placement.speed_target  # type: ignore[union-attr]
             if target is not None:
                 self._ramp_speed_target(target)
