@@ -113,13 +113,16 @@ class Robot:
     #: stances [m] (None: ``steady_com_offset(toe_off)`` and ``JUMP_COM_OFFSET`` of ljump.sim.plans)
     run_com_offset: float | None = None
     jump_com_offset: float | None = None
+    #: [m/s] the runs are released this far off the gait's speed and aim there until the jump's
+    #: landing (``RunnerSettings.approach_speed_error``; the robustness cases' approach_±0.3)
+    approach_speed_error: float = 0.0
 
     def settings(self) -> Any:
         """The state machine's settings for this robot."""
         from ljump.control.running import RunnerSettings
 
         lean = {"toe_off_ramp_stances": self.toe_off_ramp, "approach_lean": self.approach_lean,
-                "approach_lean_from": self.approach_lean_from}
+                "approach_lean_from": self.approach_lean_from, "approach_speed_error": self.approach_speed_error}
         if self.toe_off_stances is None:
             return RunnerSettings(**lean)
         return RunnerSettings(toe_off_stances=self.toe_off_stances, **lean)
@@ -141,7 +144,8 @@ def steady_run(seed: int, jitter: float, duration: float, offset: float = 0.0, r
     from ljump.sim.robustness import jittered_release
 
     gait = running_gait(SPEED, com_offset=robot.run_com_offset, toe_off=robot.toe_off)
-    result = run_simulation(gait, duration=duration, release_velocity=jittered_release(gait, seed, jitter, offset),
+    release = jittered_release(gait, seed, jitter, offset + robot.approach_speed_error)
+    result = run_simulation(gait, duration=duration, release_velocity=release,
                             gains=running_gains(robot.toe_off), models=load_models(None, robot.model),
                             settings=robot.settings())
     doc = run_summary(result)  # the sim.json document, as jump_run reads its own
@@ -183,7 +187,8 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
     gap = setup.template_span - GAP_BELOW_SPAN
     tof_height = float(setup.result.gait.tof_position[2])  # the nominal plan's apex (template point) [m]
     try:
-        result, doc = simulate_jump(SPEED, gap=gap, setup=setup, release_velocity=jittered_release(setup.gait, seed, jitter),
+        release = jittered_release(setup.gait, seed, jitter, robot.approach_speed_error)
+        result, doc = simulate_jump(SPEED, gap=gap, setup=setup, release_velocity=release,
                                     toe_off=robot.toe_off, model_file=robot.model, settings=robot.settings(),
                                     board_shift=robot.board_shift)
     except LjumpError as exc:  # recorded as this run's outcome; the batch goes on
@@ -340,6 +345,9 @@ def main(argv: list[str] | None = None) -> int:
                          "with --toe-off; 0.03 gives the seventeenth session's flat-footed steady running)")
     ap.add_argument("--jump-com-offset", type=float, default=None, metavar="M",
                     help="the same in the jumps' running stances [m] (default: JUMP_COM_OFFSET, 0.03)")
+    ap.add_argument("--approach-speed-error", type=float, default=0.0, metavar="V",
+                    help="release the runs V m/s off the gait's speed and hold the aim there until the jump's "
+                         "landing (RunnerSettings.approach_speed_error; the robustness cases' approach_+-0.3)")
     ap.add_argument("--model", metavar="MJCF", default=None,
                     help="a humanoid variant written by 'python models/build_humanoid.py --out' (ljump simulate --model)")
     ap.add_argument("--workers", type=int, default=2)
@@ -375,7 +383,11 @@ def main(argv: list[str] | None = None) -> int:
     robot = Robot(toe_off=args.toe_off, model=args.model, toe_off_stances=stances, toe_off_ramp=args.toe_off_ramp,
                   approach_lean=args.approach_lean, approach_lean_from=args.approach_lean_from,
                   board_shift=args.board_shift, run_com_offset=args.run_com_offset,
-                  jump_com_offset=args.jump_com_offset)
+                  jump_com_offset=args.jump_com_offset, approach_speed_error=args.approach_speed_error)
+    if args.robustness and args.approach_speed_error != 0.0:
+        print(f"error: approach-speed-error={args.approach_speed_error!r} is not allowed with --robustness: "
+              "expected 0 (the robustness cases set their own speed errors)", file=sys.stderr)
+        return 2
     try:
         robot.settings()  # an unknown label or a bad lean stops here, before any simulation
         board_layout(0.0, robot.board_shift)  # so does a bad board shift
@@ -401,7 +413,8 @@ def main(argv: list[str] | None = None) -> int:
                                        [robot] * len(cases)))
 
     print(f"steady running at {SPEED:g} m/s for {args.duration:g} s, release jitter {args.jitter:g} m/s, "
-          f"release offset {args.release_offset:+g} m/s, {'toe-off' if args.toe_off else 'flat feet'}, "
+          f"release offset {args.release_offset:+g} m/s, approach speed error {args.approach_speed_error:+g} m/s, "
+          f"{'toe-off' if args.toe_off else 'flat feet'}, "
           f"model {args.model or 'models/humanoid.xml'}")
     for r in runs:
         sp = ", ".join(f"{v:.2f}" for v in r["speeds"])
