@@ -48,7 +48,7 @@ thrust leaning as a flat-footed one does (``RunnerSettings.approach_lean``), and
 Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--first-seed 0] [--first-run-seed 0] [--workers 2] [--robustness]
       [--release-offset -0.3] [--toe-off [--toe-off-stances run,landing] [--toe-off-ramp N]] [--model MJCF]
       [--approach-lean RAD [--approach-lean-from N]] [--board-shift M] [--run-com-offset M] [--jump-com-offset M]
-      [--set KEY=VALUE ...] [--json FILE]
+      [--approach-speed-error V] [--set KEY=VALUE ...] [--json FILE]
       python examples/05_simulation_batches.py --compare BASELINE.json CHANGED.json
 """
 
