@@ -1459,9 +1459,10 @@ class RunningStateMachine:
         # RunnerSettings.recovery_rate). Aiming at the gait's speed from the first step, 9 and
         # 6 of 16 six-second runs released 0.3 m/s slow completed (two batches; the falls at
         # steps 5-6); ramped, 11 and 14 of 16. 0.3 m/s fast: 15 of 16 either way.
-        self._aim_at_measured_speed(float(com_velocity[0]))
-        if s.approach_speed_error != 0.0:
+        if s.approach_speed_error != 0.0:  # held until the landing, whatever the release
             self._set_speed_target(gs.speed + s.approach_speed_error)
+        else:
+            self._aim_at_measured_speed(float(com_velocity[0]))
         pl = self._plan(t, com, com_velocity)
         lead, trail = self.next_leg, other(self.next_leg)
         zero = np.zeros(2)
