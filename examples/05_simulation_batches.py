@@ -45,10 +45,17 @@ thrust leaning as a flat-footed one does (``RunnerSettings.approach_lean``), and
 
       python examples/05_simulation_batches.py --runs 0 --jumps 32 --toe-off --toe-off-stances run,landing --approach-lean 0.4 --board-shift 0.25
 
+``--approach-speed-error V`` releases the runs V m/s off the gait's speed and holds them there
+until the landing (the robustness cases' approach_±0.3). With ``--board-with-speed-error`` the
+take-off board is calibrated on that perturbed approach instead of the unperturbed one, which
+takes the run-up's error out of the jump (docs/humanoid-jump.md, twenty-first session):
+
+      python examples/05_simulation_batches.py --runs 0 --jumps 32 --approach-speed-error -0.3 --board-with-speed-error
+
 Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--first-seed 0] [--first-run-seed 0] [--workers 2] [--robustness]
       [--release-offset -0.3] [--toe-off [--toe-off-stances run,landing] [--toe-off-ramp N]] [--model MJCF]
       [--approach-lean RAD [--approach-lean-from N]] [--board-shift M] [--run-com-offset M] [--jump-com-offset M]
-      [--approach-speed-error V] [--set KEY=VALUE ...] [--json FILE]
+      [--approach-speed-error V [--board-with-speed-error]] [--set KEY=VALUE ...] [--json FILE]
       python examples/05_simulation_batches.py --compare BASELINE.json CHANGED.json
 """
 
@@ -116,6 +123,9 @@ class Robot:
     #: [m/s] the runs are released this far off the gait's speed and aim there until the jump's
     #: landing (``RunnerSettings.approach_speed_error``; the robustness cases' approach_±0.3)
     approach_speed_error: float = 0.0
+    #: the take-off board calibrated on the approach with that error
+    #: (``simulate_jump(board_with_speed_error=True)``)
+    board_with_speed_error: bool = False
 
     def settings(self) -> Any:
         """The state machine's settings for this robot."""
@@ -190,7 +200,7 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
         release = jittered_release(setup.gait, seed, jitter, robot.approach_speed_error)
         result, doc = simulate_jump(SPEED, gap=gap, setup=setup, release_velocity=release,
                                     toe_off=robot.toe_off, model_file=robot.model, settings=robot.settings(),
-                                    board_shift=robot.board_shift)
+                                    board_shift=robot.board_shift, board_with_speed_error=robot.board_with_speed_error)
     except LjumpError as exc:  # recorded as this run's outcome; the batch goes on
         return {"seed": seed, "outcome": "stopped by an error", "error": f"{type(exc).__name__}: {exc}", "span": None,
                 "plan": None, "nominal_plan": None, "board_lead": None, "approach_apex": None, "plan_tof_height": tof_height,
@@ -348,6 +358,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--approach-speed-error", type=float, default=0.0, metavar="V",
                     help="release the runs V m/s off the gait's speed and hold the aim there until the jump's "
                          "landing (RunnerSettings.approach_speed_error; the robustness cases' approach_+-0.3)")
+    ap.add_argument("--board-with-speed-error", action="store_true",
+                    help="with --approach-speed-error: calibrate the take-off board on the perturbed approach "
+                         "(simulate_jump(board_with_speed_error=True)), which takes the run-up's error out")
     ap.add_argument("--model", metavar="MJCF", default=None,
                     help="a humanoid variant written by 'python models/build_humanoid.py --out' (ljump simulate --model)")
     ap.add_argument("--workers", type=int, default=2)
@@ -383,10 +396,15 @@ def main(argv: list[str] | None = None) -> int:
     robot = Robot(toe_off=args.toe_off, model=args.model, toe_off_stances=stances, toe_off_ramp=args.toe_off_ramp,
                   approach_lean=args.approach_lean, approach_lean_from=args.approach_lean_from,
                   board_shift=args.board_shift, run_com_offset=args.run_com_offset,
-                  jump_com_offset=args.jump_com_offset, approach_speed_error=args.approach_speed_error)
+                  jump_com_offset=args.jump_com_offset, approach_speed_error=args.approach_speed_error,
+                  board_with_speed_error=args.board_with_speed_error)
     if args.robustness and args.approach_speed_error != 0.0:
         print(f"error: approach-speed-error={args.approach_speed_error!r} is not allowed with --robustness: "
               "expected 0 (the robustness cases set their own speed errors)", file=sys.stderr)
+        return 2
+    if args.board_with_speed_error and args.approach_speed_error == 0.0:
+        print("error: board-with-speed-error is not allowed with approach-speed-error=0.0: expected a nonzero "
+              "--approach-speed-error (the board is calibrated on the approach with it)", file=sys.stderr)
         return 2
     try:
         robot.settings()  # an unknown label or a bad lean stops here, before any simulation
@@ -413,7 +431,8 @@ def main(argv: list[str] | None = None) -> int:
                                        [robot] * len(cases)))
 
     print(f"steady running at {SPEED:g} m/s for {args.duration:g} s, release jitter {args.jitter:g} m/s, "
-          f"release offset {args.release_offset:+g} m/s, approach speed error {args.approach_speed_error:+g} m/s, "
+          f"release offset {args.release_offset:+g} m/s, approach speed error {args.approach_speed_error:+g} m/s"
+          f"{' (the board calibrated with it)' if args.board_with_speed_error else ''}, "
           f"{'toe-off' if args.toe_off else 'flat feet'}, "
           f"model {args.model or 'models/humanoid.xml'}")
     for r in runs:

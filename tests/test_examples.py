@@ -99,6 +99,10 @@ def test_example5_simulation_batches(tmp_path: Path) -> None:
                                  cwd=ROOT, capture_output=True, text=True, timeout=60)
         assert refused.returncode == 2 and refused.stderr.count("\n") == 1 and key in refused.stderr, refused.stderr
         assert refused.stdout == ""
+    alone = subprocess.run([sys.executable, str(EXAMPLES / "05_simulation_batches.py"), "--fast", "--board-with-speed-error"],
+                           cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert alone.returncode == 2 and alone.stderr.count("\n") == 1 and "approach-speed-error" in alone.stderr, alone.stderr
+    assert alone.stdout == ""
 
 
 def test_example6_span_falls_with_the_approach_apex() -> None:

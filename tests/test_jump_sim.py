@@ -730,3 +730,29 @@ def test_the_board_is_calibrated_on_the_unperturbed_approach(jump_setup, monkeyp
     with pytest.raises(Stop):
         jump_module.approach_board(jump_setup, settings=held)
     assert seen[0].approach_speed_error == 0.0 and seen[0].swing_height == 0.3  # the rest is the run's
+
+
+def test_a_board_calibrated_with_the_speed_error_runs_the_perturbed_approach(jump_setup, monkeypatch) -> None:
+    """``with_speed_error`` (a diagnostic): the calibration keeps the error and is released that
+    much off the gait's speed, as the perturbed run is."""
+    import ljump.sim.jump as jump_module
+    from ljump.control.running import RunnerSettings
+
+    seen: list[tuple[RunnerSettings | None, np.ndarray | None]] = []
+
+    class Stop(Exception):
+        pass
+
+    def calibration_run(*args, settings=None, release_velocity=None, **kwargs):
+        seen.append((settings, release_velocity))
+        raise Stop
+
+    monkeypatch.setattr(jump_module, "run_simulation", calibration_run)
+    for error in (0.0, -0.3):
+        with pytest.raises(Stop):
+            jump_module.approach_board(jump_setup, settings=RunnerSettings(approach_speed_error=error), with_speed_error=True)
+    (plain, plain_release), (held, held_release) = seen
+    assert plain.approach_speed_error == 0.0 and plain_release is None  # no error: the usual calibration
+    assert held.approach_speed_error == -0.3
+    gait = jump_setup.gait
+    np.testing.assert_allclose(held_release, gait.tof_velocity(gait.leg) + np.array([-0.3, 0.0, 0.0]))

@@ -890,7 +890,7 @@ class Board:
 def approach_board(
     setup: JumpSetup, steps_before: int = STEPS_BEFORE, plan_offset: float | None = None, replan: bool = True,
     *, gains: ControllerGains | None = None, model_file: str | Path | None = None,
-    settings: RunnerSettings | None = None,
+    settings: RunnerSettings | None = None, with_speed_error: bool = False,
 ) -> Board:
     """Where the thrust foot lands after ``steps_before`` running steps: the take-off board.
 
@@ -903,9 +903,18 @@ def approach_board(
     calibration runs the jump's own controller ``gains``, robot (``model_file``) and
     state-machine ``settings``, without their ``approach_speed_error``: the board is where the
     unperturbed approach takes off, and a perturbed run meets it as it is.
+
+    ``with_speed_error``: a diagnostic. The calibration keeps the settings' approach speed
+    error and is released that much off the gait's speed, as the perturbed run is: the board is
+    then where the perturbed approach takes off, so a run-up error is taken out of the jump
+    (docs/humanoid-jump.md, twenty-first session).
     """
-    if settings is not None and settings.approach_speed_error != 0.0:
+    error = 0.0 if settings is None else settings.approach_speed_error
+    release = None
+    if error != 0.0 and not with_speed_error:
         settings = replace(settings, approach_speed_error=0.0)
+    elif error != 0.0:
+        release = setup.gait.tof_velocity(setup.gait.leg) + np.array([error, 0.0, 0.0])
     mj_model, mj_data, pin_model = load_models(None, model_file)
     planner = JumpPlanner.from_plan(setup.plan, SlipRunPlanner(setup.gait), steps_before, plan_offset)
     # The thrust placement comes from the re-solved plan when the real run re-solves it: the
@@ -914,6 +923,7 @@ def approach_board(
     result = run_simulation(
         setup.gait, duration=(steps_before + 3) * setup.gait.step_time + 1.0, planner=planner,
         models=(mj_model, mj_data, pin_model), stop_after_steps=steps_before + 1, gains=gains, settings=settings,
+        release_velocity=release,
     )
     thrust = [s for s in result.steps if s.label == "thrust"]
     if not thrust:
@@ -945,6 +955,7 @@ def simulate_jump(
     model_file: str | Path | None = None,
     runup_early: int = RUNUP_EARLY,
     board_shift: float = 0.0,
+    board_with_speed_error: bool = False,
     **run_kwargs: Any,
 ) -> tuple[RunResult, dict[str, Any]]:
     """Run, thrust, flight, landing, run on (the humanoid in MuJoCo), optionally over a pit.
@@ -964,6 +975,8 @@ def simulate_jump(
     board is calibrated with the thrust this many stances after ``steps_before``, and the thrust
     may still come after ``steps_before`` (see :data:`RUNUP_EARLY`). ``board_shift``: the pit
     and the end of the re-solve's board window that much further on [m] (:func:`board_layout`).
+    ``board_with_speed_error``: the board's calibration approach runs with the settings'
+    approach speed error (:func:`approach_board`'s ``with_speed_error``, a diagnostic).
     """
     if runup_early < 0:
         raise ConfigError(f"runup_early={runup_early!r} is not allowed: expected a whole number >= 0")
@@ -980,7 +993,7 @@ def simulate_jump(
     if gap is not None:
         calibrated = steps_before + runup_early
         board = approach_board(js, calibrated, plan_offset, replan, gains=gains, model_file=model_file,
-                               settings=run_kwargs.get("settings"))
+                               settings=run_kwargs.get("settings"), with_speed_error=board_with_speed_error)
         board_x = board.x
         pit_start, board_window = board_layout(board_x, board_shift)
         scene_gap = Gap(pit_start, gap)
@@ -1042,6 +1055,7 @@ def simulate_jump(
         "mirrored": planner.mirrored, **(planner.steering or {})}
     doc["plan"] = {
         "board_x": board_x,
+        "board_with_speed_error": bool(board_with_speed_error),  # calibrated on the perturbed approach
         "template_span": js.template_span,
         "span": dict(js.result.span),
     }
