@@ -15,8 +15,15 @@ behind a toe-off approach, which leaves it spinning forward:
       python examples/07_stance_trace.py --seed 4 --stance thrust
       python examples/07_stance_trace.py --seed 4 --stance thrust --toe-off --toe-off-stances run,landing
 
-Run:  python examples/07_stance_trace.py [--seed N] [--stance thrust|landing|run] [--index K]
-      [--window MS] [--toe-off [--toe-off-stances LABELS]] [--flat] [--fast]
+The last line splits the stance's CoM velocity change into the foot plant (its first 12 ms,
+where the template stops its stance-leg mass) and the rest, in the reference the controller
+tracked and in the robot (twenty-first session; ``--approach-speed-error V`` runs the jittered
+release V m/s off the gait's speed and held there, as examples/05's):
+
+      python examples/07_stance_trace.py --stance landing
+
+Run:  python examples/07_stance_trace.py [--seed N [--approach-speed-error V]] [--stance thrust|landing|run]
+      [--index K] [--window MS] [--toe-off [--toe-off-stances LABELS]] [--flat] [--fast]
 """
 
 from __future__ import annotations
@@ -41,6 +48,9 @@ LABELS = ("run", "thrust", "landing")
 def parse(argv: list[str]) -> argparse.Namespace:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seed", type=int, default=None, help="examples/05's jittered release of this seed (default: the gait's own)")
+    ap.add_argument("--approach-speed-error", type=float, default=0.0, metavar="V",
+                    help="with --seed: release V m/s off the gait's speed and hold the aim there until the landing "
+                         "(RunnerSettings.approach_speed_error, as examples/05)")
     ap.add_argument("--stance", default="thrust", help="the stance's label: run, thrust or landing")
     ap.add_argument("--index", type=int, default=0, help="which stance of that label (0: the first)")
     ap.add_argument("--window", type=float, default=10.0, help="window [ms]")
@@ -57,6 +67,8 @@ def parse(argv: list[str]) -> argparse.Namespace:
         raise ConfigError(f"--index={args.index!r} is not allowed: expected a whole number >= 0")
     if not (args.window > 0 and math.isfinite(args.window)):
         raise ConfigError(f"--window={args.window!r} is not allowed: expected a number > 0 ms")
+    if args.approach_speed_error != 0.0 and args.seed is None:
+        raise ConfigError(f"--approach-speed-error={args.approach_speed_error!r} is not allowed without --seed")
     if args.toe_off_stances is not None and not args.toe_off:
         raise ConfigError(f"--toe-off-stances={args.toe_off_stances!r} is not allowed without --toe-off")
     return args
@@ -70,13 +82,15 @@ def main(argv: list[str] | None = None) -> int:
         from ljump.sim.jump import simulate_jump
         from ljump.sim.plans import jump_plan
         from ljump.sim.robustness import jittered_release
-        from ljump.sim.stance_wrench import stance_wrench
+        from ljump.sim.stance_wrench import FOOT_PLANT_TIME, foot_plant, stance_wrench
 
-        settings = None
+        options: dict[str, object] = {"approach_speed_error": args.approach_speed_error}
         if args.toe_off_stances is not None:
-            settings = RunnerSettings(toe_off_stances=tuple(s for s in args.toe_off_stances.split(",") if s))
+            options["toe_off_stances"] = tuple(s for s in args.toe_off_stances.split(",") if s)
+        settings = RunnerSettings(**options)  # type: ignore[arg-type]  # a bad error is a ConfigError here
         setup = jump_plan(SPEED)
-        release = None if args.seed is None else jittered_release(setup.gait, args.seed, JITTER)
+        release = (None if args.seed is None
+                   else jittered_release(setup.gait, args.seed, JITTER, args.approach_speed_error))
         gap = None if args.flat or args.fast else setup.template_span - GAP_BELOW_SPAN
         short = {"steps_before": 2, "steps_after": 1} if args.fast else {}
         result, doc = simulate_jump(SPEED, gap=gap, setup=setup, release_velocity=release, toe_off=args.toe_off,
@@ -102,6 +116,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"   {1e3 * row['time']:6.0f}  {row['com_x']:+.3f} {row['com_z']:.3f}     {row['force_x']:+6.0f} {row['force_z']:5.0f}"
               f"        {row['planned_moment']:+6.0f} / {row['delivered_moment']:+6.0f}           {row['cop_ahead']:+.3f}"
               f"        {math.degrees(row['torso_pitch']):5.1f}         {row['pitch_momentum']:+6.1f}")
+    if step.liftoff_time - step.touchdown_time > FOOT_PLANT_TIME + 2 * result.tick_period:
+        plant = foot_plant(result, step)
+        print(f"CoM velocity change x / z [m/s], foot plant (first {1e3 * FOOT_PLANT_TIME:.0f} ms) then the rest: "
+              f"reference {plant.reference_plant[0]:+.2f} / {plant.reference_plant[2]:+.2f} then "
+              f"{plant.reference_rest[0]:+.2f} / {plant.reference_rest[2]:+.2f}; robot {plant.robot_plant[0]:+.2f} / "
+              f"{plant.robot_plant[2]:+.2f} then {plant.robot_rest[0]:+.2f} / {plant.robot_rest[2]:+.2f}")
     return 0
 
 

@@ -132,7 +132,14 @@ def test_example7_stance_trace() -> None:
                      r"[+-]\d+\.\d, delivered [+-]\d+\.\d kg m²/s", out), out
     rows = re.findall(r"^\s+\d+\s+[+-]\d\.\d{3} \d\.\d{3}\s", out, re.M)
     assert len(rows) >= 8, out  # a thrust stance lasts ~130 ms
+    plant = re.search(r"foot plant \(first 12 ms\) then the rest: reference ([+-]\d\.\d\d) / [+-]\d\.\d\d then "
+                      r"[+-]\d\.\d\d / [+-]\d\.\d\d; robot [+-]\d\.\d\d / [+-]\d\.\d\d then", out)
+    assert plant and float(plant.group(1)) < -0.4, out  # the template's stance-leg mass stopping
     bad = subprocess.run([sys.executable, str(EXAMPLES / "07_stance_trace.py"), "--stance", "flight"], cwd=ROOT,
                          capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2
     assert bad.stderr.strip().count("\n") == 0 and "--stance='flight' is not allowed" in bad.stderr
+    unseeded = subprocess.run([sys.executable, str(EXAMPLES / "07_stance_trace.py"), "--approach-speed-error", "0.3"],
+                              cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert unseeded.returncode == 2 and unseeded.stderr.strip().count("\n") == 0, unseeded.stderr
+    assert "--approach-speed-error=0.3 is not allowed without --seed" in unseeded.stderr

@@ -675,6 +675,28 @@ def test_stance_wrench_sums_to_the_stance_impulse_and_its_cop_lies_on_the_sole(s
     assert loaded >= 10
 
 
+def test_the_foot_plant_is_the_template_leg_mass_stopping(short_jump) -> None:
+    """``foot_plant``: the thrust's and the landing's references lose forward speed in their
+    first 12 ms (the Long Jump 3D-SLIP stops its 14.5 kg stance-leg mass: ~0.7-0.9 m/s), a
+    running stance's SLIP reference (no leg mass) little; the robot's two parts add up to its
+    touchdown-to-liftoff change. A window as long as the stance is a config error."""
+    from ljump.sim.stance_wrench import foot_plant
+
+    _, (r, _) = short_jump
+    by_label = {}
+    for step in r.steps:
+        plant = foot_plant(r, step)
+        by_label.setdefault(step.label, []).append(plant)
+        end = r.tick(step.liftoff_time) - 1  # the last tick of the stance's own reference
+        np.testing.assert_allclose(plant.robot_plant + plant.robot_rest,
+                                   r.sim.com_vel[end] - r.sim.com_vel[r.tick(step.touchdown_time)], atol=1e-12)
+    for label in ("thrust", "landing"):
+        assert by_label[label][0].reference_plant[0] < -0.4, (label, by_label[label][0])
+    assert all(abs(p.reference_plant[0]) < 0.2 for p in by_label["run"]), by_label["run"]
+    with pytest.raises(ConfigError, match="not longer than window"):
+        foot_plant(r, r.steps[0], window=1.0)
+
+
 def test_board_layout_moves_the_pit_and_the_window_end_together() -> None:
     """The pit's near edge stays 5 cm past the latest foot the board window allows, whatever
     the shift; a negative or non-finite shift is a one-line config error."""

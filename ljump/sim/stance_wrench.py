@@ -103,6 +103,50 @@ class StanceWrench:
         return rows
 
 
+#: [s] the foot plant: in its first 12 ms a jump stance of the Long Jump 3D-SLIP stops its
+#: stance-leg mass m2 (the paper's passive force peak; docs/humanoid-jump.md, twenty-first session)
+FOOT_PLANT_TIME = 0.012
+
+
+@dataclass(frozen=True)
+class FootPlant:
+    """How a stance's CoM velocity changed in its first :data:`FOOT_PLANT_TIME` and in the rest
+    of it, in the stance reference the controller tracked and in the robot [m/s, world x, y, z].
+
+    Attributes:
+        reference_plant, reference_rest: the reference's change over the foot plant and from
+            its end to the liftoff (a jump stance's reference is its plan's, shifted by a
+            constant velocity, so these are the plan's own changes).
+        robot_plant, robot_rest: the measured CoM velocity's.
+    """
+
+    reference_plant: np.ndarray
+    reference_rest: np.ndarray
+    robot_plant: np.ndarray
+    robot_rest: np.ndarray
+
+
+def foot_plant(result: RunResult, step: StepRecord, window: float = FOOT_PLANT_TIME) -> FootPlant:
+    """The velocity changes of ``step``'s stance over its first ``window`` [s] and the rest of
+    it (see :class:`FootPlant`). The reference's velocity is the time derivative of the CoM
+    reference the record holds (central differences over the ticks), up to the tick before the
+    liftoff: at the liftoff tick the reference is the flight's."""
+    if not (window > 0.0 and np.isfinite(window)):
+        raise ConfigError(f"window={window!r} is not allowed: expected a number > 0 s")
+    stance = result.stance_ticks(step)
+    ticks = slice(stance.start, stance.stop - 1)
+    t = result.sim.t[ticks]
+    if len(t) < 3 or t[-1] - t[0] <= window:
+        raise ConfigError(f"the {step.label} stance at {step.touchdown_time:.3f} s is not longer than window={window!r} s")
+    v_ref = np.gradient(result.sim.com_ref[ticks], t, axis=0)
+    v_robot = result.sim.com_vel[ticks]
+    k = int(np.searchsorted(t, t[0] + window - 1e-9))
+    return FootPlant(
+        reference_plant=v_ref[k] - v_ref[0], reference_rest=v_ref[-1] - v_ref[k],
+        robot_plant=v_robot[k] - v_robot[0], robot_rest=v_robot[-1] - v_robot[k],
+    )
+
+
 def stance_wrench(result: RunResult, step: StepRecord) -> StanceWrench:
     """The tick-by-tick record of ``step``'s stance (see :class:`StanceWrench`). The last tick
     of the record has no next one: its delivered moment is NaN."""
@@ -128,4 +172,4 @@ def stance_wrench(result: RunResult, step: StepRecord) -> StanceWrench:
     )
 
 
-__all__ = ["MIN_COP_FORCE", "StanceWrench", "implied_cop_x", "stance_wrench"]
+__all__ = ["FOOT_PLANT_TIME", "FootPlant", "MIN_COP_FORCE", "StanceWrench", "foot_plant", "implied_cop_x", "stance_wrench"]
