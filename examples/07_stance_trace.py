@@ -116,8 +116,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f"   {1e3 * row['time']:6.0f}  {row['com_x']:+.3f} {row['com_z']:.3f}     {row['force_x']:+6.0f} {row['force_z']:5.0f}"
               f"        {row['planned_moment']:+6.0f} / {row['delivered_moment']:+6.0f}           {row['cop_ahead']:+.3f}"
               f"        {math.degrees(row['torso_pitch']):5.1f}         {row['pitch_momentum']:+6.1f}")
-    if step.liftoff_time - step.touchdown_time > FOOT_PLANT_TIME + 2 * result.tick_period:
+    try:
         plant = foot_plant(result, step)
+    except ConfigError as exc:  # a stance no longer than the foot plant
+        print(f"no foot-plant split: {exc}")
+    else:
         print(f"CoM velocity change x / z [m/s], foot plant (first {1e3 * FOOT_PLANT_TIME:.0f} ms) then the rest: "
               f"reference {plant.reference_plant[0]:+.2f} / {plant.reference_plant[2]:+.2f} then "
               f"{plant.reference_rest[0]:+.2f} / {plant.reference_rest[2]:+.2f}; robot {plant.robot_plant[0]:+.2f} / "

@@ -732,35 +732,13 @@ def test_approach_lean_pitches_the_torso_into_the_thrust_and_not_in_a_steady_run
     np.testing.assert_array_equal(steady.sim.com, short_run.sim.com)
 
 
-def test_the_board_is_calibrated_on_the_unperturbed_approach(jump_setup, monkeypatch) -> None:
-    """An approach speed error is the run's, not the calibration's: the board stays where the
-    unperturbed approach takes off, and the perturbed run meets it as it is."""
+@pytest.fixture
+def calibration_calls(monkeypatch):
+    """``approach_board``'s calibration run replaced by one that records its ``settings`` and
+    ``release_velocity`` and stops (raises ``Stop``): (the records, Stop)."""
     import ljump.sim.jump as jump_module
-    from ljump.control.running import RunnerSettings
 
-    seen: list[RunnerSettings | None] = []
-
-    class Stop(Exception):
-        pass
-
-    def calibration_run(*args, settings=None, **kwargs):
-        seen.append(settings)
-        raise Stop
-
-    monkeypatch.setattr(jump_module, "run_simulation", calibration_run)
-    held = RunnerSettings(approach_speed_error=0.3, swing_height=0.3)
-    with pytest.raises(Stop):
-        jump_module.approach_board(jump_setup, settings=held)
-    assert seen[0].approach_speed_error == 0.0 and seen[0].swing_height == 0.3  # the rest is the run's
-
-
-def test_a_board_calibrated_with_the_speed_error_runs_the_perturbed_approach(jump_setup, monkeypatch) -> None:
-    """``with_speed_error`` (a diagnostic): the calibration keeps the error and is released that
-    much off the gait's speed, as the perturbed run is."""
-    import ljump.sim.jump as jump_module
-    from ljump.control.running import RunnerSettings
-
-    seen: list[tuple[RunnerSettings | None, np.ndarray | None]] = []
+    seen: list[tuple[object, np.ndarray | None]] = []
 
     class Stop(Exception):
         pass
@@ -770,9 +748,34 @@ def test_a_board_calibrated_with_the_speed_error_runs_the_perturbed_approach(jum
         raise Stop
 
     monkeypatch.setattr(jump_module, "run_simulation", calibration_run)
+    return seen, Stop
+
+
+def test_the_board_is_calibrated_on_the_unperturbed_approach(jump_setup, calibration_calls) -> None:
+    """An approach speed error is the run's, not the calibration's: the board stays where the
+    unperturbed approach takes off, and the perturbed run meets it as it is."""
+    from ljump.control.running import RunnerSettings
+    from ljump.sim.jump import approach_board
+
+    seen, stop = calibration_calls
+    held = RunnerSettings(approach_speed_error=0.3, swing_height=0.3)
+    with pytest.raises(stop):
+        approach_board(jump_setup, settings=held)
+    settings, release = seen[0]
+    assert settings.approach_speed_error == 0.0 and settings.swing_height == 0.3  # the rest is the run's
+    assert release is None  # released as the gait
+
+
+def test_a_board_calibrated_with_the_speed_error_runs_the_perturbed_approach(jump_setup, calibration_calls) -> None:
+    """``with_speed_error`` (a diagnostic): the calibration keeps the error and is released that
+    much off the gait's speed, as the perturbed run is."""
+    from ljump.control.running import RunnerSettings
+    from ljump.sim.jump import approach_board
+
+    seen, stop = calibration_calls
     for error in (0.0, -0.3):
-        with pytest.raises(Stop):
-            jump_module.approach_board(jump_setup, settings=RunnerSettings(approach_speed_error=error), with_speed_error=True)
+        with pytest.raises(stop):
+            approach_board(jump_setup, settings=RunnerSettings(approach_speed_error=error), with_speed_error=True)
     (plain, plain_release), (held, held_release) = seen
     assert plain.approach_speed_error == 0.0 and plain_release is None  # no error: the usual calibration
     assert held.approach_speed_error == -0.3

@@ -887,6 +887,12 @@ class Board:
     lead: float
 
 
+def release_off_speed(gait: GaitSpec, error: float) -> np.ndarray:
+    """The release velocity [m/s] ``error`` [m/s] faster than the gait's TOF velocity (its
+    first leg's), as the robustness cases' speed errors release the robot."""
+    return gait.tof_velocity(gait.leg) + np.array([float(error), 0.0, 0.0])
+
+
 def approach_board(
     setup: JumpSetup, steps_before: int = STEPS_BEFORE, plan_offset: float | None = None, replan: bool = True,
     *, gains: ControllerGains | None = None, model_file: str | Path | None = None,
@@ -914,7 +920,7 @@ def approach_board(
     if error != 0.0 and not with_speed_error:
         settings = replace(settings, approach_speed_error=0.0)
     elif error != 0.0:
-        release = setup.gait.tof_velocity(setup.gait.leg) + np.array([error, 0.0, 0.0])
+        release = release_off_speed(setup.gait, error)
     mj_model, mj_data, pin_model = load_models(None, model_file)
     planner = JumpPlanner.from_plan(setup.plan, SlipRunPlanner(setup.gait), steps_before, plan_offset)
     # The thrust placement comes from the re-solved plan when the real run re-solves it: the

@@ -19,7 +19,7 @@ import pinocchio as pin
 from ljump.control.robot import load_pinocchio
 from ljump.control.running import GaitSpec, RunnerSettings
 from ljump.errors import ConfigError
-from ljump.sim.jump import run_simulation, run_summary, running_gains, simulate_jump
+from ljump.sim.jump import release_off_speed, run_simulation, run_summary, running_gains, simulate_jump
 from ljump.sim.plans import JumpSetup, running_gait
 from ljump.sim.scenes import load_runway
 
@@ -75,7 +75,7 @@ def robustness_check(
     gait = running_gait(speed, com_offset=com_offset, toe_off=toe_off) if jump is None else jump.gait
     pin_model, _ = load_pinocchio(model_file)
     ctrl_model = scaled_mass_model(pin_model, spec["mass_factor"]) if "mass_factor" in spec else None
-    v0 = gait.tof_velocity(gait.leg) + np.array([spec.get("speed_error", 0.0), 0.0, 0.0])
+    v0 = release_off_speed(gait, spec.get("speed_error", 0.0))
     if "approach_speed_error" in spec:
         settings = replace(settings or RunnerSettings(), approach_speed_error=spec["approach_speed_error"])
     kwargs = {"controller_model": ctrl_model, "release_velocity": v0, "lateral_impulse": spec.get("lateral_impulse"),
