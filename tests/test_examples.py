@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import re
 import subprocess
 import sys
@@ -21,7 +22,7 @@ def run(script: str, *args: str) -> str:
 
 def test_every_example_has_a_docstring_and_fast_flag() -> None:
     scripts = sorted(EXAMPLES.glob("[0-9][0-9]_*.py"))
-    assert len(scripts) == 7
+    assert len(scripts) == 8
     for path in scripts:
         text = path.read_text()
         assert text.startswith('"""Example '), path.name
@@ -143,3 +144,22 @@ def test_example7_stance_trace() -> None:
                               cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert unseeded.returncode == 2 and unseeded.stderr.strip().count("\n") == 0, unseeded.stderr
     assert "--approach-speed-error=0.3 is not allowed without --seed" in unseeded.stderr
+
+
+def test_example8_branch_screen(tmp_path: Path) -> None:
+    """Seed 0's run-jump-run branched in the jump's flight: the unchanged copy repeats the base
+    run to the bit, the slow-ramp copy is the same up to the landing's liftoff and then runs on
+    otherwise; a bad variant is a one-line error with exit status 2."""
+    rows = tmp_path / "branch.json"
+    out = run("08_branch_screen.py", "--json", str(rows))
+    assert "1 of 1 runs reached the branch point" in out, out
+    variants = json.loads(rows.read_text())["variants"]
+    base, same, ramp = (variants[name][0] for name in ("base", "unchanged", "slow_ramp"))
+    assert base["branched"] and same == base
+    assert ramp["touchdown"] == base["touchdown"] and ramp["rotation"] == base["rotation"]
+    assert ramp["run_on_late_ms"][0] == base["run_on_late_ms"][0]  # the first run-on touchdown: placed before the ramp acts
+    assert ramp["run_on_late_ms"][1:] != base["run_on_late_ms"][1:]
+    bad = subprocess.run([sys.executable, str(EXAMPLES / "08_branch_screen.py"), "--variant", "x:settings.nope=1"],
+                         cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and bad.stderr.strip().count("\n") == 0, bad.stderr
+    assert "--variant='x:settings.nope=1' is not allowed" in bad.stderr

@@ -1,0 +1,330 @@
+"""Example 8: screen changes to the jump's later phases on one shared run-up per seed, by forking.
+
+A jittered run-jump-run of examples/05 spends most of its wall time before the jump's flight:
+the take-off board's calibration approach, six running stances and the thrust's re-solve. A
+change to the landing or to the run-on cannot alter any of that. So this script runs each seed
+once up to a branch point and there forks the process (``os.fork``; Linux and macOS) into one
+copy per variant; each copy changes the controller from that tick on and finishes the run. The
+parent goes on unchanged as the variant ``base``, which repeats examples/05's run of the seed
+to the bit: ``--baseline B.json`` checks that against an examples/05 ``--json`` batch on the
+same seeds (the runs are repeatable, docs/humanoid-jump.md).
+
+Branch points (``--at``):
+
+- ``landing`` (default): in the jump's flight, the first time the landing's touchdown is
+  planned, before the landing's re-solve: the variants act on the landing and the run-on;
+- ``thrust``: at the apex before the thrust, before the thrust's re-solve: the variants act on
+  the thrust, the landing and the run-on.
+
+A variant is ``NAME:CHANGE[;CHANGE...]``; each change is one of (VALUE a Python literal):
+
+- ``settings.FIELD=VALUE``: a field of the state machine's ``RunnerSettings``;
+- ``placement.FIELD=VALUE``: a field of the running ``FootPlacement`` (its gains);
+- ``planner.FIELD=VALUE``: a field of the ``JumpPlanner`` (e.g. ``aim_landing_apex``);
+- ``angular_jump=S``: the angular-momentum weights of the thrust and landing stances times S;
+- ``qvel.I=D``: MuJoCo's ``qvel[I] += D`` at the branch. Not a change of the controller but of
+  the state: with D of 1e-4 m/s it measures how much a seed's outcome hangs on the state's last
+  digits (docs/humanoid-jump.md, twenty-second session).
+
+Each seed prints its variants' outcomes; the summary gives each variant's completed count (95%
+Wilson interval), paired with ``base`` seed by seed (exact McNemar test,
+:mod:`ljump.sim.batch_stats`), its falls by kind and its completed runs' median span over
+plan. ``--json FILE`` keeps every variant's rows (examples/05's ``jump_run`` rows).
+
+For wall time: the thrust branch with five variants took 50 s per seed on 2 cores, where
+examples/05 takes 15 s per jump, so 32 seeds × 6 variants in 27 min against about 48.
+
+Run:  python examples/08_branch_screen.py [--fast] [--seeds 0-31] [--at landing|thrust] [--variant NAME:CHANGE[;CHANGE]] ...
+      [--baseline BATCH.json] [--json FILE]
+e.g.  python examples/08_branch_screen.py --seeds 0-31 --variant "slow_ramp:settings.recovery_rate=0.05" --baseline base.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import dataclasses
+import importlib.util
+import json
+import os
+import re
+import statistics
+import sys
+import tempfile
+from collections import Counter
+from collections.abc import Callable
+from pathlib import Path
+from types import FrameType, ModuleType
+from typing import Any
+
+# One BLAS thread per process: the forked copies share the cores (ljump.sim.threads).
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+from ljump.errors import ConfigError  # noqa: E402
+
+BRANCH_POINTS = ("landing", "thrust")
+#: change targets -> the object (in the run's loop) whose field they set
+FIELD_TARGETS = ("settings", "placement", "planner")
+
+
+@dataclasses.dataclass(frozen=True)
+class Change:
+    """One change of a variant: ``target`` (settings, placement, planner, angular_jump, qvel),
+    ``field`` (a field name, a qvel index, or empty for angular_jump) and ``value``."""
+
+    target: str
+    field: str
+    value: Any
+
+
+def _load_batches() -> ModuleType:
+    """examples/05, whose ``jump_run`` runs a seed and classifies its outcome."""
+    path = Path(__file__).with_name("05_simulation_batches.py")
+    spec = importlib.util.spec_from_file_location("simulation_batches", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def _field_names(target: str) -> set[str]:
+    from ljump.control.running import FootPlacement, JumpPlanner, RunnerSettings
+
+    cls = {"settings": RunnerSettings, "placement": FootPlacement, "planner": JumpPlanner}[target]
+    return {f.name for f in dataclasses.fields(cls)}
+
+
+def parse_variant(text: str) -> tuple[str, tuple[Change, ...]]:
+    """``NAME:CHANGE[;CHANGE...]`` -> (name, changes); a bad one is a ConfigError naming it."""
+    name, sep, body = text.partition(":")
+    name = name.strip()
+    if not sep or not re.fullmatch(r"[A-Za-z0-9_+-]+", name) or name == "base":
+        raise ConfigError(f"--variant={text!r} is not allowed: expected NAME:CHANGE[;CHANGE...] with a NAME of "
+                          "letters, digits, '_', '+' or '-', other than 'base'")
+    changes = []
+    for part in filter(None, (p.strip() for p in body.split(";"))):
+        key, eq, raw = part.partition("=")
+        target, _, field = key.strip().partition(".")
+        try:
+            value = ast.literal_eval(raw.strip())
+        except (ValueError, SyntaxError):
+            value = None
+            eq = ""
+        ok = bool(eq) and (
+            (target in FIELD_TARGETS and field in _field_names(target))
+            or (target == "angular_jump" and not field and isinstance(value, (int, float)))
+            or (target == "qvel" and field.isdigit() and isinstance(value, (int, float)))
+        )
+        if not ok:
+            raise ConfigError(
+                f"--variant={text!r} is not allowed: {part!r} is not a change; expected settings.FIELD=VALUE, "
+                "placement.FIELD=VALUE or planner.FIELD=VALUE (fields of RunnerSettings, FootPlacement, "
+                "JumpPlanner), angular_jump=SCALE or qvel.INDEX=DELTA")
+        changes.append(Change(target, field, value))
+    return name, tuple(changes)
+
+
+def parse_seeds(text: str) -> range:
+    """``A-B`` (inclusive) or ``A`` -> the seeds."""
+    lo, _, hi = text.partition("-")
+    try:
+        first, last = int(lo), int(hi or lo)
+    except ValueError:
+        first, last = 0, -1
+    if last < first or first < 0:
+        raise ConfigError(f"--seeds={text!r} is not allowed: expected A-B with 0 <= A <= B (or one seed A)")
+    return range(first, last + 1)
+
+
+def _run_loop_locals() -> dict[str, Any]:
+    """The locals of ``run_simulation``'s loop, which called us (through the state machine and
+    the jump planner). The knobs a variant turns live there, not on any object the planner
+    holds: the state machine, the jump stances' angular weights, MuJoCo's data."""
+    frame: FrameType | None = sys._getframe()
+    while frame is not None and frame.f_code.co_name != "run_simulation":
+        frame = frame.f_back
+    if frame is None:
+        raise RuntimeError("branch point reached outside run_simulation")
+    return frame.f_locals
+
+
+def apply(changes: tuple[Change, ...]) -> None:
+    """Make a variant's changes in the running simulation (in the forked copy)."""
+    loop = _run_loop_locals()
+    machine = loop["machine"]
+    for c in changes:
+        if c.target == "settings":
+            machine.settings = dataclasses.replace(machine.settings, **{c.field: c.value})
+        elif c.target == "placement":
+            setattr(machine.placement, c.field, c.value)
+        elif c.target == "planner":
+            setattr(machine.planner, c.field, c.value)
+        elif c.target == "angular_jump":
+            loop["angular_weight_jump"][:] *= float(c.value)  # the loop assigns this array each jump tick
+        elif c.target == "qvel":
+            loop["mj_data"].qvel[int(c.field)] += float(c.value)
+
+
+class Brancher:
+    """Forks the run at its branch point into one copy per variant (see the module docstring)."""
+
+    def __init__(self, at: str, variants: list[tuple[str, tuple[Change, ...]]], out_dir: str) -> None:
+        self.at = at
+        self.variants = variants
+        self.out_dir = out_dir
+        self.name = "base"  # the variant this process runs
+        self.children: list[int] = []
+        self.branched = False  # this seed's run reached the branch point
+
+    def reset(self) -> None:
+        self.name, self.children, self.branched = "base", [], False
+
+    def install(self) -> None:
+        """Wrap the jump planner's re-solve hook of the branch point."""
+        from ljump.control.running import JumpPlanner
+
+        method = "_maybe_replan_landing" if self.at == "landing" else "_maybe_replan"
+        original: Callable[..., None] = getattr(JumpPlanner, method)
+        at_landing = self.at == "landing"
+        branch = self.branch
+
+        def wrapped(planner: Any, com: Any, vel: Any) -> None:
+            # The real run has a run-up (the board's calibration approach has none). The
+            # thrust's hook is called through the last approach flight; its re-solve (and the
+            # branch) comes at the apex, as the CoM starts to fall.
+            if planner.runup is not None and (
+                    at_landing or (planner.replan is not None and not planner._replanned and float(vel[2]) <= 0.0)):
+                branch()
+            original(planner, com, vel)
+
+        setattr(JumpPlanner, method, wrapped)
+
+    def branch(self) -> None:
+        if self.branched:
+            return
+        self.branched = True
+        for name, changes in self.variants:
+            sys.stdout.flush()
+            sys.stderr.flush()
+            pid = os.fork()
+            if pid == 0:  # the copy: this variant from here on
+                self.name, self.children = name, []
+                apply(changes)
+                return
+            self.children.append(pid)
+
+    def row_path(self, seed: int, name: str) -> str:
+        return os.path.join(self.out_dir, f"{seed}.{name}.json")
+
+
+def run_seed(batches: ModuleType, brancher: Brancher, seed: int, jitter: float) -> dict[str, dict[str, Any]]:
+    """One seed: the shared run and its copies; returns variant name -> row."""
+    brancher.reset()
+    try:
+        row = batches.jump_run(seed, jitter)
+    except Exception as exc:  # a copy that crashes records it and still exits below
+        row = {"seed": seed, "outcome": f"stopped by {type(exc).__name__}: {exc}", "span": None, "plan": None}
+    with open(brancher.row_path(seed, brancher.name), "w", encoding="utf-8") as fh:
+        json.dump(row, fh)
+    if brancher.name != "base":
+        os._exit(0)  # a copy ends here: no cleanup, no second summary
+    for pid in brancher.children:
+        os.waitpid(pid, 0)
+    rows = {"base": {**row, "branched": brancher.branched}}
+    for name, _ in brancher.variants:
+        if not brancher.branched:  # the run fell before the branch point: every variant is the base run
+            rows[name] = rows["base"]
+            continue
+        path = brancher.row_path(seed, name)
+        if os.path.exists(path):
+            with open(path, encoding="utf-8") as fh:
+                rows[name] = {**json.load(fh), "branched": True}
+        else:  # a copy that died without writing its row
+            rows[name] = {"seed": seed, "outcome": "no row (the copy died)", "span": None, "plan": None, "branched": True}
+    return rows
+
+
+def summarize(rows: dict[str, list[dict[str, Any]]], baseline: str | None) -> None:
+    from ljump.sim.batch_stats import paired_comparison, wilson_interval
+
+    def completed(r: dict[str, Any]) -> bool:
+        return r["outcome"] == "completed"
+
+    base = {r["seed"]: r for r in rows["base"]}
+    if baseline is not None:
+        with open(baseline, encoding="utf-8") as fh:
+            ref = {r["seed"]: r for r in json.load(fh)["jumps"]}
+        common = sorted(set(ref) & set(base))
+        same = sum(ref[s]["outcome"] == base[s]["outcome"] and ref[s]["span"] == base[s]["span"] for s in common)
+        print(f"base against {baseline}: {same} of {len(common)} common seeds with the same outcome and span")
+    reached = sum(bool(r.get("branched")) for r in rows["base"])
+    print(f"{reached} of {len(rows['base'])} runs reached the branch point; the others count as the base run in "
+          "every variant")
+    for name, group in rows.items():
+        ok = {r["seed"]: completed(r) for r in group}
+        n, k = len(ok), sum(ok.values())
+        lo, hi = wilson_interval(k, n)
+        line = f"{name:>16}: completed {k} of {n} (95% interval {100 * lo:.0f}-{100 * hi:.0f}%)"
+        if name != "base":
+            c = paired_comparison({s: completed(base[s]) for s in ok if s in base}, ok)
+            line += f"; against base +{c.only_b} / -{c.only_a}, p = {c.p_value:.3g}"
+        ratios = [r["span"] / r["plan"] for r in group if completed(r) and r.get("span") and r.get("plan")]
+        if ratios:
+            line += f"; span / plan {statistics.median(ratios):.3f} (median)"
+        falls = Counter(r["outcome"].removeprefix("fell ") for r in group if not completed(r))
+        if falls:
+            line += "; " + ", ".join(f"{v} {key}" for key, v in sorted(falls.items()))
+        print(line)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", default="0-31", help="run-jump-run seeds, A-B inclusive (examples/05's --first-seed)")
+    ap.add_argument("--at", default="landing", help=f"branch point: one of {', '.join(BRANCH_POINTS)}")
+    ap.add_argument("--variant", action="append", default=[], metavar="NAME:CHANGE[;CHANGE]",
+                    help="a variant (repeatable); see the module docstring")
+    ap.add_argument("--jitter", type=float, default=0.05, help="release velocity noise, std [m/s] (examples/05's)")
+    ap.add_argument("--baseline", metavar="BATCH.json", help="an examples/05 --json batch the base runs should repeat")
+    ap.add_argument("--json", metavar="FILE", help="write every variant's rows to FILE")
+    ap.add_argument("--fast", action="store_true",
+                    help="seed 0 only, with an unchanged copy and a slow speed ramp after the landing (for the tests)")
+    args = ap.parse_args(argv)
+    try:
+        if args.at not in BRANCH_POINTS:
+            raise ConfigError(f"--at={args.at!r} is not allowed: expected one of {', '.join(BRANCH_POINTS)}")
+        seeds = parse_seeds(args.seeds)
+        specs = args.variant
+        if args.fast:
+            seeds = range(0, 1)
+            specs = ["unchanged:", "slow_ramp:settings.recovery_rate=0.05", *specs]
+        variants = [parse_variant(v) for v in specs]
+        names = [n for n, _ in variants]
+        if len(set(names)) != len(names):
+            raise ConfigError(f"--variant names {','.join(names)!r} are not allowed: expected each name once")
+        if args.baseline is not None and not os.path.exists(args.baseline):
+            raise ConfigError(f"--baseline={args.baseline!r} is not allowed: expected an examples/05 --json file")
+    except ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    batches = _load_batches()
+    rows: dict[str, list[dict[str, Any]]] = {"base": [], **{n: [] for n in names}}
+    with tempfile.TemporaryDirectory(prefix="ljump-branch-") as out_dir:
+        brancher = Brancher(args.at, variants, out_dir)
+        brancher.install()
+        for seed in seeds:
+            got = run_seed(batches, brancher, seed, args.jitter)
+            for name in rows:
+                rows[name].append(got[name])
+            print(f"seed {seed:3d}: " + "; ".join(f"{name} {rows[name][-1]['outcome']}" for name in rows), flush=True)
+    summarize(rows, args.baseline)
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as fh:
+            json.dump({"args": vars(args), "at": args.at, "variants": rows}, fh, indent=1)
+        print(f"wrote {args.json}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
