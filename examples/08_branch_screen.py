@@ -275,7 +275,7 @@ def summarize(rows: dict[str, list[dict[str, Any]]], baseline: str | None) -> No
             line += f"; span / plan {statistics.median(ratios):.3f} (median)"
         falls = Counter(r["outcome"].removeprefix("fell ") for r in group if not completed(r))
         if falls:
-            line += "; " + ", ".join(f"{v} {key}" for key, v in sorted(falls.items()))
+            line += "; fell " + ", ".join(f"{key}: {v}" for key, v in sorted(falls.items()))
         print(line)
 
 
