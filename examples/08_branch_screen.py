@@ -26,16 +26,23 @@ A variant is ``NAME:CHANGE[;CHANGE...]``; each change is one of (VALUE a Python 
   the state: with D of 1e-4 m/s it measures how much a seed's outcome hangs on the state's last
   digits (docs/humanoid-jump.md, twenty-second session).
 
+With ``--nudges K`` every variant, and the base run, also runs as K copies nudged by k × 1e-4 m/s
+forward at the branch (k = 1..K). A nudged copy is a fresh draw for the seeds whose outcome is
+chance, at the cost of one run-on, not of one run-up; the summary then also gives each variant's
+completed draws and a sign test, seed by seed, of its share of completed draws against the
+base run's.
+
 Each seed prints its variants' outcomes; the summary gives each variant's completed count (95%
 Wilson interval), paired with ``base`` seed by seed (exact McNemar test,
 :mod:`ljump.sim.batch_stats`), its falls by kind and its completed runs' median span over
 plan. ``--json FILE`` keeps every variant's rows (examples/05's ``jump_run`` rows).
 
-For wall time: the thrust branch with five variants took 50 s per seed on 2 cores, where
-examples/05 takes 15 s per jump, so 32 seeds × 6 variants in 27 min against about 48.
+Wall time: 32 seeds with the base run and five variants, branched in the jump's flight, took
+23 min on 2 cores (sharing them with another screen for the first 10), where six examples/05
+batches of 32 jumps take about 48 min.
 
 Run:  python examples/08_branch_screen.py [--fast] [--seeds 0-31] [--at landing|thrust] [--variant NAME:CHANGE[;CHANGE]] ...
-      [--baseline BATCH.json] [--json FILE]
+      [--nudges K] [--baseline BATCH.json] [--json FILE]
 e.g.  python examples/08_branch_screen.py --seeds 0-31 --variant "slow_ramp:settings.recovery_rate=0.05" --baseline base.json
 """
 
@@ -64,6 +71,8 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 from ljump.errors import ConfigError  # noqa: E402
 
 BRANCH_POINTS = ("landing", "thrust")
+#: [m/s] the k-th nudged copy of each variant (``--nudges``) starts k times this faster forward
+NUDGE = 1e-4
 #: change targets -> the object (in the run's loop) whose field they set
 FIELD_TARGETS = ("settings", "placement", "planner")
 
@@ -100,9 +109,9 @@ def parse_variant(text: str) -> tuple[str, tuple[Change, ...]]:
     """``NAME:CHANGE[;CHANGE...]`` -> (name, changes); a bad one is a ConfigError naming it."""
     name, sep, body = text.partition(":")
     name = name.strip()
-    if not sep or not re.fullmatch(r"[A-Za-z0-9_+-]+", name) or name == "base":
+    if not sep or not re.fullmatch(r"[A-Za-z0-9_.+-]+", name) or name == "base":
         raise ConfigError(f"--variant={text!r} is not allowed: expected NAME:CHANGE[;CHANGE...] with a NAME of "
-                          "letters, digits, '_', '+' or '-', other than 'base'")
+                          "letters, digits, '_', '.', '+' or '-', other than 'base'")
     changes = []
     for part in filter(None, (p.strip() for p in body.split(";"))):
         key, eq, raw = part.partition("=")
@@ -122,8 +131,30 @@ def parse_variant(text: str) -> tuple[str, tuple[Change, ...]]:
                 f"--variant={text!r} is not allowed: {part!r} is not a change; expected settings.FIELD=VALUE, "
                 "placement.FIELD=VALUE or planner.FIELD=VALUE (fields of RunnerSettings, FootPlacement, "
                 "JumpPlanner), angular_jump=SCALE or qvel.INDEX=DELTA")
+        if target == "settings":  # RunnerSettings checks its fields: a bad value stops here, not in a copy
+            from ljump.control.running import RunnerSettings
+
+            try:
+                dataclasses.replace(RunnerSettings(), **{field: value})
+            except (ConfigError, TypeError) as exc:
+                raise ConfigError(f"--variant={text!r}: {exc}") from None
         changes.append(Change(target, field, value))
     return name, tuple(changes)
+
+
+def with_nudges(variants: list[tuple[str, tuple[Change, ...]]], nudges: int) -> list[tuple[str, tuple[Change, ...]]]:
+    """The copies to fork: each variant and, with ``nudges`` K > 0, K copies of it and of the
+    base run named ``NAME~k`` whose forward base velocity is k * :data:`NUDGE` higher at the
+    branch (the unnudged base is the parent)."""
+    copies = list(variants)
+    for name, changes in [("base", ()), *variants]:
+        copies += [(f"{name}~{k}", (*changes, Change("qvel", "0", k * NUDGE))) for k in range(1, nudges + 1)]
+    return copies
+
+
+def variant_of(copy: str) -> str:
+    """The variant a copy belongs to (``NAME~k`` -> ``NAME``)."""
+    return copy.split("~")[0]
 
 
 def parse_seeds(text: str) -> range:
@@ -279,12 +310,40 @@ def summarize(rows: dict[str, list[dict[str, Any]]], baseline: str | None) -> No
         print(line)
 
 
+def summarize_draws(rows: dict[str, list[dict[str, Any]]], nudges: int) -> None:
+    """With nudged copies: each variant's completed draws (seeds x (nudges + 1)) and, seed by
+    seed, whether its share of completed draws is above or below the base run's (an exact
+    two-sided sign test over the seeds where they differ)."""
+    from ljump.sim.batch_stats import mcnemar_exact
+
+    share: dict[str, dict[int, float]] = {}
+    for copy, group in rows.items():
+        for r in group:
+            share.setdefault(variant_of(copy), {}).setdefault(r["seed"], 0.0)
+            share[variant_of(copy)][r["seed"]] += (r["outcome"] == "completed") / (nudges + 1)
+    print(f"each variant in {nudges + 1} draws per seed (nudged by k x {NUDGE:g} m/s forward at the branch, "
+          f"k = 0..{nudges}):")
+    base = share["base"]
+    for name, per_seed in share.items():
+        draws = len(per_seed) * (nudges + 1)
+        done = round(sum(per_seed.values()) * (nudges + 1))
+        line = f"{name:>16}: completed {done} of {draws} draws ({100 * done / draws:.0f}%)"
+        if name != "base":
+            up = sum(per_seed[s] > base[s] + 1e-9 for s in per_seed)
+            down = sum(per_seed[s] < base[s] - 1e-9 for s in per_seed)
+            line += f"; seeds with more completed draws than base {up}, fewer {down}, sign test p = {mcnemar_exact(up, down):.3g}"
+        print(line)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", default="0-31", help="run-jump-run seeds, A-B inclusive (examples/05's --first-seed)")
     ap.add_argument("--at", default="landing", help=f"branch point: one of {', '.join(BRANCH_POINTS)}")
     ap.add_argument("--variant", action="append", default=[], metavar="NAME:CHANGE[;CHANGE]",
                     help="a variant (repeatable); see the module docstring")
+    ap.add_argument("--nudges", type=int, default=0, metavar="K",
+                    help=f"also run K copies of each variant and of the base run nudged by k x {NUDGE:g} m/s "
+                         "forward at the branch (k = 1..K): more draws per run-up of seeds whose outcome is chance")
     ap.add_argument("--jitter", type=float, default=0.05, help="release velocity noise, std [m/s] (examples/05's)")
     ap.add_argument("--baseline", metavar="BATCH.json", help="an examples/05 --json batch the base runs should repeat")
     ap.add_argument("--json", metavar="FILE", help="write every variant's rows to FILE")
@@ -303,22 +362,32 @@ def main(argv: list[str] | None = None) -> int:
         names = [n for n, _ in variants]
         if len(set(names)) != len(names):
             raise ConfigError(f"--variant names {','.join(names)!r} are not allowed: expected each name once")
+        if not 0 <= args.nudges <= 16:
+            raise ConfigError(f"--nudges={args.nudges!r} is not allowed: expected a whole number in 0..16")
         if args.baseline is not None and not os.path.exists(args.baseline):
             raise ConfigError(f"--baseline={args.baseline!r} is not allowed: expected an examples/05 --json file")
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     batches = _load_batches()
-    rows: dict[str, list[dict[str, Any]]] = {"base": [], **{n: [] for n in names}}
+    copies = with_nudges(variants, args.nudges)
+    rows: dict[str, list[dict[str, Any]]] = {"base": [], **{n: [] for n, _ in copies}}
     with tempfile.TemporaryDirectory(prefix="ljump-branch-") as out_dir:
-        brancher = Brancher(args.at, variants, out_dir)
+        brancher = Brancher(args.at, copies, out_dir)
         brancher.install()
         for seed in seeds:
             got = run_seed(batches, brancher, seed, args.jitter)
             for name in rows:
                 rows[name].append(got[name])
-            print(f"seed {seed:3d}: " + "; ".join(f"{name} {rows[name][-1]['outcome']}" for name in rows), flush=True)
-    summarize(rows, args.baseline)
+            line = "; ".join(f"{name} {rows[name][-1]['outcome']}" for name in rows if "~" not in name)
+            if args.nudges:
+                done = Counter(variant_of(n) for n in rows if rows[n][-1]["outcome"] == "completed")
+                line += "; completed draws " + ", ".join(
+                    f"{name} {done[name]}/{args.nudges + 1}" for name in rows if "~" not in name)
+            print(f"seed {seed:3d}: {line}", flush=True)
+    summarize({n: g for n, g in rows.items() if "~" not in n}, args.baseline)
+    if args.nudges:
+        summarize_draws(rows, args.nudges)
     if args.json:
         with open(args.json, "w", encoding="utf-8") as fh:
             json.dump({"args": vars(args), "at": args.at, "variants": rows}, fh, indent=1)

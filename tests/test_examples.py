@@ -148,12 +148,15 @@ def test_example7_stance_trace() -> None:
 
 def test_example8_branch_screen(tmp_path: Path) -> None:
     """Seed 0's run-jump-run branched in the jump's flight: the unchanged copy repeats the base
-    run to the bit, the slow-ramp copy is the same up to the landing's liftoff and then runs on
-    otherwise; a bad variant is a one-line error with exit status 2."""
+    run to the bit (nudged or not), the slow-ramp copy is the same up to the landing's liftoff
+    and then runs on otherwise; a bad variant is a one-line error with exit status 2."""
     rows = tmp_path / "branch.json"
-    out = run("08_branch_screen.py", "--json", str(rows))
+    out = run("08_branch_screen.py", "--nudges", "1", "--json", str(rows))
     assert "1 of 1 runs reached the branch point" in out, out
+    assert re.search(r"base: completed [0-2] of 2 draws", out), out  # the base run and its nudged copy
     variants = json.loads(rows.read_text())["variants"]
+    assert set(variants) == {"base", "unchanged", "slow_ramp", "base~1", "unchanged~1", "slow_ramp~1"}
+    assert variants["unchanged~1"][0] == variants["base~1"][0]  # the same nudge, the same run
     base, same, ramp = (variants[name][0] for name in ("base", "unchanged", "slow_ramp"))
     assert base["branched"] and same == base
     assert ramp["touchdown"] == base["touchdown"] and ramp["rotation"] == base["rotation"]
