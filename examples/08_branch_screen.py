@@ -35,7 +35,8 @@ base run's.
 Each seed prints its variants' outcomes; the summary gives each variant's completed count (95%
 Wilson interval), paired with ``base`` seed by seed (exact McNemar test,
 :mod:`ljump.sim.batch_stats`), its falls by kind and its completed runs' median span over
-plan. ``--json FILE`` keeps every variant's rows (examples/05's ``jump_run`` rows).
+plan. ``--json FILE`` keeps every variant's rows (examples/05's ``jump_run`` rows); it is rewritten
+after every seed, with ``complete`` false until the last, so a screen cut off keeps what it ran.
 
 Wall time: 32 seeds with the base run and five variants, branched in the jump's flight, took
 23 min on 2 cores (sharing them with another screen for the first 10), where six examples/05
@@ -385,14 +386,24 @@ def main(argv: list[str] | None = None) -> int:
                 line += "; completed draws " + ", ".join(
                     f"{name} {done[name]}/{args.nudges + 1}" for name in rows if "~" not in name)
             print(f"seed {seed:3d}: {line}", flush=True)
+            if args.json:  # after every seed: a screen cut off keeps the seeds it ran
+                write_rows(args.json, vars(args), rows, complete=seed == seeds[-1])
     summarize({n: g for n, g in rows.items() if "~" not in n}, args.baseline)
     if args.nudges:
         summarize_draws(rows, args.nudges)
     if args.json:
-        with open(args.json, "w", encoding="utf-8") as fh:
-            json.dump({"args": vars(args), "at": args.at, "variants": rows}, fh, indent=1)
         print(f"wrote {args.json}")
     return 0
+
+
+def write_rows(path: str, args: dict[str, Any], rows: dict[str, list[dict[str, Any]]], complete: bool) -> None:
+    """Write the rows so far to ``path`` through a temporary file (a reader never sees half a
+    file); ``complete`` is false until the last seed's rows are in."""
+    tmp = f"{path}.tmp"
+    with open(tmp, "w", encoding="utf-8") as fh:
+        json.dump({"args": args, "at": args["at"], "complete": complete,
+                   "seeds_done": len(rows["base"]), "variants": rows}, fh, indent=1)
+    os.replace(tmp, path)
 
 
 if __name__ == "__main__":

@@ -154,7 +154,9 @@ def test_example8_branch_screen(tmp_path: Path) -> None:
     out = run("08_branch_screen.py", "--nudges", "1", "--json", str(rows))
     assert "1 of 1 runs reached the branch point" in out, out
     assert re.search(r"base: completed [0-2] of 2 draws", out), out  # the base run and its nudged copy
-    variants = json.loads(rows.read_text())["variants"]
+    doc = json.loads(rows.read_text())
+    assert doc["complete"] and doc["seeds_done"] == 1 and not (tmp_path / "branch.json.tmp").exists()
+    variants = doc["variants"]
     assert set(variants) == {"base", "unchanged", "slow_ramp", "base~1", "unchanged~1", "slow_ramp~1"}
     assert variants["unchanged~1"][0] == variants["base~1"][0]  # the same nudge, the same run
     base, same, ramp = (variants[name][0] for name in ("base", "unchanged", "slow_ramp"))
