@@ -278,7 +278,20 @@ def run_seed(batches: ModuleType, brancher: Brancher, seed: int, jitter: float) 
     return rows
 
 
-def summarize(rows: dict[str, list[dict[str, Any]]], baseline: str | None) -> None:
+def load_baseline(path: str) -> dict[int, dict[str, Any]]:
+    """An examples/05 ``--json`` batch as {seed: row}; read before any run, so a wrong file stops
+    the screen at once (a ConfigError naming it) rather than after the last seed."""
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return {int(r["seed"]): r for r in json.load(fh)["jumps"]}
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ConfigError(f"--baseline={path!r} is not allowed: expected an examples/05 --json file "
+                          f"(a JSON object with a 'jumps' list of rows; {type(exc).__name__})") from None
+
+
+def summarize(rows: dict[str, list[dict[str, Any]]], baseline: tuple[str, dict[int, dict[str, Any]]] | None) -> None:
+    """Print each variant's count, its pairing with ``base`` and, given ``baseline`` (its file
+    name and its rows), whether the base runs repeat that examples/05 batch."""
     from ljump.sim.batch_stats import paired_comparison, wilson_interval
 
     def completed(r: dict[str, Any]) -> bool:
@@ -286,11 +299,10 @@ def summarize(rows: dict[str, list[dict[str, Any]]], baseline: str | None) -> No
 
     base = {r["seed"]: r for r in rows["base"]}
     if baseline is not None:
-        with open(baseline, encoding="utf-8") as fh:
-            ref = {r["seed"]: r for r in json.load(fh)["jumps"]}
+        name, ref = baseline
         common = sorted(set(ref) & set(base))
         same = sum(ref[s]["outcome"] == base[s]["outcome"] and ref[s]["span"] == base[s]["span"] for s in common)
-        print(f"base against {baseline}: {same} of {len(common)} common seeds with the same outcome and span")
+        print(f"base against {name}: {same} of {len(common)} common seeds with the same outcome and span")
     reached = sum(bool(r.get("branched")) for r in rows["base"])
     print(f"{reached} of {len(rows['base'])} runs reached the branch point; the others count as the base run in "
           "every variant")
@@ -365,8 +377,7 @@ def main(argv: list[str] | None = None) -> int:
             raise ConfigError(f"--variant names {','.join(names)!r} are not allowed: expected each name once")
         if not 0 <= args.nudges <= 16:
             raise ConfigError(f"--nudges={args.nudges!r} is not allowed: expected a whole number in 0..16")
-        if args.baseline is not None and not os.path.exists(args.baseline):
-            raise ConfigError(f"--baseline={args.baseline!r} is not allowed: expected an examples/05 --json file")
+        baseline = None if args.baseline is None else (args.baseline, load_baseline(args.baseline))
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -388,7 +399,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"seed {seed:3d}: {line}", flush=True)
             if args.json:  # after every seed: a screen cut off keeps the seeds it ran
                 write_rows(args.json, vars(args), rows, complete=seed == seeds[-1])
-    summarize({n: g for n, g in rows.items() if "~" not in n}, args.baseline)
+    summarize({n: g for n, g in rows.items() if "~" not in n}, baseline)
     if args.nudges:
         summarize_draws(rows, args.nudges)
     if args.json:

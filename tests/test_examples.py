@@ -149,10 +149,13 @@ def test_example7_stance_trace() -> None:
 def test_example8_branch_screen(tmp_path: Path) -> None:
     """Seed 0's run-jump-run branched in the jump's flight: the unchanged copy repeats the base
     run to the bit (nudged or not), the slow-ramp copy is the same up to the landing's liftoff
-    and then runs on otherwise; a bad variant is a one-line error with exit status 2."""
+    and then runs on otherwise; a bad variant or baseline file is a one-line error with exit status 2."""
     rows = tmp_path / "branch.json"
-    out = run("08_branch_screen.py", "--nudges", "1", "--json", str(rows))
+    batch = tmp_path / "batch.json"  # an examples/05 batch whose seed 0 no run repeats (no span)
+    batch.write_text(json.dumps({"jumps": [{"seed": 0, "outcome": "completed", "span": None}]}))
+    out = run("08_branch_screen.py", "--nudges", "1", "--json", str(rows), "--baseline", str(batch))
     assert "1 of 1 runs reached the branch point" in out, out
+    assert f"base against {batch}: 0 of 1 common seeds with the same outcome and span" in out, out
     assert re.search(r"base: completed [0-2] of 2 draws", out), out  # the base run and its nudged copy
     doc = json.loads(rows.read_text())
     assert doc["complete"] and doc["seeds_done"] == 1 and not (tmp_path / "branch.json.tmp").exists()
@@ -168,3 +171,9 @@ def test_example8_branch_screen(tmp_path: Path) -> None:
                          cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2 and bad.stderr.strip().count("\n") == 0, bad.stderr
     assert "--variant='x:settings.nope=1' is not allowed" in bad.stderr
+    not_a_batch = tmp_path / "not_a_batch.json"
+    not_a_batch.write_text("[1, 2]")
+    bad = subprocess.run([sys.executable, str(EXAMPLES / "08_branch_screen.py"), "--baseline", str(not_a_batch)],
+                         cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and bad.stderr.strip().count("\n") == 0, bad.stderr
+    assert f"--baseline={str(not_a_batch)!r} is not allowed" in bad.stderr
