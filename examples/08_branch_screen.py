@@ -329,21 +329,21 @@ def summarize_draws(rows: dict[str, list[dict[str, Any]]], nudges: int) -> None:
     two-sided sign test over the seeds where they differ)."""
     from ljump.sim.batch_stats import mcnemar_exact
 
-    share: dict[str, dict[int, float]] = {}
+    # every variant has nudges + 1 draws of every seed, so counts compare as shares do
+    done_per_seed: dict[str, Counter[int]] = {}
     for copy, group in rows.items():
-        for r in group:
-            share.setdefault(variant_of(copy), {}).setdefault(r["seed"], 0.0)
-            share[variant_of(copy)][r["seed"]] += (r["outcome"] == "completed") / (nudges + 1)
+        counts = done_per_seed.setdefault(variant_of(copy), Counter())
+        counts.update({r["seed"]: r["outcome"] == "completed" for r in group})
     print(f"each variant in {nudges + 1} draws per seed (nudged by k x {NUDGE:g} m/s forward at the branch, "
           f"k = 0..{nudges}):")
-    base = share["base"]
-    for name, per_seed in share.items():
+    base = done_per_seed["base"]
+    for name, per_seed in done_per_seed.items():
         draws = len(per_seed) * (nudges + 1)
-        done = round(sum(per_seed.values()) * (nudges + 1))
+        done = sum(per_seed.values())
         line = f"{name:>16}: completed {done} of {draws} draws ({100 * done / draws:.0f}%)"
         if name != "base":
-            up = sum(per_seed[s] > base[s] + 1e-9 for s in per_seed)
-            down = sum(per_seed[s] < base[s] - 1e-9 for s in per_seed)
+            up = sum(per_seed[s] > base[s] for s in per_seed)
+            down = sum(per_seed[s] < base[s] for s in per_seed)
             line += f"; seeds with more completed draws than base {up}, fewer {down}, sign test p = {mcnemar_exact(up, down):.3g}"
         print(line)
 
@@ -384,6 +384,7 @@ def main(argv: list[str] | None = None) -> int:
     batches = _load_batches()
     copies = with_nudges(variants, args.nudges)
     rows: dict[str, list[dict[str, Any]]] = {"base": [], **{n: [] for n, _ in copies}}
+    unnudged = ["base", *names]  # the variants themselves; their nudged copies are NAME~k
     with tempfile.TemporaryDirectory(prefix="ljump-branch-") as out_dir:
         brancher = Brancher(args.at, copies, out_dir)
         brancher.install()
@@ -391,15 +392,14 @@ def main(argv: list[str] | None = None) -> int:
             got = run_seed(batches, brancher, seed, args.jitter)
             for name in rows:
                 rows[name].append(got[name])
-            line = "; ".join(f"{name} {rows[name][-1]['outcome']}" for name in rows if "~" not in name)
+            line = "; ".join(f"{name} {rows[name][-1]['outcome']}" for name in unnudged)
             if args.nudges:
                 done = Counter(variant_of(n) for n in rows if rows[n][-1]["outcome"] == "completed")
-                line += "; completed draws " + ", ".join(
-                    f"{name} {done[name]}/{args.nudges + 1}" for name in rows if "~" not in name)
+                line += "; completed draws " + ", ".join(f"{name} {done[name]}/{args.nudges + 1}" for name in unnudged)
             print(f"seed {seed:3d}: {line}", flush=True)
             if args.json:  # after every seed: a screen cut off keeps the seeds it ran
                 write_rows(args.json, vars(args), rows, complete=seed == seeds[-1])
-    summarize({n: g for n, g in rows.items() if "~" not in n}, baseline)
+    summarize({n: rows[n] for n in unnudged}, baseline)
     if args.nudges:
         summarize_draws(rows, args.nudges)
     if args.json:
