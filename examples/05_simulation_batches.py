@@ -21,7 +21,8 @@ Runs go to ``--workers`` processes (each simulation is single-threaded). Complet
 with their 95% Wilson interval (:mod:`ljump.sim.batch_stats`): 19 of 32 is 42-74%, so a change
 that moves a batch by three runs has not shown anything. ``--json FILE`` keeps each run's outcome;
 ``--compare A.json B.json`` pairs two such batches seed by seed (exact McNemar test on the seeds
-whose outcome differs) and runs nothing. ``--set KEY=VALUE`` changes the jump plan's config
+whose outcome differs, and the shift of the pitch momentum the landing leaves with, the batch's
+margin: :func:`landing_spin`) and runs nothing. ``--set KEY=VALUE`` changes the jump plan's config
 (as ``ljump simulate --set``) for the run-jump-runs and the robustness jumps. ``--toe-off`` and
 ``--model MJCF`` change the robot for every run (as in ``ljump simulate``): the feet roll onto
 their toes at the ankle's stop, and a humanoid variant from ``models/build_humanoid.py --out``
@@ -83,7 +84,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 from ljump.errors import ConfigError, LjumpError  # noqa: E402
 from ljump.io import write_json  # noqa: E402
-from ljump.sim.batch_stats import paired_comparison, wilson_interval  # noqa: E402
+from ljump.sim.batch_stats import paired_comparison, paired_shift, wilson_interval  # noqa: E402
 
 SPEED = 6.0  # [m/s]
 GAP_BELOW_SPAN = 0.6  # [m] the pit is this much narrower than the nominal template span (issue 8)
@@ -511,6 +512,8 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"  {name} ({len(group)}): at the landing touchdown {mean('speed'):.2f} m/s, "
                       f"k_y {mean('k_y'):.1f} kg m²/s, CoM {mean('height'):.3f} m above the foot; "
                       f"at its liftoff k_y {statistics.mean(j['rotation']['landing'][1] for j in group):.1f} kg m²/s (means)")
+        if landed:
+            print("  " + spin_bins_line(jumps))
         # The pitch momentum the thrust hands the jump's flight (conserved there): 4.5 kg m²/s
         # (median) behind a flat-footed approach, 17-18 behind a toe-off one (docs/humanoid-jump.md,
         # fifteenth session)
@@ -563,9 +566,39 @@ def _interval(successes: int, trials: int) -> str:
     return f"95% interval {100 * lo:.0f}-{100 * hi:.0f}%"
 
 
-def _outcomes(path: str) -> dict[str, dict[int, bool]]:
-    """seed -> completed of the steady runs ("runs") and the run-jump-runs ("jumps") of a
-    ``--json`` file."""
+#: [kg m²/s] bins of :func:`landing_spin` that the summaries count completions in: below the
+#: first, jumps nearly always complete; above the second, nearly none do (docs/humanoid-jump.md,
+#: twenty-third session)
+LANDING_SPIN_BINS = (10.0, 17.0)
+
+
+def landing_spin(row: dict[str, Any]) -> float | None:
+    """A run-jump-run's margin: the forward pitch momentum (centroidal k_y) [kg m²/s] with
+    which the body left the landing stance, or ``None`` if it fell before the landing's liftoff.
+    The run-on has to take this spin out; the more of it, the more often the run falls in the
+    steps after the landing. Nudging the state at the thrust's apex by 1e-4 m/s moves it by
+    about 0.5 kg m²/s (the median sd of a seed's nudged draws) where seeds differ by 4-8 (the sd
+    of their means), while the same nudges flip a fifth of the outcomes (docs/humanoid-jump.md,
+    twenty-third session)."""
+    landing = (row.get("rotation") or {}).get("landing")
+    return None if landing is None else float(landing[1])
+
+
+def spin_bins_line(rows: list[dict[str, Any]]) -> str:
+    """Completions counted by :func:`landing_spin` in :data:`LANDING_SPIN_BINS`, as one line."""
+    lo, hi = LANDING_SPIN_BINS
+    bins: dict[str, list[bool]] = {f"< {lo:g}": [], f"{lo:g}-{hi:g}": [], f">= {hi:g}": []}
+    for r in rows:
+        spin = landing_spin(r)
+        if spin is not None:
+            key = f"< {lo:g}" if spin < lo else f"{lo:g}-{hi:g}" if spin < hi else f">= {hi:g}"
+            bins[key].append(r["outcome"] == "completed")
+    return "completed by landing liftoff k_y [kg m²/s]: " + "; ".join(
+        f"{key}: {sum(done)} of {len(done)}" for key, done in bins.items())
+
+
+def _batch_rows(path: str) -> dict[str, list[dict[str, Any]]]:
+    """The steady runs ("runs") and the run-jump-runs ("jumps") of a ``--json`` file."""
     import json
 
     try:
@@ -573,18 +606,38 @@ def _outcomes(path: str) -> dict[str, dict[int, bool]]:
             doc = json.load(fh)
     except (OSError, ValueError) as exc:
         raise ConfigError(f"--compare {path!r} is not readable as a batch file: {exc}") from None
-    out: dict[str, dict[int, bool]] = {}
+    out: dict[str, list[dict[str, Any]]] = {}
     for key in ("runs", "jumps"):
         rows = doc.get(key) if isinstance(doc, dict) else None
         if not isinstance(rows, list):
             raise ConfigError(f"--compare {path!r} has no {key!r} list: expected a file written by --json")
-        out[key] = {int(r["seed"]): (not r["fell"]) if key == "runs" else r["outcome"] == "completed" for r in rows}
+        out[key] = rows
     return out
+
+
+def _outcomes(batch: dict[str, list[dict[str, Any]]]) -> dict[str, dict[int, bool]]:
+    """seed -> completed of a batch's steady runs and run-jump-runs."""
+    return {key: {int(r["seed"]): (not r["fell"]) if key == "runs" else r["outcome"] == "completed" for r in rows}
+            for key, rows in batch.items()}
+
+
+def margin_line(a: dict[int, float | None], b: dict[int, float | None], names: tuple[str, str] = ("A", "B")) -> str:
+    """The paired shift B - A of :func:`landing_spin` (seed -> value) on the seeds where both
+    runs left the landing, as one line (or why there is none); ``names`` label A and B."""
+    name_a, name_b = names
+    try:
+        shift = paired_shift(a, b)
+    except ConfigError:
+        return "landing liftoff k_y: no seed left the landing in both"
+    return (f"landing liftoff k_y (the margin; lower is safer), {name_b} - {name_a} on {shift.seeds} seeds that left "
+            f"the landing in both: median {shift.median:+.2f} kg m²/s, {name_b} higher in {shift.higher}, lower in "
+            f"{shift.lower}, sign test p = {shift.p_value:.3g}")
 
 
 def compare(path_a: str, path_b: str) -> int:
     """Print the seed-by-seed comparison of two ``--json`` batches (steady runs and jumps)."""
-    batch_a, batch_b = _outcomes(path_a), _outcomes(path_b)
+    rows_a, rows_b = _batch_rows(path_a), _batch_rows(path_b)
+    batch_a, batch_b = _outcomes(rows_a), _outcomes(rows_b)
     for key, what in (("runs", "steady runs"), ("jumps", "run-jump-runs")):
         a, b = batch_a[key], batch_b[key]
         if not a or not b:
@@ -594,6 +647,9 @@ def compare(path_a: str, path_b: str) -> int:
               f"B {c.both + c.only_b} ({_interval(c.both + c.only_b, c.seeds)}); both {c.both}, A only {c.only_a}, "
               f"B only {c.only_b}, neither {c.neither}; exact McNemar p = {c.p_value:.3g}"
               + (f"; seeds in one batch only: {list(c.missing)}" if c.missing else ""))
+        if key == "jumps":
+            print("  " + margin_line({int(r["seed"]): landing_spin(r) for r in rows_a["jumps"]},
+                                     {int(r["seed"]): landing_spin(r) for r in rows_b["jumps"]}))
     return 0
 
 

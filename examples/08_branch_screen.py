@@ -36,7 +36,14 @@ Each seed prints its variants' outcomes; the summary gives each variant's comple
 Wilson interval), paired with ``base`` seed by seed (exact McNemar test,
 :mod:`ljump.sim.batch_stats`), its falls by kind and its completed runs' median span over
 plan. ``--json FILE`` keeps every variant's rows (examples/05's ``jump_run`` rows); it is rewritten
-after every seed, with ``complete`` false until the last, so a screen cut off keeps what it ran.
+after every seed, with ``complete`` false until the last, so a screen cut off keeps what it ran;
+``--summarize FILE`` prints a saved screen's summary again and runs nothing.
+
+The summary also pairs each variant with ``base`` on a margin: the forward pitch momentum with
+which the body leaves the landing (examples/05's ``landing_spin``; lower is safer). A nudge of
+1e-4 m/s flips a fifth of the outcomes but moves this margin by about 0.5 kg m²/s where seeds
+differ by 4-8, so its paired shift ranks changes that outcome counts on 32 seeds cannot
+(docs/humanoid-jump.md, twenty-third session).
 
 Wall time: 32 seeds with the base run and five variants, branched in the jump's flight, took
 23 min on 2 cores (sharing them with another screen for the first 10), where six examples/05
@@ -44,6 +51,7 @@ batches of 32 jumps take about 48 min.
 
 Run:  python examples/08_branch_screen.py [--fast] [--seeds 0-31] [--at landing|thrust] [--variant NAME:CHANGE[;CHANGE]] ...
       [--nudges K] [--baseline BATCH.json] [--json FILE]
+      python examples/08_branch_screen.py --summarize FILE [--baseline BATCH.json]
 e.g.  python examples/08_branch_screen.py --seeds 0-31 --variant "slow_ramp:settings.recovery_rate=0.05" --baseline base.json
 """
 
@@ -289,9 +297,26 @@ def load_baseline(path: str) -> dict[int, dict[str, Any]]:
                           f"(a JSON object with a 'jumps' list of rows; {type(exc).__name__})") from None
 
 
-def summarize(rows: dict[str, list[dict[str, Any]]], baseline: tuple[str, dict[int, dict[str, Any]]] | None) -> None:
-    """Print each variant's count, its pairing with ``base`` and, given ``baseline`` (its file
-    name and its rows), whether the base runs repeat that examples/05 batch."""
+def load_screen(path: str) -> tuple[int, dict[str, list[dict[str, Any]]]]:
+    """A screen's ``--json`` file as (its ``--nudges``, variant -> rows); a file that is not one
+    is a ConfigError naming it."""
+    try:
+        with open(path, encoding="utf-8") as fh:
+            doc = json.load(fh)
+        rows, nudges = doc["variants"], int(doc["args"]["nudges"])
+        if not isinstance(rows, dict) or "base" not in rows or not all(isinstance(g, list) for g in rows.values()):
+            raise TypeError("variants")
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ConfigError(f"--summarize={path!r} is not allowed: expected an examples/08 --json file (a JSON object "
+                          f"with 'args' and a 'variants' object of row lists, 'base' among them; {type(exc).__name__})") from None
+    return nudges, rows
+
+
+def summarize(batches: ModuleType, rows: dict[str, list[dict[str, Any]]],
+              baseline: tuple[str, dict[int, dict[str, Any]]] | None) -> None:
+    """Print each variant's count, its pairing with ``base`` (outcomes, and the margin of
+    examples/05's ``landing_spin``) and, given ``baseline`` (its file name and its rows), whether
+    the base runs repeat that examples/05 batch."""
     from ljump.sim.batch_stats import paired_comparison, wilson_interval
 
     def completed(r: dict[str, Any]) -> bool:
@@ -321,12 +346,18 @@ def summarize(rows: dict[str, list[dict[str, Any]]], baseline: tuple[str, dict[i
         if falls:
             line += "; fell " + ", ".join(f"{key}: {v}" for key, v in sorted(falls.items()))
         print(line)
+        if name != "base":
+            print(" " * 18 + batches.margin_line({s: batches.landing_spin(r) for s, r in base.items()},
+                                                  {r["seed"]: batches.landing_spin(r) for r in group}, ("base", name)))
+    print(" " * 18 + "base " + batches.spin_bins_line(rows["base"]))
 
 
-def summarize_draws(rows: dict[str, list[dict[str, Any]]], nudges: int) -> None:
+def summarize_draws(batches: ModuleType, rows: dict[str, list[dict[str, Any]]], nudges: int) -> None:
     """With nudged copies: each variant's completed draws (seeds x (nudges + 1)) and, seed by
     seed, whether its share of completed draws is above or below the base run's (an exact
-    two-sided sign test over the seeds where they differ)."""
+    two-sided sign test over the seeds where they differ); and how much the nudges move the
+    margin (examples/05's ``landing_spin``) within a seed against how much it differs between
+    seeds."""
     from ljump.sim.batch_stats import mcnemar_exact
 
     # every variant has nudges + 1 draws of every seed, so counts compare as shares do
@@ -346,6 +377,19 @@ def summarize_draws(rows: dict[str, list[dict[str, Any]]], nudges: int) -> None:
             down = sum(per_seed[s] < base[s] for s in per_seed)
             line += f"; seeds with more completed draws than base {up}, fewer {down}, sign test p = {mcnemar_exact(up, down):.3g}"
         print(line)
+    spins: dict[str, dict[int, list[float]]] = {}  # variant -> seed -> the margin of each draw
+    for copy, group in rows.items():
+        per_seed = spins.setdefault(variant_of(copy), {})
+        for r in group:
+            spin = batches.landing_spin(r)
+            if spin is not None:
+                per_seed.setdefault(r["seed"], []).append(spin)
+    for name, per_seed in spins.items():
+        spread = [statistics.stdev(v) for v in per_seed.values() if len(v) > 1]
+        means = [statistics.fmean(v) for v in per_seed.values()]
+        if spread and len(means) > 1:
+            print(f"{name:>16}: landing liftoff k_y over a seed's draws, sd {statistics.median(spread):.2f} kg m²/s "
+                  f"(median of {len(spread)} seeds); between seeds (sd of their means) {statistics.stdev(means):.2f}")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -360,6 +404,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--jitter", type=float, default=0.05, help="release velocity noise, std [m/s] (examples/05's)")
     ap.add_argument("--baseline", metavar="BATCH.json", help="an examples/05 --json batch the base runs should repeat")
     ap.add_argument("--json", metavar="FILE", help="write every variant's rows to FILE")
+    ap.add_argument("--summarize", metavar="FILE", help="print the summary of a screen's --json FILE again; runs nothing")
     ap.add_argument("--fast", action="store_true",
                     help="seed 0 only, with an unchanged copy and a slow speed ramp after the landing (for the tests)")
     args = ap.parse_args(argv)
@@ -378,10 +423,17 @@ def main(argv: list[str] | None = None) -> int:
         if not 0 <= args.nudges <= 16:
             raise ConfigError(f"--nudges={args.nudges!r} is not allowed: expected a whole number in 0..16")
         baseline = None if args.baseline is None else (args.baseline, load_baseline(args.baseline))
+        saved = None if args.summarize is None else load_screen(args.summarize)
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     batches = _load_batches()
+    if saved is not None:
+        nudges, rows = saved
+        summarize(batches, {n: g for n, g in rows.items() if "~" not in n}, baseline)
+        if nudges:
+            summarize_draws(batches, rows, nudges)
+        return 0
     copies = with_nudges(variants, args.nudges)
     rows: dict[str, list[dict[str, Any]]] = {"base": [], **{n: [] for n, _ in copies}}
     unnudged = ["base", *names]  # the variants themselves; their nudged copies are NAME~k
@@ -399,9 +451,9 @@ def main(argv: list[str] | None = None) -> int:
             print(f"seed {seed:3d}: {line}", flush=True)
             if args.json:  # after every seed: a screen cut off keeps the seeds it ran
                 write_rows(args.json, vars(args), rows, complete=seed == seeds[-1])
-    summarize({n: rows[n] for n in unnudged}, baseline)
+    summarize(batches, {n: rows[n] for n in unnudged}, baseline)
     if args.nudges:
-        summarize_draws(rows, args.nudges)
+        summarize_draws(batches, rows, args.nudges)
     if args.json:
         print(f"wrote {args.json}")
     return 0

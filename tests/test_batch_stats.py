@@ -1,11 +1,12 @@
-"""Batch statistics: the Wilson interval's reference values and coverage, the exact McNemar test."""
+"""Batch statistics: the Wilson interval's reference values and coverage, the exact McNemar test,
+the paired shift of a per-run margin."""
 
 import math
 
 import pytest
 
 from ljump.errors import ConfigError
-from ljump.sim.batch_stats import mcnemar_exact, paired_comparison, wilson_interval
+from ljump.sim.batch_stats import mcnemar_exact, paired_comparison, paired_shift, wilson_interval
 
 
 @pytest.mark.parametrize(
@@ -57,3 +58,17 @@ def test_paired_comparison_counts_the_common_seeds_only() -> None:
     assert cmp.p_value == pytest.approx(mcnemar_exact(2, 1))
     with pytest.raises(ConfigError, match="share no seed"):
         paired_comparison({0: True}, {1: True})
+
+
+def test_paired_shift_is_the_median_difference_and_a_sign_test_on_seeds_with_both_values() -> None:
+    a = {0: 10.0, 1: 12.0, 2: 8.0, 3: None, 4: 15.0, 5: 9.0, 6: 11.0}
+    b = {0: 9.0, 1: 9.5, 2: 8.0, 3: 7.0, 4: 16.0, 5: 6.0, 7: 3.0}
+    shift = paired_shift(a, b)
+    # seeds 0, 1, 2, 4, 5: differences -1, -2.5, 0, +1, -3
+    assert shift.seeds == 5 and shift.median == -1.0
+    assert (shift.higher, shift.lower) == (1, 3) and shift.p_value == pytest.approx(mcnemar_exact(1, 3))
+    assert shift.missing == (3, 6, 7)
+    same = paired_shift(a, a)
+    assert same.median == 0.0 and (same.higher, same.lower, same.p_value) == (0, 0, 1.0)
+    with pytest.raises(ConfigError, match="share no seed with a value"):
+        paired_shift({0: None, 1: 2.0}, {0: 1.0, 2: 2.0})

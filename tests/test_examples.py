@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import re
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -148,32 +150,93 @@ def test_example7_stance_trace() -> None:
 
 def test_example8_branch_screen(tmp_path: Path) -> None:
     """Seed 0's run-jump-run branched in the jump's flight: the unchanged copy repeats the base
-    run to the bit (nudged or not), the slow-ramp copy is the same up to the landing's liftoff
-    and then runs on otherwise; a bad variant or baseline file is a one-line error with exit status 2."""
+    run to the bit, the slow-ramp copy is the same up to the landing's liftoff and then runs on
+    otherwise; ``--summarize`` prints the saved screen's summary again; a bad variant, baseline
+    or screen file is a one-line error with exit status 2. (The nudged copies are the unit
+    test's below.)"""
     rows = tmp_path / "branch.json"
     batch = tmp_path / "batch.json"  # an examples/05 batch whose seed 0 no run repeats (no span)
     batch.write_text(json.dumps({"jumps": [{"seed": 0, "outcome": "completed", "span": None}]}))
-    out = run("08_branch_screen.py", "--nudges", "1", "--json", str(rows), "--baseline", str(batch))
+    out = run("08_branch_screen.py", "--json", str(rows), "--baseline", str(batch))
     assert "1 of 1 runs reached the branch point" in out, out
     assert f"base against {batch}: 0 of 1 common seeds with the same outcome and span" in out, out
-    assert re.search(r"base: completed [0-2] of 2 draws", out), out  # the base run and its nudged copy
     doc = json.loads(rows.read_text())
     assert doc["complete"] and doc["seeds_done"] == 1 and not (tmp_path / "branch.json.tmp").exists()
     variants = doc["variants"]
-    assert set(variants) == {"base", "unchanged", "slow_ramp", "base~1", "unchanged~1", "slow_ramp~1"}
-    assert variants["unchanged~1"][0] == variants["base~1"][0]  # the same nudge, the same run
+    assert set(variants) == {"base", "unchanged", "slow_ramp"}
     base, same, ramp = (variants[name][0] for name in ("base", "unchanged", "slow_ramp"))
     assert base["branched"] and same == base
     assert ramp["touchdown"] == base["touchdown"] and ramp["rotation"] == base["rotation"]
     assert ramp["run_on_late_ms"][0] == base["run_on_late_ms"][0]  # the first run-on touchdown: placed before the ramp acts
     assert ramp["run_on_late_ms"][1:] != base["run_on_late_ms"][1:]
-    bad = subprocess.run([sys.executable, str(EXAMPLES / "08_branch_screen.py"), "--variant", "x:settings.nope=1"],
-                         cwd=ROOT, capture_output=True, text=True, timeout=60)
-    assert bad.returncode == 2 and bad.stderr.strip().count("\n") == 0, bad.stderr
-    assert "--variant='x:settings.nope=1' is not allowed" in bad.stderr
-    not_a_batch = tmp_path / "not_a_batch.json"
-    not_a_batch.write_text("[1, 2]")
-    bad = subprocess.run([sys.executable, str(EXAMPLES / "08_branch_screen.py"), "--baseline", str(not_a_batch)],
-                         cwd=ROOT, capture_output=True, text=True, timeout=60)
-    assert bad.returncode == 2 and bad.stderr.strip().count("\n") == 0, bad.stderr
-    assert f"--baseline={str(not_a_batch)!r} is not allowed" in bad.stderr
+    # the landing's liftoff comes before the branch's change acts, so the margin does not move
+    assert "unchanged - base on 1 seeds that left the landing in both: median +0.00 kg m²/s" in out, out
+    summary = out[out.index("1 of 1 runs reached"):out.index("wrote ")]
+    again = subprocess.run([sys.executable, str(EXAMPLES / "08_branch_screen.py"), "--summarize", str(rows)],
+                           cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert again.returncode == 0 and again.stdout == summary, (again.stdout, summary, again.stderr)
+    for flag, value, expect in (("--variant", "x:settings.nope=1", "--variant='x:settings.nope=1' is not allowed"),
+                                ("--baseline", str(tmp_path / "not_a_batch.json"), "--baseline="),
+                                ("--summarize", str(batch), f"--summarize={str(batch)!r} is not allowed")):
+        (tmp_path / "not_a_batch.json").write_text("[1, 2]")
+        bad = subprocess.run([sys.executable, str(EXAMPLES / "08_branch_screen.py"), flag, value],
+                             cwd=ROOT, capture_output=True, text=True, timeout=60)
+        assert bad.returncode == 2 and bad.stderr.strip().count("\n") == 0 and expect in bad.stderr, bad.stderr
+
+
+def _example(name: str) -> Any:
+    """An example script as a module (its functions, without running main)."""
+    spec = importlib.util.spec_from_file_location(name.removesuffix(".py").replace("-", "_"), EXAMPLES / name)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # dataclasses look their module up there
+    spec.loader.exec_module(module)
+    return module
+
+
+def _row(seed: int, outcome: str, spin: float | None) -> dict[str, Any]:
+    return {"seed": seed, "outcome": outcome, "span": None, "plan": None, "branched": True,
+            "rotation": {} if spin is None else {"thrust": [20.0, 5.0], "landing": [8.0, spin]}}
+
+
+def test_example8_nudged_copies_and_their_summary(capsys: Any) -> None:
+    """``with_nudges`` names K nudged copies of the base and of each variant, each a forward
+    nudge k x 1e-4 m/s on top of the variant's own changes; the draws' summary counts completed
+    draws per seed, sign-tests them against the base's and gives the margin's spread within and
+    between seeds."""
+    screen = _example("08_branch_screen.py")
+    name, changes = screen.parse_variant("slow:settings.recovery_rate=0.05")
+    copies = dict(screen.with_nudges([(name, changes)], 2))
+    assert list(copies) == ["slow", "base~1", "base~2", "slow~1", "slow~2"]
+    assert copies["base~2"] == (screen.Change("qvel", "0", 2 * screen.NUDGE),)
+    assert copies["slow~1"] == (*changes, screen.Change("qvel", "0", screen.NUDGE))
+    assert screen.variant_of("slow~2") == "slow" and screen.variant_of("base") == "base"
+    rows = {  # two seeds, three draws each; slow completes more draws of seed 0 and fewer of seed 1
+        "base": [_row(0, "completed", 9.0), _row(1, "completed", 12.0)],
+        "base~1": [_row(0, "fell 4 steps after the landing", 9.4), _row(1, "completed", 12.0)],
+        "base~2": [_row(0, "fell 4 steps after the landing", 9.8), _row(1, "fell in the jump's flight", None)],
+        "slow": [_row(0, "completed", 8.0), _row(1, "fell 2 steps after the landing", 13.0)],
+        "slow~1": [_row(0, "completed", 8.0), _row(1, "fell 2 steps after the landing", 13.0)],
+        "slow~2": [_row(0, "completed", 8.0), _row(1, "completed", 13.0)],
+    }
+    screen.summarize_draws(screen._load_batches(), rows, 2)
+    out = capsys.readouterr().out
+    assert "base: completed 3 of 6 draws (50%)" in out, out
+    assert "slow: completed 4 of 6 draws (67%); seeds with more completed draws than base 1, fewer 1, sign test p = 1" in out
+    # base: seed 0's draws 9.0, 9.4, 9.8 (sd 0.4), seed 1's 12.0, 12.0 (sd 0): median 0.2; means 9.4 and 12.0
+    assert "base: landing liftoff k_y over a seed's draws, sd 0.20 kg m²/s (median of 2 seeds); between seeds " \
+           "(sd of their means) 1.84" in out, out
+
+
+def test_example5_landing_spin_margin_and_its_bins() -> None:
+    """examples/05's margin is the landing's liftoff k_y (None before it); the bins count
+    completions; the paired line names the batches and the shift."""
+    batches = _example("05_simulation_batches.py")
+    rows = [_row(0, "completed", 4.0), _row(1, "fell 3 steps after the landing", 12.0), _row(2, "completed", 11.0),
+            _row(3, "fell in the jump's flight", None), _row(4, "fell 0 steps after the landing", 25.0)]
+    assert [batches.landing_spin(r) for r in rows] == [4.0, 12.0, 11.0, None, 25.0]
+    assert batches.spin_bins_line(rows).endswith("< 10: 1 of 1; 10-17: 1 of 2; >= 17: 0 of 1")
+    line = batches.margin_line({0: 4.0, 1: 12.0, 2: None}, {0: 3.0, 1: 10.0, 2: 9.0}, ("main", "change"))
+    assert "change - main on 2 seeds that left the landing in both: median -1.50 kg m²/s, change higher in 0, " \
+           "lower in 2, sign test p = 0.5" in line, line
+    assert batches.margin_line({0: None}, {0: 1.0}) == "landing liftoff k_y: no seed left the landing in both"

@@ -11,6 +11,11 @@ same seeds give a paired comparison. Both need an error bar before a change is k
 * :func:`paired_comparison`: the seed-by-seed table of two batches and the exact McNemar
   test on the seeds whose outcome differs (the seeds both complete or both fail carry no
   information about the change).
+* :func:`paired_shift`: the seed-by-seed shift of a per-run margin (a number every run has,
+  such as the pitch momentum the jump's landing leaves with) and the sign test of its
+  direction. An outcome is one bit that the state's last digits can flip; a margin that moves
+  little under those digits ranks changes a count of 32 outcomes cannot
+  (docs/humanoid-jump.md, twenty-third session).
 """
 
 from __future__ import annotations
@@ -18,7 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from statistics import NormalDist
+from statistics import NormalDist, median
 
 from ljump.errors import ConfigError
 
@@ -92,3 +97,40 @@ def paired_comparison(a: Mapping[int, bool], b: Mapping[int, bool]) -> PairedCom
     neither = len(common) - both - only_a - only_b
     missing = tuple(sorted(set(a) ^ set(b)))
     return PairedComparison(both, only_a, only_b, neither, mcnemar_exact(only_a, only_b), missing)
+
+
+@dataclass(frozen=True)
+class PairedShift:
+    """Seed-by-seed differences ``b[s] - a[s]`` of a per-run statistic.
+
+    Attributes:
+        seeds: common seeds that have the statistic in both batches.
+        median: median of the differences (in the statistic's unit).
+        higher, lower: seeds where B is above / below A (equal ones count in neither).
+        p_value: exact two-sided sign test of ``higher`` against ``lower``
+            (:func:`mcnemar_exact`).
+        missing: seeds with the statistic in one batch only (left out).
+    """
+
+    seeds: int
+    median: float
+    higher: int
+    lower: int
+    p_value: float
+    missing: tuple[int, ...]
+
+
+def paired_shift(a: Mapping[int, float | None], b: Mapping[int, float | None]) -> PairedShift:
+    """Compare a per-run statistic of two batches given as seed -> value (``None``: the run has
+    none, e.g. it fell before the statistic is measured). Raises :class:`ConfigError` when no
+    seed has a value in both."""
+    have_a = {s for s, v in a.items() if v is not None}
+    have_b = {s for s, v in b.items() if v is not None}
+    common = sorted(have_a & have_b)
+    if not common:
+        raise ConfigError("the two batches share no seed with a value: expected runs on the same seeds that both measured it")
+    diffs = [float(b[s]) - float(a[s]) for s in common]  # type: ignore[arg-type]
+    higher = sum(d > 0.0 for d in diffs)
+    lower = sum(d < 0.0 for d in diffs)
+    missing = tuple(sorted(have_a ^ have_b))
+    return PairedShift(len(common), median(diffs), higher, lower, mcnemar_exact(higher, lower), missing)
