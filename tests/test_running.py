@@ -316,6 +316,19 @@ def test_approach_lean_acts_from_its_stance_through_the_flight_into_the_thrust_o
         RunnerSettings(approach_lean=2.0)
 
 
+def test_touchdown_clearance_per_stance_label_and_the_landing_own_when_set() -> None:
+    """Running touchdowns aim at ``touchdown_clearance``, the thrust's at
+    ``jump_touchdown_clearance``, the landing's at ``landing_touchdown_clearance`` when set
+    (else the thrust's); a landing clearance outside [0, 0.2] m is refused."""
+    shared = RunnerSettings(touchdown_clearance=0.0, jump_touchdown_clearance=0.03, landing_touchdown_clearance=None)
+    assert [shared.clearance(label) for label in ("run", "thrust", "landing")] == [0.0, 0.03, 0.03]
+    own = RunnerSettings(jump_touchdown_clearance=0.03, landing_touchdown_clearance=0.01)
+    assert [own.clearance(label) for label in ("run", "thrust", "landing")] == [0.0, 0.03, 0.01]
+    for bad in (-0.01, 0.5, float("nan")):
+        with pytest.raises(ConfigError, match="landing_touchdown_clearance="):
+            RunnerSettings(landing_touchdown_clearance=bad)
+
+
 def test_state_machine_switches_on_contact_and_reference_end(gait) -> None:
     g, spec = gait
     sm = RunningStateMachine(spec, SlipRunPlanner(spec, energy_matching=False))

@@ -1261,9 +1261,12 @@ class RunnerSettings:
         liftoff_pitch: toe-down pitch of the swing foot just after liftoff [rad].
         touchdown_clearance: the swing sole's planned touchdown height above the ground [m]: a
             sole that lags its target by a few cm (it does, in flight) then lands on time.
-        jump_touchdown_clearance: the same for the thrust and landing touchdowns [m]. At 0 the
-            thrust foot lands early and ~0.2 m short of its plan (the body runs over it, the
-            thrust brakes too little and the span is 70-85% of the plan's); 3 cm: 96-98%.
+        jump_touchdown_clearance: the same for the thrust touchdown (and the landing's, unless
+            ``landing_touchdown_clearance`` is set) [m]. At 0 the thrust foot lands early and
+            ~0.2 m short of its plan (the body runs over it, the thrust brakes too little and the
+            span is 70-85% of the plan's); 3 cm: 96-98%.
+        landing_touchdown_clearance: the same for the landing touchdown [m]; ``None``: the
+            thrust's. Set at the thrust's liftoff, when the landing foot's swing is aimed.
         early_touchdown: a contact more than this long before the planned touchdown is a
             stumble (toe drag), not a touchdown: the swing goes on [s].
         toe_off_stances: the stance labels (``run``, ``thrust``, ``landing``) in which a stance
@@ -1327,6 +1330,7 @@ class RunnerSettings:
     early_touchdown: float = 0.04
     touchdown_clearance: float = 0.0
     jump_touchdown_clearance: float = 0.03
+    landing_touchdown_clearance: float | None = None
     contact_loss_time: float = 0.008
     jump_tuck_height: float = 0.3
     min_stance_fraction: float = 0.6
@@ -1347,6 +1351,9 @@ class RunnerSettings:
             raise ConfigError(f"toe_off_ramp_stances={self.toe_off_ramp_stances!r} is not allowed: expected a number >= 0")
         if self.approach_lean_from < 0:
             raise ConfigError(f"approach_lean_from={self.approach_lean_from!r} is not allowed: expected a whole number >= 0")
+        if self.landing_touchdown_clearance is not None and not (0.0 <= self.landing_touchdown_clearance <= 0.2):
+            raise ConfigError(f"landing_touchdown_clearance={self.landing_touchdown_clearance!r} is not allowed: "
+                              "expected a height in [0, 0.2] m (or None: the thrust's)")
         if not (math.isfinite(self.approach_lean) and abs(self.approach_lean) < 0.5 * math.pi):
             raise ConfigError(f"approach_lean={self.approach_lean!r} is not allowed: expected a pitch in (-pi/2, pi/2) rad")
         if not (math.isfinite(self.approach_speed_error) and abs(self.approach_speed_error) <= MAX_APPROACH_SPEED_ERROR):
@@ -1354,6 +1361,13 @@ class RunnerSettings:
                 f"approach_speed_error={self.approach_speed_error!r} is not allowed: "
                 f"expected a speed within ±{MAX_APPROACH_SPEED_ERROR} m/s"
             )
+
+    def clearance(self, label: str) -> float:
+        """The swing sole's planned touchdown height above the ground [m] for a touchdown
+        into the stance labelled ``label``."""
+        if label == "landing" and self.landing_touchdown_clearance is not None:
+            return self.landing_touchdown_clearance
+        return self.jump_touchdown_clearance if label in ("thrust", "landing") else self.touchdown_clearance
 
     def torso_lean(self, label: str, phase: str, steps: Sequence[StepRecord]) -> float:
         """Extra forward pitch of the torso's target [rad] while the state machine is in
@@ -1679,10 +1693,7 @@ class RunningStateMachine:
                 descent_speed=s.descent_speed, pitch_start=s.liftoff_pitch,
             )
         self.swing[self.next_leg].retarget(t, pl.foot - pl.com, pl.touchdown_time, self._end_velocity(vel))
-        jump_step = self._label in ("thrust", "landing")
-        self.swing[self.next_leg].ground = self.placement.ground_height + (  # type: ignore[union-attr]
-            s.jump_touchdown_clearance if jump_step else s.touchdown_clearance
-        )
+        self.swing[self.next_leg].ground = self.placement.ground_height + s.clearance(self._label)  # type: ignore[union-attr]
         # The thrust leg's swing through the jump's flight ends hovering at its tuck height
         # (descent speed 0). Now that it swings to a touchdown, it must come down as a running
         # foot does, and go on below the ground if late. With the tuck's 0 its sole met the
