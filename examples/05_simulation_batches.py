@@ -53,10 +53,14 @@ takes the run-up's error out of the jump (docs/humanoid-jump.md, twenty-first se
 
       python examples/05_simulation_batches.py --runs 0 --jumps 32 --approach-speed-error -0.3 --board-with-speed-error
 
+``--landing-clearance M`` aims the landing foot's swing at a touchdown M above the ground instead
+of the thrust's 3 cm (``RunnerSettings.landing_touchdown_clearance``; docs/humanoid-jump.md,
+twenty-third session).
+
 Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--first-seed 0] [--first-run-seed 0] [--workers 2] [--robustness]
       [--release-offset -0.3] [--toe-off [--toe-off-stances run,landing] [--toe-off-ramp N]] [--model MJCF]
       [--approach-lean RAD [--approach-lean-from N]] [--board-shift M] [--run-com-offset M] [--jump-com-offset M]
-      [--approach-speed-error V [--board-with-speed-error]] [--set KEY=VALUE ...] [--json FILE]
+      [--approach-speed-error V [--board-with-speed-error]] [--landing-clearance M] [--set KEY=VALUE ...] [--json FILE]
       python examples/05_simulation_batches.py --compare BASELINE.json CHANGED.json
 """
 
@@ -127,13 +131,17 @@ class Robot:
     #: the take-off board calibrated on the approach with that error
     #: (``simulate_jump(board_with_speed_error=True)``)
     board_with_speed_error: bool = False
+    #: the landing swing's planned touchdown height above the ground [m]
+    #: (``RunnerSettings.landing_touchdown_clearance``; None: the thrust's)
+    landing_clearance: float | None = None
 
     def settings(self) -> Any:
         """The state machine's settings for this robot."""
         from ljump.control.running import RunnerSettings
 
         lean = {"toe_off_ramp_stances": self.toe_off_ramp, "approach_lean": self.approach_lean,
-                "approach_lean_from": self.approach_lean_from, "approach_speed_error": self.approach_speed_error}
+                "approach_lean_from": self.approach_lean_from, "approach_speed_error": self.approach_speed_error,
+                "landing_touchdown_clearance": self.landing_clearance}
         if self.toe_off_stances is None:
             return RunnerSettings(**lean)
         return RunnerSettings(toe_off_stances=self.toe_off_stances, **lean)
@@ -359,6 +367,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--approach-speed-error", type=float, default=0.0, metavar="V",
                     help="release the runs V m/s off the gait's speed and hold the aim there until the jump's "
                          "landing (RunnerSettings.approach_speed_error; the robustness cases' approach_+-0.3)")
+    ap.add_argument("--landing-clearance", type=float, default=None, metavar="M",
+                    help="the landing swing aims its touchdown M above the ground "
+                         "(RunnerSettings.landing_touchdown_clearance; default: the thrust's 3 cm)")
     ap.add_argument("--board-with-speed-error", action="store_true",
                     help="with --approach-speed-error: calibrate the take-off board on the perturbed approach "
                          "(simulate_jump(board_with_speed_error=True)), which takes the run-up's error out")
@@ -398,7 +409,7 @@ def main(argv: list[str] | None = None) -> int:
                   approach_lean=args.approach_lean, approach_lean_from=args.approach_lean_from,
                   board_shift=args.board_shift, run_com_offset=args.run_com_offset,
                   jump_com_offset=args.jump_com_offset, approach_speed_error=args.approach_speed_error,
-                  board_with_speed_error=args.board_with_speed_error)
+                  board_with_speed_error=args.board_with_speed_error, landing_clearance=args.landing_clearance)
     if args.robustness and args.approach_speed_error != 0.0:
         print(f"error: approach-speed-error={args.approach_speed_error!r} is not allowed with --robustness: "
               "expected 0 (the robustness cases set their own speed errors)", file=sys.stderr)

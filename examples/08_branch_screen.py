@@ -384,6 +384,9 @@ def summarize_draws(batches: ModuleType, rows: dict[str, list[dict[str, Any]]], 
             spin = batches.landing_spin(r)
             if spin is not None:
                 per_seed.setdefault(r["seed"], []).append(spin)
+    for name in spins:
+        draws = [r for copy, group in rows.items() if variant_of(copy) == name for r in group]
+        print(f"{name:>16}: all draws {batches.spin_bins_line(draws)}")
     for name, per_seed in spins.items():
         spread = [statistics.stdev(v) for v in per_seed.values() if len(v) > 1]
         means = [statistics.fmean(v) for v in per_seed.values()]

@@ -97,7 +97,8 @@ def test_example5_simulation_batches(tmp_path: Path) -> None:
     assert missing.stdout == ""
     for flag, value, key in (("--board-shift", "-0.2", "board_shift"), ("--approach-lean-from", "-1", "approach_lean_from"),
                              ("--run-com-offset", "0.5", "com_offset"), ("--jump-com-offset", "nan", "com_offset"),
-                             ("--approach-speed-error", "2", "approach_speed_error")):
+                             ("--approach-speed-error", "2", "approach_speed_error"),
+                             ("--landing-clearance", "-0.01", "landing_touchdown_clearance")):
         refused = subprocess.run([sys.executable, str(EXAMPLES / "05_simulation_batches.py"), "--fast", flag, value],
                                  cwd=ROOT, capture_output=True, text=True, timeout=60)
         assert refused.returncode == 2 and refused.stderr.count("\n") == 1 and key in refused.stderr, refused.stderr
@@ -224,6 +225,7 @@ def test_example8_nudged_copies_and_their_summary(capsys: Any) -> None:
     assert "base: completed 3 of 6 draws (50%)" in out, out
     assert "slow: completed 4 of 6 draws (67%); seeds with more completed draws than base 1, fewer 1, sign test p = 1" in out
     # base: seed 0's draws 9.0, 9.4, 9.8 (sd 0.4), seed 1's 12.0, 12.0 (sd 0): median 0.2; means 9.4 and 12.0
+    assert "base: all draws completed by landing liftoff k_y [kg m²/s]: < 10: 1 of 3; 10-17: 2 of 2; >= 17: 0 of 0" in out, out
     assert "base: landing liftoff k_y over a seed's draws, sd 0.20 kg m²/s (median of 2 seeds); between seeds " \
            "(sd of their means) 1.84" in out, out
 
