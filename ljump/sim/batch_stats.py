@@ -14,8 +14,9 @@ same seeds give a paired comparison. Both need an error bar before a change is k
 * :func:`paired_shift`: the seed-by-seed shift of a per-run margin (a number every run has,
   such as the pitch momentum the jump's landing leaves with) and the sign test of its
   direction. An outcome is one bit that the state's last digits can flip; a margin that moves
-  little under those digits ranks changes a count of 32 outcomes cannot
-  (docs/humanoid-jump.md, twenty-third session).
+  little under those digits shows how far a change moves the runs, which a count of 32
+  outcomes cannot (whether that moves the outcomes is the count's to say;
+  docs/humanoid-jump.md, twenty-third session).
 """
 
 from __future__ import annotations
