@@ -588,7 +588,7 @@ def landing_spin(row: dict[str, Any]) -> float | None:
     which the body left the landing stance, or ``None`` if it fell before the landing's liftoff.
     The run-on has to take this spin out; the more of it, the more often the run falls in the
     steps after the landing. Nudging the state at the thrust's apex by 1e-4 m/s moves it by
-    about 0.5 kg m²/s (the median sd of a seed's nudged draws) where seeds differ by 4-8 (the sd
+    about 0.5 kg m²/s (the median sd of a seed's nudged draws) where seeds differ by 4-6 (the sd
     of their means), while the same nudges flip a fifth of the outcomes (docs/humanoid-jump.md,
     twenty-third session)."""
     landing = (row.get("rotation") or {}).get("landing")

@@ -42,7 +42,7 @@ after every seed, with ``complete`` false until the last, so a screen cut off ke
 The summary also pairs each variant with ``base`` on a margin: the forward pitch momentum with
 which the body leaves the landing (examples/05's ``landing_spin``; lower is safer). A nudge of
 1e-4 m/s flips a fifth of the outcomes but moves this margin by about 0.5 kg m²/s where seeds
-differ by 4-8, so its paired shift shows how far a change moves the runs, which outcome counts
+differ by 4-6, so its paired shift shows how far a change moves the runs, which outcome counts
 on 32 seeds cannot. It predicts outcomes across seeds, but a change that lowers it need not
 complete more jumps: a landing foot aimed 1 cm above the ground lowered it by 3 kg m²/s and
 completed 44 of 64 against 42 (docs/humanoid-jump.md, twenty-third session).
