@@ -362,33 +362,32 @@ def summarize_draws(batches: ModuleType, rows: dict[str, list[dict[str, Any]]], 
     seeds."""
     from ljump.sim.batch_stats import mcnemar_exact
 
-    # every variant has nudges + 1 draws of every seed, so counts compare as shares do
-    done_per_seed: dict[str, Counter[int]] = {}
+    draws: dict[str, list[dict[str, Any]]] = {}  # variant -> the rows of all its copies
     for copy, group in rows.items():
-        counts = done_per_seed.setdefault(variant_of(copy), Counter())
-        counts.update({r["seed"]: r["outcome"] == "completed" for r in group})
+        draws.setdefault(variant_of(copy), []).extend(group)
+    # every variant has nudges + 1 draws of every seed, so counts compare as shares do
+    done_per_seed: dict[str, Counter[int]] = {name: Counter() for name in draws}
+    spins: dict[str, dict[int, list[float]]] = {name: {} for name in draws}  # variant -> seed -> each draw's margin
+    for name, group in draws.items():
+        for r in group:
+            done_per_seed[name][r["seed"]] += r["outcome"] == "completed"
+            spin = batches.landing_spin(r)
+            if spin is not None:
+                spins[name].setdefault(r["seed"], []).append(spin)
     print(f"each variant in {nudges + 1} draws per seed (nudged by k x {NUDGE:g} m/s forward at the branch, "
           f"k = 0..{nudges}):")
     base = done_per_seed["base"]
     for name, per_seed in done_per_seed.items():
-        draws = len(per_seed) * (nudges + 1)
+        n_draws = len(per_seed) * (nudges + 1)
         done = sum(per_seed.values())
-        line = f"{name:>16}: completed {done} of {draws} draws ({100 * done / draws:.0f}%)"
+        line = f"{name:>16}: completed {done} of {n_draws} draws ({100 * done / n_draws:.0f}%)"
         if name != "base":
             up = sum(per_seed[s] > base[s] for s in per_seed)
             down = sum(per_seed[s] < base[s] for s in per_seed)
             line += f"; seeds with more completed draws than base {up}, fewer {down}, sign test p = {mcnemar_exact(up, down):.3g}"
         print(line)
-    spins: dict[str, dict[int, list[float]]] = {}  # variant -> seed -> the margin of each draw
-    for copy, group in rows.items():
-        per_seed = spins.setdefault(variant_of(copy), {})
-        for r in group:
-            spin = batches.landing_spin(r)
-            if spin is not None:
-                per_seed.setdefault(r["seed"], []).append(spin)
-    for name in spins:
-        draws = [r for copy, group in rows.items() if variant_of(copy) == name for r in group]
-        print(f"{name:>16}: all draws {batches.spin_bins_line(draws)}")
+    for name, group in draws.items():
+        print(f"{name:>16}: all draws {batches.spin_bins_line(group)}")
     for name, per_seed in spins.items():
         spread = [statistics.stdev(v) for v in per_seed.values() if len(v) > 1]
         means = [statistics.fmean(v) for v in per_seed.values()]
