@@ -325,6 +325,7 @@ def summarize(batches: ModuleType, rows: dict[str, list[dict[str, Any]]],
         return r["outcome"] == "completed"
 
     base = {r["seed"]: r for r in rows["base"]}
+    base_spin = {seed: batches.landing_spin(r) for seed, r in base.items()}
     if baseline is not None:
         name, ref = baseline
         common = sorted(set(ref) & set(base))
@@ -349,8 +350,8 @@ def summarize(batches: ModuleType, rows: dict[str, list[dict[str, Any]]],
             line += "; fell " + ", ".join(f"{key}: {v}" for key, v in sorted(falls.items()))
         print(line)
         if name != "base":
-            print(" " * 18 + batches.margin_line({s: batches.landing_spin(r) for s, r in base.items()},
-                                                  {r["seed"]: batches.landing_spin(r) for r in group}, ("base", name)))
+            print(" " * 18 + batches.margin_line(base_spin, {r["seed"]: batches.landing_spin(r) for r in group},
+                                                  ("base", name)))
     print(" " * 18 + "base " + batches.spin_bins_line(rows["base"]))
 
 
