@@ -67,6 +67,7 @@ Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16]
 from __future__ import annotations
 
 import argparse
+import bisect
 import logging
 import math
 import os
@@ -598,12 +599,12 @@ def landing_spin(row: dict[str, Any]) -> float | None:
 def spin_bins_line(rows: list[dict[str, Any]]) -> str:
     """Completions counted by :func:`landing_spin` in :data:`LANDING_SPIN_BINS`, as one line."""
     lo, hi = LANDING_SPIN_BINS
-    bins: dict[str, list[bool]] = {f"< {lo:g}": [], f"{lo:g}-{hi:g}": [], f">= {hi:g}": []}
+    labels = (f"< {lo:g}", f"{lo:g}-{hi:g}", f">= {hi:g}")  # bin i holds LANDING_SPIN_BINS[i-1] <= k_y < [i]
+    bins: dict[str, list[bool]] = {label: [] for label in labels}
     for r in rows:
         spin = landing_spin(r)
         if spin is not None:
-            key = f"< {lo:g}" if spin < lo else f"{lo:g}-{hi:g}" if spin < hi else f">= {hi:g}"
-            bins[key].append(r["outcome"] == "completed")
+            bins[labels[bisect.bisect_right(LANDING_SPIN_BINS, spin)]].append(r["outcome"] == "completed")
     return "completed by landing liftoff k_y [kg m²/s]: " + "; ".join(
         f"{key}: {sum(done)} of {len(done)}" for key, done in bins.items())
 
