@@ -4,6 +4,7 @@ the flight/stance state machine and the jump planner's step sequence."""
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from types import SimpleNamespace
 
 import numpy as np
@@ -778,3 +779,53 @@ def test_landing_is_re_solved_once_from_the_apex_of_the_measured_flight(gait) ->
     assert new.leg == "left" and new.touchdown_height == pytest.approx(0.85) and new.touchdown_time == 0.4
     np.testing.assert_allclose(new.foot_rel, [0.3, -0.01, -0.85], atol=1e-12)
     np.testing.assert_allclose(new.acceleration[:, 2], 0.0, atol=1e-12)  # grf = m g: no net acceleration
+
+
+def test_before_replan_is_called_once_as_each_re_solve_is_about_to_run(gait) -> None:
+    """The hook comes at the thrust's re-solve (the apex: the CoM starts to fall) and the
+    landing's, once each and before the re-solve; not while the thrust's guard fails (rising,
+    or no ``replan``)."""
+    _, spec = gait
+    jp = JumpPlanner.from_plan(_fake_plan(), SlipRunPlanner(spec), steps_before=2)
+    calls: list[tuple[str, str]] = []  # hook and re-solve calls, in order
+    seen: list[tuple[np.ndarray, np.ndarray]] = []  # the hook's CoM and velocity
+
+    def before_replan(step: str, com: np.ndarray, vel: np.ndarray) -> None:
+        calls.append(("hook", step))
+        seen.append((com.copy(), vel.copy()))
+
+    def solver(step: str) -> Callable[[np.ndarray, np.ndarray], None]:  # a re-solve that keeps the plan
+        return lambda apex, velocity: calls.append(("solve", step))
+
+    jp.before_replan = before_replan
+    com = np.array([3.0, 0.0, jp.thrust.touchdown_height + 0.1])
+    rising, falling = np.array([6.0, 0.0, 0.2]), np.array([6.0, 0.0, -0.1])
+    jp.placement("thrust", "right", 1.0, com, falling)
+    assert calls == []  # no replan: no re-solve to come
+    jp.replan = solver("thrust")
+    jp.placement("thrust", "right", 1.0, com, rising)
+    assert calls == []  # before the apex
+    for _ in range(3):
+        jp.placement("thrust", "right", 1.001, com, falling)
+    assert calls == [("hook", "thrust"), ("solve", "thrust")]
+    np.testing.assert_array_equal(seen[0][0], com)
+    np.testing.assert_array_equal(seen[0][1], falling)
+    jp.replan_landing = solver("landing")
+    for _ in range(3):
+        jp.placement("landing", "left", 1.3, com, rising)
+    assert calls[2:] == [("hook", "landing"), ("solve", "landing")]
+    np.testing.assert_array_equal(seen[1][1], rising)
+
+
+def test_a_before_replan_hook_may_turn_the_re_solve_off(gait) -> None:
+    _, spec = gait
+    jp = JumpPlanner.from_plan(_fake_plan(), SlipRunPlanner(spec), steps_before=2)
+    solved: list[str] = []
+    jp.replan = lambda apex, velocity: solved.append("thrust")
+
+    def drop(step: str, com: np.ndarray, vel: np.ndarray) -> None:
+        jp.replan = None
+
+    jp.before_replan = drop
+    jp.placement("thrust", "right", 1.0, np.array([3.0, 0.0, 1.0]), np.array([6.0, 0.0, -0.1]))
+    assert solved == [] and jp.replans == []

@@ -1082,6 +1082,13 @@ class JumpPlanner:
             that makes the flight after it peak at the running gait's TOF height. The humanoid's
             landing (least squares, liftoff leg <= 1 m) lifts off at +0.3 m/s where running
             needs ~1.1: the first running step after it came 0.14 s late and the body fell.
+        before_replan: called as ``before_replan(step, com, com_velocity)`` with ``step``
+            ``"thrust"`` or ``"landing"`` and the robot CoM [m] and its velocity [m/s] of the
+            tick, once per step, when that step's re-solve is about to run (its ``replan`` /
+            ``replan_landing`` is set and it has not run yet; the thrust's at the apex, as the
+            CoM starts to fall). The re-solve reads the planner's fields after the call, so the
+            hook may change them (``None`` for the step's re-solve skips it). A caller's view
+            of the run at that point, e.g. to fork it (examples/08); ``None``: no call.
     """
 
     run: SlipRunPlanner
@@ -1095,6 +1102,7 @@ class JumpPlanner:
     replan_landing: Callable[[np.ndarray, np.ndarray], PlanStep | None] | None = None
     aim_landing_apex: bool = True
     runup: RunUp | None = None
+    before_replan: Callable[[str, np.ndarray, np.ndarray], None] | None = None
 
     def __post_init__(self) -> None:
         if self.steps_before < 0:
@@ -1179,6 +1187,10 @@ class JumpPlanner:
         if self.replan is None or self._replanned or float(vel[2]) > 0.0:
             return
         self._replanned = True
+        if self.before_replan is not None:
+            self.before_replan("thrust", com, vel)
+        if self.replan is None:  # the hook may have turned the re-solve off
+            return
         new = self._timed_replan("thrust", self.replan, np.asarray(com, float) - self.offset, np.asarray(vel, float))
         if new is not None:
             self.thrust, self.landing = new  # type: ignore[misc]
@@ -1188,6 +1200,10 @@ class JumpPlanner:
         if self.replan_landing is None or self._landing_replanned:
             return
         self._landing_replanned = True
+        if self.before_replan is not None:
+            self.before_replan("landing", com, vel)
+        if self.replan_landing is None:  # the hook may have turned the re-solve off
+            return
         _, apex, apex_velocity = predicted_apex(np.asarray(com, float) - self.offset, np.asarray(vel, float), self.run.gait.g)
         new = self._timed_replan("landing", self.replan_landing, apex, apex_velocity)
         if new is not None:

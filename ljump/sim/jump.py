@@ -186,6 +186,33 @@ class RunResult:
         return start + int(hits[0]) if len(hits) else None
 
 
+@dataclass(frozen=True, eq=False)
+class ReplanPoint:
+    """The run at the tick where the jump planner is about to re-solve a step: what
+    :func:`run_simulation` gives its ``before_replan`` hook (:attr:`JumpPlanner.before_replan`).
+    The hook runs inside the state machine's reference of that tick, after the robot's state
+    was measured and before the controller's QP: a change to the controller's inputs (the
+    machine, the weights) acts from this tick's QP on, a change to ``data``'s state from the
+    tick's physics steps on.
+
+    Attributes:
+        step: ``"thrust"`` (at the apex before the thrust, as the CoM starts to fall) or
+            ``"landing"`` (in the jump's flight, the first tick the landing's touchdown is
+            placed).
+        machine: the run's state machine (its ``settings``, ``placement`` and ``planner``).
+        data: MuJoCo's data of the run (its state: ``qpos`` [m, rad], ``qvel`` [m/s, rad/s]).
+        jump_angular_weight: the weights of the centroidal angular-momentum rows in the thrust
+            and landing stances (the QP's, dimensionless), shape (3,). It is the array the loop
+            assigns to the controller's weights at each tick of those stances, so a change
+            made to it in place acts on them.
+    """
+
+    step: str
+    machine: RunningStateMachine
+    data: mujoco.MjData
+    jump_angular_weight: np.ndarray
+
+
 def _running_robot(robot: ControllerRobot, free: tuple[str, ...] = ("right_ankle_pitch", "left_ankle_pitch")) -> ControllerRobot:
     """The controller's robot with the leg joints' range bounds left to the simulator.
 
@@ -266,6 +293,18 @@ def _stopped(stop_after_steps: int | Callable[[list[StepRecord]], bool], steps: 
     return len(steps) >= stop_after_steps
 
 
+def _replan_hook(
+    hook: Callable[[ReplanPoint], None], machine: RunningStateMachine, data: mujoco.MjData, jump_angular_weight: np.ndarray,
+) -> Callable[[str, np.ndarray, np.ndarray], None]:
+    """A :attr:`JumpPlanner.before_replan` that gives ``hook`` the run's :class:`ReplanPoint`
+    (the planner's CoM and velocity are the state machine's of the tick: not repeated)."""
+
+    def before_replan(step: str, com: np.ndarray, com_velocity: np.ndarray) -> None:
+        hook(ReplanPoint(step, machine, data, jump_angular_weight))
+
+    return before_replan
+
+
 @single_threaded
 def run_simulation(
     gait: GaitSpec,
@@ -290,6 +329,7 @@ def run_simulation(
     jump_flight_orientation_scale: float | None = None,
     pelvis_lean: float = PELVIS_LEAN,
     torso_lean: float = 0.0,
+    before_replan: Callable[[ReplanPoint], None] | None = None,
 ) -> RunResult:
     """Release the humanoid at the gait's TOF and run for ``duration`` seconds.
 
@@ -319,9 +359,15 @@ def run_simulation(
         jump_angular_scale: weight factor of the angular-momentum rows in thrust and landing.
         jump_flight_orientation_scale: ``flight_orientation_scale`` of the gains in the jump's
             flight (thrust liftoff to landing touchdown); default: the gains' own.
+        before_replan: called with a :class:`ReplanPoint` when the jump planner is about to
+            re-solve the thrust or the landing (once each); it takes the place of the
+            planner's own :attr:`JumpPlanner.before_replan`. Needs a :class:`JumpPlanner`.
     """
     if duration <= 0 or not np.isfinite(duration):
         raise ConfigError(f"duration={duration!r} is not allowed: expected a number > 0 s")
+    if before_replan is not None and not isinstance(planner, JumpPlanner):
+        raise ConfigError(f"before_replan is not allowed with the planner {type(planner).__name__}: expected a "
+                          "JumpPlanner (only it re-solves steps)")
     mj_model, mj_data, pin_model = load_models(gap) if models is None else models
     leg = gait.leg if first_leg is None else first_leg
     qpos_nom = nominal_qpos(mj_model)
@@ -357,6 +403,8 @@ def run_simulation(
                                              pitch_momentum_deadband=PITCH_MOMENTUM_DEADBAND),
         arm_nominal=np.asarray(robot.q_nominal)[arm_idx],
     )
+    if isinstance(planner, JumpPlanner) and before_replan is not None:
+        planner.before_replan = _replan_hook(before_replan, machine, mj_data, angular_weight_jump)
     v0 = gait.tof_velocity(leg) if release_velocity is None else np.asarray(release_velocity, float)
     com0 = np.array([0.0, 0.0, gait.tof_height + gait.com_offset])
     qpos, qvel = release_state(mj_model, pin_model, leg, com0, v0)
@@ -969,8 +1017,10 @@ def simulate_jump(
     The pit's near edge is :data:`GAP_MARGIN` after the predicted thrust foot centre; ``gap``
     defaults to none (flat runway). The run stops ``steps_after`` stances after the landing.
     ``run_kwargs`` go to :func:`run_simulation` (e.g. ``controller_model``, ``lateral_impulse``,
-    ``release_velocity`` for robustness checks). ``replan``: re-solve thrust and landing at the
-    measured apex before the thrust
+    ``release_velocity`` for robustness checks; ``before_replan``, a hook at the thrust's and the
+    landing's re-solves, :class:`ReplanPoint`), to the jump's run only, not to the board's
+    calibration approach (:func:`approach_board`, which takes only their ``settings``).
+    ``replan``: re-solve thrust and landing at the measured apex before the thrust
     (:func:`thrust_replanner`). ``plan_offset``: robot CoM above the template point in thrust
     and landing [m] (default:
     :data:`PLAN_OFFSET`). The pit starts :data:`GAP_MARGIN` after the board measured by
