@@ -76,7 +76,7 @@ import sys
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 # One BLAS/OpenMP thread per process, set before numpy and CasADi load their libraries. With
 # two threads the same seed gave two different runs in fresh processes (seed 1: spans 2.31205
@@ -90,6 +90,9 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 from ljump.errors import ConfigError, LjumpError  # noqa: E402
 from ljump.io import write_json  # noqa: E402
 from ljump.sim.batch_stats import paired_comparison, paired_shift, wilson_interval  # noqa: E402
+
+if TYPE_CHECKING:  # ljump.sim.jump loads MuJoCo: imported where a run needs it
+    from ljump.sim.jump import ReplanPoint
 
 SPEED = 6.0  # [m/s]
 GAP_BELOW_SPAN = 0.6  # [m] the pit is this much narrower than the nominal template span (issue 8)
@@ -195,9 +198,12 @@ def _plan_config(overrides: tuple[str, ...]) -> Any:
     return load_config(None, list(overrides)) if overrides else None
 
 
-def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: Robot = Robot()) -> dict[str, Any]:
+def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: Robot = Robot(),
+             before_replan: Callable[[ReplanPoint], None] | None = None) -> dict[str, Any]:
     """One run-jump-run over the pit from a perturbed release; its outcome. ``overrides``:
-    config ``KEY=VALUE`` strings for the jump plan (``--set``)."""
+    config ``KEY=VALUE`` strings for the jump plan (``--set``). ``before_replan``: called at
+    the jump's thrust and landing re-solves (:func:`ljump.sim.jump.run_simulation`'s, the jump's
+    run only; examples/08 forks the run there)."""
     logging.disable(logging.WARNING)
     from ljump.sim.jump import simulate_jump
     from ljump.sim.plans import jump_plan
@@ -210,7 +216,8 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
         release = jittered_release(setup.gait, seed, jitter, robot.approach_speed_error)
         result, doc = simulate_jump(SPEED, gap=gap, setup=setup, release_velocity=release,
                                     toe_off=robot.toe_off, model_file=robot.model, settings=robot.settings(),
-                                    board_shift=robot.board_shift, board_with_speed_error=robot.board_with_speed_error)
+                                    board_shift=robot.board_shift, board_with_speed_error=robot.board_with_speed_error,
+                                    before_replan=before_replan)
     except LjumpError as exc:  # recorded as this run's outcome; the batch goes on
         return {"seed": seed, "outcome": "stopped by an error", "error": f"{type(exc).__name__}: {exc}", "span": None,
                 "plan": None, "nominal_plan": None, "board_lead": None, "approach_apex": None, "plan_tof_height": tof_height,

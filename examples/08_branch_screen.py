@@ -5,6 +5,8 @@ the take-off board's calibration approach, six running stances and the thrust's 
 change to the landing or to the run-on cannot alter any of that. So this script runs each seed
 once up to a branch point and there forks the process (``os.fork``; Linux and macOS) into one
 copy per variant; each copy changes the controller from that tick on and finishes the run. The
+branch point is a jump re-solve, met through ``run_simulation``'s ``before_replan`` hook
+(:class:`ljump.sim.jump.ReplanPoint`: the state machine, MuJoCo's data, the jump weights). The
 parent goes on unchanged as the variant ``base``, which repeats examples/05's run of the seed
 to the bit: ``--baseline B.json`` checks that against an examples/05 ``--json`` batch on the
 same seeds (the runs are repeatable, docs/humanoid-jump.md).
@@ -70,16 +72,18 @@ import statistics
 import sys
 import tempfile
 from collections import Counter
-from collections.abc import Callable
 from pathlib import Path
-from types import FrameType, ModuleType
-from typing import Any
+from types import ModuleType
+from typing import TYPE_CHECKING, Any
 
 # One BLAS thread per process: the forked copies share the cores (ljump.sim.threads).
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from ljump.errors import ConfigError  # noqa: E402
+
+if TYPE_CHECKING:  # ljump.sim.jump loads MuJoCo: the runs import it (examples/05's jump_run)
+    from ljump.sim.jump import ReplanPoint
 
 BRANCH_POINTS = ("landing", "thrust")
 #: [m/s] the k-th nudged copy of each variant (``--nudges``) starts k times this faster forward
@@ -180,22 +184,10 @@ def parse_seeds(text: str) -> range:
     return range(first, last + 1)
 
 
-def _run_loop_locals() -> dict[str, Any]:
-    """The locals of ``run_simulation``'s loop, which called us (through the state machine and
-    the jump planner). The knobs a variant turns live there, not on any object the planner
-    holds: the state machine, the jump stances' angular weights, MuJoCo's data."""
-    frame: FrameType | None = sys._getframe()
-    while frame is not None and frame.f_code.co_name != "run_simulation":
-        frame = frame.f_back
-    if frame is None:
-        raise RuntimeError("branch point reached outside run_simulation")
-    return frame.f_locals
-
-
-def apply(changes: tuple[Change, ...]) -> None:
-    """Make a variant's changes in the running simulation (in the forked copy)."""
-    loop = _run_loop_locals()
-    machine = loop["machine"]
+def apply(changes: tuple[Change, ...], point: ReplanPoint) -> None:
+    """Make a variant's changes in the running simulation (in the forked copy), at the branch
+    ``point`` that ``run_simulation`` gives its ``before_replan`` hook."""
+    machine = point.machine
     for c in changes:
         if c.target == "settings":
             machine.settings = dataclasses.replace(machine.settings, **{c.field: c.value})
@@ -204,9 +196,9 @@ def apply(changes: tuple[Change, ...]) -> None:
         elif c.target == "planner":
             setattr(machine.planner, c.field, c.value)
         elif c.target == "angular_jump":
-            loop["angular_weight_jump"][:] *= float(c.value)  # the loop assigns this array each jump tick
+            point.jump_angular_weight[:] *= float(c.value)  # the loop assigns this array each jump tick
         elif c.target == "qvel":
-            loop["mj_data"].qvel[int(c.field)] += float(c.value)
+            point.data.qvel[int(c.field)] += float(c.value)
 
 
 class Brancher:
@@ -223,27 +215,16 @@ class Brancher:
     def reset(self) -> None:
         self.name, self.children, self.branched = "base", [], False
 
-    def install(self) -> None:
-        """Wrap the jump planner's re-solve hook of the branch point."""
-        from ljump.control.running import JumpPlanner
+    def before_replan(self, point: ReplanPoint) -> None:
+        """``jump_run``'s hook at the jump's re-solves: branch at this screen's one. It reaches
+        the jump's run only (not the board's calibration approach, which also re-solves the
+        thrust), and the thrust's comes at the apex, as the CoM starts to fall."""
+        if point.step == self.at:
+            self.branch(point)
 
-        method = "_maybe_replan_landing" if self.at == "landing" else "_maybe_replan"
-        original: Callable[..., None] = getattr(JumpPlanner, method)
-        at_landing = self.at == "landing"
-        branch = self.branch
-
-        def wrapped(planner: Any, com: Any, vel: Any) -> None:
-            # The real run has a run-up (the board's calibration approach has none). The
-            # thrust's hook is called through the last approach flight; its re-solve (and the
-            # branch) comes at the apex, as the CoM starts to fall.
-            if planner.runup is not None and (
-                    at_landing or (planner.replan is not None and not planner._replanned and float(vel[2]) <= 0.0)):
-                branch()
-            original(planner, com, vel)
-
-        setattr(JumpPlanner, method, wrapped)
-
-    def branch(self) -> None:
+    def branch(self, point: ReplanPoint) -> None:
+        """Fork one copy per variant (once per seed); each copy returns into the run as that
+        variant, the parent as ``base``."""
         if self.branched:
             return
         self.branched = True
@@ -253,7 +234,7 @@ class Brancher:
             pid = os.fork()
             if pid == 0:  # the copy: this variant from here on
                 self.name, self.children = name, []
-                apply(changes)
+                apply(changes, point)
                 return
             self.children.append(pid)
 
@@ -265,7 +246,7 @@ def run_seed(batches: ModuleType, brancher: Brancher, seed: int, jitter: float) 
     """One seed: the shared run and its copies; returns variant name -> row."""
     brancher.reset()
     try:
-        row = batches.jump_run(seed, jitter)
+        row = batches.jump_run(seed, jitter, before_replan=brancher.before_replan)
     except Exception as exc:  # a copy that crashes records it and still exits below
         row = {"seed": seed, "outcome": f"stopped by {type(exc).__name__}: {exc}", "span": None, "plan": None}
     with open(brancher.row_path(seed, brancher.name), "w", encoding="utf-8") as fh:
@@ -444,7 +425,6 @@ def main(argv: list[str] | None = None) -> int:
     unnudged = ["base", *names]  # the variants themselves; their nudged copies are NAME~k
     with tempfile.TemporaryDirectory(prefix="ljump-branch-") as out_dir:
         brancher = Brancher(args.at, copies, out_dir)
-        brancher.install()
         for seed in seeds:
             got = run_seed(batches, brancher, seed, args.jitter)
             for name in rows:
