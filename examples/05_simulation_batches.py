@@ -15,7 +15,8 @@ a batch repeats), and reports what happened:
 
 3. with ``--robustness``: the eight cases of :mod:`ljump.sim.robustness` (controller-model
    masses +-5%, a 30 N s lateral push, +-0.3 m/s at release, +-0.3 m/s held over the
-   approach), for 6 s of running and for the run-jump-run over the pit.
+   approach), for 6 s of running and for the run-jump-run over the pit; ``--cases a,b`` runs only
+   the named ones (e.g. ``--runs 0 --jumps 0 --robustness --cases approach_minus_0.3``).
 
 Runs go to ``--workers`` processes (each simulation is single-threaded). Completion counts come
 with their 95% Wilson interval (:mod:`ljump.sim.batch_stats`): 19 of 32 is 42-74%, so a change
@@ -57,7 +58,7 @@ takes the run-up's error out of the jump (docs/humanoid-jump.md, twenty-first se
 of the thrust's 3 cm (``RunnerSettings.landing_touchdown_clearance``; docs/humanoid-jump.md,
 twenty-third session).
 
-Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--first-seed 0] [--first-run-seed 0] [--workers 2] [--robustness]
+Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--first-seed 0] [--first-run-seed 0] [--workers 2] [--robustness [--cases NAMES]]
       [--release-offset -0.3] [--toe-off [--toe-off-stances run,landing] [--toe-off-ramp N]] [--model MJCF]
       [--approach-lean RAD [--approach-lean-from N]] [--board-shift M] [--run-com-offset M] [--jump-com-offset M]
       [--approach-speed-error V [--board-with-speed-error]] [--landing-clearance M] [--set KEY=VALUE ...] [--json FILE]
@@ -289,6 +290,22 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
             "fallback_ticks": int(doc["qp_failures"]), "first_fallback": first_fallback}
 
 
+def _robustness_cases(names: str | None) -> list[str] | None:
+    """The robustness cases to run: all of them, or the comma-separated ``names``; ``None``
+    (with the one-line error printed) if one is not a case."""
+    from ljump.sim.robustness import ROBUSTNESS_CASES
+
+    if names is None:
+        return list(ROBUSTNESS_CASES)
+    chosen = [n.strip() for n in names.split(",") if n.strip()]
+    unknown = [n for n in chosen if n not in ROBUSTNESS_CASES]
+    if unknown or not chosen:
+        print(f"error: cases={names!r} is not allowed: expected comma-separated names among "
+              f"{','.join(ROBUSTNESS_CASES)}", file=sys.stderr)
+        return None
+    return chosen
+
+
 def robustness(case: str, jump: bool, overrides: tuple[str, ...] = (), robot: Robot = Robot()) -> dict[str, Any]:
     """One robustness case, steady (6 s) or the run-jump-run over the pit; the key outcomes."""
     logging.disable(logging.WARNING)
@@ -385,6 +402,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="a humanoid variant written by 'python models/build_humanoid.py --out' (ljump simulate --model)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--robustness", action="store_true", help="also the robustness cases (16 simulations)")
+    ap.add_argument("--cases", metavar="NAMES", default=None,
+                    help="with --robustness: only these cases, comma-separated (ljump.sim.robustness.ROBUSTNESS_CASES), "
+                         "each steady and jumped; e.g. approach_minus_0.3,nominal")
     ap.add_argument("--fast", action="store_true", help="2 short steady runs, no jump (for the tests)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="config override for the jump plan, as in 'ljump simulate --set' (repeatable), "
@@ -422,6 +442,13 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: approach-speed-error={args.approach_speed_error!r} is not allowed with --robustness: "
               "expected 0 (the robustness cases set their own speed errors)", file=sys.stderr)
         return 2
+    if args.cases is not None and not args.robustness:
+        print(f"error: cases={args.cases!r} is not allowed without --robustness: expected --robustness too",
+              file=sys.stderr)
+        return 2
+    cases = _robustness_cases(args.cases) if args.robustness else []
+    if cases is None:
+        return 2
     if args.board_with_speed_error and args.approach_speed_error == 0.0:
         print("error: board-with-speed-error is not allowed with approach-speed-error=0.0: expected a nonzero "
               "--approach-speed-error (the board is calibrated on the approach with it)", file=sys.stderr)
@@ -443,12 +470,10 @@ def main(argv: list[str] | None = None) -> int:
         jumps = list(pool.map(jump_run, range(args.first_seed, args.first_seed + args.jumps), [args.jitter] * args.jumps,
                               [overrides] * args.jumps, [robot] * args.jumps))
         checks: list[dict[str, Any]] = []
-        if args.robustness:
-            from ljump.sim.robustness import ROBUSTNESS_CASES
-
-            cases = [(c, j) for j in (False, True) for c in ROBUSTNESS_CASES]
-            checks = list(pool.map(robustness, [c for c, _ in cases], [j for _, j in cases], [overrides] * len(cases),
-                                       [robot] * len(cases)))
+        if cases:
+            runs_of = [(c, j) for j in (False, True) for c in cases]
+            checks = list(pool.map(robustness, [c for c, _ in runs_of], [j for _, j in runs_of],
+                                   [overrides] * len(runs_of), [robot] * len(runs_of)))
 
     print(f"steady running at {SPEED:g} m/s for {args.duration:g} s, release jitter {args.jitter:g} m/s, "
           f"release offset {args.release_offset:+g} m/s, approach speed error {args.approach_speed_error:+g} m/s"

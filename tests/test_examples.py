@@ -243,3 +243,20 @@ def test_example5_landing_spin_margin_and_its_bins() -> None:
     assert "change - main on 2 seeds that left the landing in both: median -1.50 kg m²/s, change higher in 0, " \
            "lower in 2, sign test p = 0.5" in line, line
     assert batches.margin_line({0: None}, {0: 1.0}) == "landing liftoff k_y: no seed left the landing in both"
+
+
+def test_example5_robustness_cases_are_chosen_by_name(capsys: Any) -> None:
+    """``--cases`` picks robustness cases by name (all without it); an unknown name, or the flag
+    without ``--robustness``, is a one-line error with exit status 2 before any simulation."""
+    batches = _example("05_simulation_batches.py")
+    from ljump.sim.robustness import ROBUSTNESS_CASES
+
+    assert batches._robustness_cases(None) == list(ROBUSTNESS_CASES)
+    assert batches._robustness_cases(" approach_minus_0.3,nominal ") == ["approach_minus_0.3", "nominal"]
+    capsys.readouterr()
+    for argv, expect in ((["--robustness", "--cases", "nominal,slow"], "cases='nominal,slow' is not allowed"),
+                         (["--robustness", "--cases", ","], "cases=',' is not allowed"),
+                         (["--cases", "nominal"], "cases='nominal' is not allowed without --robustness")):
+        assert batches.main(["--runs", "0", "--jumps", "0", *argv]) == 2
+        out = capsys.readouterr()
+        assert out.out == "" and out.err.count("\n") == 1 and expect in out.err, out
