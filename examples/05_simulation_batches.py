@@ -290,19 +290,17 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
             "fallback_ticks": int(doc["qp_failures"]), "first_fallback": first_fallback}
 
 
-def _robustness_cases(names: str | None) -> list[str] | None:
-    """The robustness cases to run: all of them, or the comma-separated ``names``; ``None``
-    (with the one-line error printed) if one is not a case."""
+def _robustness_cases(names: str | None) -> list[str]:
+    """The robustness cases to run: all of them, or the comma-separated ``names``; a
+    ConfigError if one is not a case or none is named."""
     from ljump.sim.robustness import ROBUSTNESS_CASES
 
     if names is None:
         return list(ROBUSTNESS_CASES)
     chosen = [n.strip() for n in names.split(",") if n.strip()]
-    unknown = [n for n in chosen if n not in ROBUSTNESS_CASES]
-    if unknown or not chosen:
-        print(f"error: cases={names!r} is not allowed: expected comma-separated names among "
-              f"{','.join(ROBUSTNESS_CASES)}", file=sys.stderr)
-        return None
+    if not chosen or any(n not in ROBUSTNESS_CASES for n in chosen):
+        raise ConfigError(f"cases={names!r} is not allowed: expected comma-separated names among "
+                          f"{','.join(ROBUSTNESS_CASES)}")
     return chosen
 
 
@@ -446,15 +444,13 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: cases={args.cases!r} is not allowed without --robustness: expected --robustness too",
               file=sys.stderr)
         return 2
-    cases = _robustness_cases(args.cases) if args.robustness else []
-    if cases is None:
-        return 2
     if args.board_with_speed_error and args.approach_speed_error == 0.0:
         print("error: board-with-speed-error is not allowed with approach-speed-error=0.0: expected a nonzero "
               "--approach-speed-error (the board is calibrated on the approach with it)", file=sys.stderr)
         return 2
     try:
-        robot.settings()  # an unknown label or a bad lean stops here, before any simulation
+        cases = _robustness_cases(args.cases) if args.robustness else []  # an unknown case stops here
+        robot.settings()  # so does an unknown label or a bad lean, before any simulation
         board_layout(0.0, robot.board_shift)  # so does a bad board shift
         for offset in (args.run_com_offset, args.jump_com_offset):  # and a bad CoM offset
             if offset is not None:

@@ -10,6 +10,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
+import pytest
+
+from ljump.errors import ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
@@ -253,6 +256,8 @@ def test_example5_robustness_cases_are_chosen_by_name(capsys: Any) -> None:
 
     assert batches._robustness_cases(None) == list(ROBUSTNESS_CASES)
     assert batches._robustness_cases(" approach_minus_0.3,nominal ") == ["approach_minus_0.3", "nominal"]
+    with pytest.raises(ConfigError, match="cases='nominal,slow' is not allowed"):
+        batches._robustness_cases("nominal,slow")
     capsys.readouterr()
     for argv, expect in ((["--robustness", "--cases", "nominal,slow"], "cases='nominal,slow' is not allowed"),
                          (["--robustness", "--cases", ","], "cases=',' is not allowed"),
