@@ -19,7 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from ljump.control.running import GaitSpec, PlanStep, other
+from ljump.control.gait_spec import GaitSpec, other
+from ljump.control.step_planners import PlanStep
 from ljump.errors import ConfigError, LjumpError
 
 _LOG = logging.getLogger(__name__)

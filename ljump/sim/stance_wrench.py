@@ -18,7 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ljump.control.running import StepRecord, other
+from ljump.control.gait_spec import other
+from ljump.control.step_planners import StepRecord
 from ljump.errors import ConfigError
 from ljump.sim.jump import RunResult
 
