@@ -502,17 +502,14 @@ def test_landing_re_solve_from_a_low_flight_retries_without_the_warm_start(jump_
 
 
 def test_short_jump_span_is_within_ten_percent_of_the_resolved_template(short_jump) -> None:
+    # Against the re-solved plan, not the nominal 6 m/s template: after only 2 running steps
+    # the approach is at 5.6-5.8 m/s (the release transient), the plan re-solved from that apex
+    # is ~9% shorter than the nominal one (2.16 against 2.39 m) and the robot's span follows
+    # it, so against the nominal it would pass or fail on 1% (it was an xfail that passed,
+    # a test that could not fail). The full approach's span against the nominal template is
+    # the done-when run's (README).
     _, (r, doc) = short_jump
     assert abs(doc["span_error"]) <= 0.10, (doc["measured_span"], doc["template_span"])
-
-
-@pytest.mark.xfail(reason="after only 2 running steps the approach is at 5.6-5.8 m/s (the release transient), not "
-                          "6: the plan re-solved from that apex is ~9% shorter than the nominal 6 m/s template "
-                          "(2.16 vs 2.39 m) and the robot's span follows it (2.16 m, 0.90 of the nominal: it "
-                          "passes or fails on 1%); with the full 6-step approach spans are 2.2-2.4 m", strict=False)
-def test_short_jump_span_is_within_ten_percent_of_the_nominal_template(short_jump) -> None:
-    setup, (r, doc) = short_jump
-    assert abs(doc["measured_span"] - setup.template_span) <= 0.10 * setup.template_span
 
 
 def test_simulate_speed_command_writes_sim_json_and_figures(tmp_path, capsys) -> None:
