@@ -56,12 +56,15 @@ takes the run-up's error out of the jump (docs/humanoid-jump.md, twenty-first se
 
 ``--landing-clearance M`` aims the landing foot's swing at a touchdown M above the ground instead
 of the thrust's 3 cm (``RunnerSettings.landing_touchdown_clearance``; docs/humanoid-jump.md,
-twenty-third session).
+twenty-third session). ``--progress-stances thrust,landing`` runs those jump stances' CoM
+references by the CoM's progress over the foot instead of by the clock
+(``RunnerSettings.progress_stances``; twenty-fifth session).
 
 Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--first-seed 0] [--first-run-seed 0] [--workers 2] [--robustness [--cases NAMES]]
       [--release-offset -0.3] [--toe-off [--toe-off-stances run,landing] [--toe-off-ramp N]] [--model MJCF]
       [--approach-lean RAD [--approach-lean-from N]] [--board-shift M] [--run-com-offset M] [--jump-com-offset M]
-      [--approach-speed-error V [--board-with-speed-error]] [--landing-clearance M] [--set KEY=VALUE ...] [--json FILE]
+      [--approach-speed-error V [--board-with-speed-error]] [--landing-clearance M] [--progress-stances LABELS] [--set KEY=VALUE ...]
+      [--json FILE]
       python examples/05_simulation_batches.py --compare BASELINE.json CHANGED.json
 """
 
@@ -139,6 +142,9 @@ class Robot:
     #: the landing swing's planned touchdown height above the ground [m]
     #: (``RunnerSettings.landing_touchdown_clearance``; None: the thrust's)
     landing_clearance: float | None = None
+    #: the jump stances whose reference runs by the CoM's progress over the foot
+    #: (``RunnerSettings.progress_stances``; docs/humanoid-jump.md, twenty-fifth session)
+    progress_stances: tuple[str, ...] = ()
 
     def settings(self) -> Any:
         """The state machine's settings for this robot."""
@@ -146,7 +152,8 @@ class Robot:
 
         lean = {"toe_off_ramp_stances": self.toe_off_ramp, "approach_lean": self.approach_lean,
                 "approach_lean_from": self.approach_lean_from, "approach_speed_error": self.approach_speed_error,
-                "landing_touchdown_clearance": self.landing_clearance}
+                "landing_touchdown_clearance": self.landing_clearance,
+                "progress_stances": self.progress_stances}
         if self.toe_off_stances is None:
             return RunnerSettings(**lean)
         return RunnerSettings(toe_off_stances=self.toe_off_stances, **lean)
@@ -393,6 +400,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--landing-clearance", type=float, default=None, metavar="M",
                     help="the landing swing aims its touchdown M above the ground "
                          "(RunnerSettings.landing_touchdown_clearance; default: the thrust's 3 cm)")
+    ap.add_argument("--progress-stances", default="", metavar="LABELS",
+                    help="the jump stances (thrust,landing) whose CoM reference runs by the CoM's progress over "
+                         "the foot instead of by the clock (RunnerSettings.progress_stances; default: none)")
     ap.add_argument("--board-with-speed-error", action="store_true",
                     help="with --approach-speed-error: calibrate the take-off board on the perturbed approach "
                          "(simulate_jump(board_with_speed_error=True)), which takes the run-up's error out")
@@ -435,7 +445,8 @@ def main(argv: list[str] | None = None) -> int:
                   approach_lean=args.approach_lean, approach_lean_from=args.approach_lean_from,
                   board_shift=args.board_shift, run_com_offset=args.run_com_offset,
                   jump_com_offset=args.jump_com_offset, approach_speed_error=args.approach_speed_error,
-                  board_with_speed_error=args.board_with_speed_error, landing_clearance=args.landing_clearance)
+                  board_with_speed_error=args.board_with_speed_error, landing_clearance=args.landing_clearance,
+                  progress_stances=tuple(x.strip() for x in args.progress_stances.split(",") if x.strip()))
     if args.robustness and args.approach_speed_error != 0.0:
         print(f"error: approach-speed-error={args.approach_speed_error!r} is not allowed with --robustness: "
               "expected 0 (the robustness cases set their own speed errors)", file=sys.stderr)

@@ -829,3 +829,87 @@ def test_a_before_replan_hook_may_turn_the_re_solve_off(gait) -> None:
     jp.before_replan = drop
     jp.placement("thrust", "right", 1.0, np.array([3.0, 0.0, 1.0]), np.array([6.0, 0.0, -0.1]))
     assert solved == [] and jp.replans == []
+
+
+def _braking_stance() -> SampledStance:
+    """A 0.2 s stance that brakes from 5 to 4 m/s and rises 2 cm, foot at the origin."""
+    t = np.linspace(0.0, 0.2, 101)
+    pos = np.c_[-0.3 + 5.0 * t - 2.5 * t**2, np.zeros_like(t), 0.85 + 0.5 * t**2]
+    vel = np.c_[5.0 - 5.0 * t, np.zeros_like(t), t]
+    acc = np.c_[np.full_like(t, -5.0), np.zeros_like(t), np.ones_like(t)]
+    return SampledStance(t, pos, vel, acc, np.zeros(3), "landing")
+
+
+def test_a_progress_indexed_stance_on_the_template_s_clock_is_the_template() -> None:
+    from ljump.control.stance_reference import ProgressIndexedStance
+
+    base = _braking_stance()
+    ref = ProgressIndexedStance(base)
+    for tau in np.arange(0.0, 0.2, 0.001):
+        p, v, a = base.at(tau)
+        ref.update(tau, p, v)
+        for got, want in zip(ref.at(tau), (p, v, a)):
+            np.testing.assert_allclose(got, want, atol=1e-5)
+        assert ref.duration == pytest.approx(0.2, abs=1e-5)
+
+
+def test_a_robot_ahead_of_its_stance_gets_the_template_s_later_phase_and_leaves_sooner() -> None:
+    from ljump.control.stance_reference import ProgressIndexedStance
+
+    base = _braking_stance()
+    ref = ProgressIndexedStance(base)
+    ended = None
+    for tau in np.arange(0.0, 0.2, 0.001):
+        p, v, _ = base.at(tau)
+        p, v = p.copy(), v.copy()
+        p[0] = -0.3 + 1.1 * (p[0] + 0.3)  # 10% further past the foot than the template, 10% faster
+        v[0] *= 1.1
+        ref.update(tau, p, v)
+        if tau >= ref.duration:
+            ended = tau
+            break
+        pr, vr, ar = ref.at(tau)
+        assert pr[0] == pytest.approx(p[0], abs=2e-4)  # the reference is where the robot is
+        assert vr[0] == pytest.approx(v[0], rel=1e-3)  # and moves as fast: no braking feedback
+        rate = v[0] / base.at(ref._phase)[1][0]
+        assert ar[2] == pytest.approx(rate**2 * 1.0, rel=1e-3)  # the template's push, sooner
+    assert ended == pytest.approx(0.2 / 1.1, abs=0.003)
+    # a robot behind the template keeps the clock: the reference never waits for it
+    slow = ProgressIndexedStance(base)
+    p, v, _ = base.at(0.05)
+    slow.update(0.1, p, v)
+    np.testing.assert_allclose(slow.at(0.1)[0], base.at(0.1)[0])
+
+
+def test_the_state_machine_indexes_the_named_jump_stances_by_progress(gait) -> None:
+    from ljump.control.stance_reference import ProgressIndexedStance
+
+    g, spec = gait
+    assert RunnerSettings().progress_stances == ()
+    with pytest.raises(ConfigError, match="progress_stances='run' is not allowed"):
+        RunnerSettings(progress_stances=("run",))
+
+    class LandingFirst(SlipRunPlanner):
+        """Every stance is the landing (a sampled reference), so the first touchdown is one."""
+
+        def next_label(self, index: int) -> str:
+            return "landing"
+
+        def stance(self, label, t, com, vel, foot):  # type: ignore[no-untyped-def]
+            return _braking_stance()
+
+    def first_stance(settings: RunnerSettings) -> object:
+        sm = RunningStateMachine(spec, LandingFirst(spec, energy_matching=False), placement=FootPlacement(spec),
+                                 settings=settings)
+        com, vel = np.array(g.tof_position), np.array(g.tof_velocity)
+        feet = {"right": com + np.array([0.3, -0.09, -0.85]), "left": com + np.array([-0.6, 0.09, -0.5])}
+        sm.start(0.0, com, vel, feet)
+        t_td = sm.current_placement.touchdown_time
+        td_com, td_vel = ballistic(com, vel, t_td)
+        feet["right"] = np.array([td_com[0] + 0.3, -0.09, 0.0])
+        sm.reference(t_td, td_com, td_vel, feet, {"right": True, "left": False})
+        return sm.stance_ref
+
+    assert isinstance(first_stance(RunnerSettings()), SampledStance)
+    assert isinstance(first_stance(RunnerSettings(progress_stances=("landing",))), ProgressIndexedStance)
+    assert isinstance(first_stance(RunnerSettings(progress_stances=("thrust",))), SampledStance)

@@ -48,6 +48,7 @@ from ljump.control.controller import ControlReference
 from ljump.control.foot_placement import FootPlacement, Placement, ballistic, predicted_apex, time_to_height
 from ljump.control.gait_spec import GRAVITY, LEGS, MIRROR_Y, GaitSpec, other
 from ljump.control.stance_reference import (
+    ProgressIndexedStance,
     SampledStance,
     SlipStanceReference,
     StanceReference,
@@ -141,6 +142,11 @@ class RunnerSettings:
             A release off the gait's speed alone is gone within two stances (the ramp above):
             released 0.3 m/s fast, the jump's approach averaged 5.79 m/s against the
             unperturbed 5.91 (docs/humanoid-jump.md, twentieth session).
+        progress_stances: the jump stances (``thrust``, ``landing``) whose CoM reference runs
+            by the CoM's progress over the foot instead of by the clock
+            (:class:`~ljump.control.stance_reference.ProgressIndexedStance`): the robot, which
+            does not execute the template's foot plant, runs ahead of a clock-indexed jump
+            stance and meets its late push with its leg already inclined. ``()``: none.
     """
 
     swing_height: float = 0.35
@@ -166,8 +172,14 @@ class RunnerSettings:
     approach_lean: float = 0.0
     approach_lean_from: int = 5
     approach_speed_error: float = 0.0
+    progress_stances: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
+        if set(self.progress_stances) - {"thrust", "landing"}:
+            raise ConfigError(
+                f"progress_stances={','.join(self.progress_stances)!r} is not allowed: "
+                "expected labels among thrust,landing"
+            )
         if set(self.toe_off_stances) - set(TOE_OFF_LABELS):
             raise ConfigError(
                 f"toe_off_stances={','.join(self.toe_off_stances)!r} is not allowed: "
@@ -449,6 +461,8 @@ class RunningStateMachine:
         foot_ground = foot.copy()
         foot_ground[2] = self.placement.ground_height  # type: ignore[union-attr]
         self.stance_ref = self.planner.stance(self._label, t, com, vel, foot_ground)
+        if self._label in self.settings.progress_stances:
+            self.stance_ref = ProgressIndexedStance(self.stance_ref)  # type: ignore[arg-type]
         self.phase = "stance"
         self.stance_leg = leg
         self.t_phase = t
@@ -535,6 +549,7 @@ __all__ = [
     "half_sine_push",
     "JumpPlanner",
     "PlanStep",
+    "ProgressIndexedStance",
     "GaitSpec",
     "FootPlacement",
     "Placement",
