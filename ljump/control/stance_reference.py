@@ -395,28 +395,32 @@ class ProgressIndexedStance:
     does not execute the template's foot plant (its 14.5 kg stance leg stopped in ~10 ms) and
     runs 0.5-0.8 m/s faster than the reference through the thrust and the landing, so by the
     clock it is ever further ahead of the reference, and the reference's late push comes when
-    the robot's leg is already inclined and short of length. Indexed by progress, the
-    reference's phase ``tau_p`` is where the template's CoM had come as far past the foot
-    (along the stance's mean horizontal direction) as the robot's has now, never behind the
-    clock; velocity and acceleration are the template's at that phase times the phase rate r
-    and r² (r = measured forward speed over the template's, at least 1), so the reference stays a
+    the robot's leg is already inclined and short of length. Indexed by progress, the phase (a
+    time on the template's clock) is where the template's CoM had come as far past the foot,
+    along the stance's mean horizontal direction, as the robot's has now, and never behind the
+    clock; velocity and acceleration are the template's at that phase times the phase rate r and
+    r² (r = measured forward speed over the template's, at least 1), so the reference stays a
     trajectory of the clock. The stance ends when the phase reaches the template's liftoff.
 
+    Tried on the landing and not kept: the landing leaves with less forward spin, but no more
+    jumps complete (docs/humanoid-jump.md, twenty-fifth session).
+
     Attributes:
-        base: the clock-indexed reference (foot-anchored, as :meth:`PlanStep.reference` gives).
+        base: the clock-indexed reference (foot-anchored, as
+            :meth:`ljump.control.step_planners.PlanStep.reference` gives).
     """
 
     base: SampledStance
 
     def __post_init__(self) -> None:
-        foot = np.asarray(self.base.foot, float)
-        rel = self.base.position[:, :2] - foot[None, :2]
+        self._foot_xy = np.asarray(self.base.foot, float)[:2]
+        rel = self.base.position[:, :2] - self._foot_xy[None, :]
         heading = self.base.velocity[:, :2].mean(axis=0)
         norm = float(np.linalg.norm(heading))
         self._direction = heading / norm if norm > 0.0 else np.array([1.0, 0.0])
         progress = rel @ self._direction
         # the template's progress rises through the stance; a flat stretch would make the
-        # inverse ambiguous, so it is made strictly increasing (1 µm per sample at most)
+        # inverse ambiguous, so it is made strictly increasing (1 µm more per sample)
         self._progress = np.maximum.accumulate(progress + 1e-6 * np.arange(len(progress)))
         self._tau = 0.0  # the clock [s] at the last update
         self._phase = 0.0  # the template's clock at that update [s]
@@ -437,8 +441,7 @@ class ProgressIndexedStance:
 
     def update(self, t: float, com: np.ndarray, com_velocity: np.ndarray) -> None:
         """Advance the phase to the robot's progress at clock ``t`` [s] (CoM [m], velocity [m/s])."""
-        foot = np.asarray(self.base.foot, float)
-        progress = float((np.asarray(com, float)[:2] - foot[:2]) @ self._direction)
+        progress = float((np.asarray(com, float)[:2] - self._foot_xy) @ self._direction)
         by_progress = float(np.interp(progress, self._progress, self.base.t))
         self._phase = min(max(self._phase + (t - self._tau), by_progress), self.base.duration)
         self._tau = float(t)
