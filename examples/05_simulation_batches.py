@@ -159,6 +159,11 @@ class Robot:
         return RunnerSettings(toe_off_stances=self.toe_off_stances, **lean)
 
 
+def _labels(text: str) -> tuple[str, ...]:
+    """A comma-separated list of stance labels as a tuple (blanks dropped)."""
+    return tuple(x.strip() for x in text.split(",") if x.strip())
+
+
 def _ankle_stops(joint_stops: dict[str, dict[str, float]]) -> tuple[float, float]:
     """The ankle-pitch range stops of one run (a joint limit, not an actuator: issue 8, item 4):
     the larger of the two peaks [N m] and the two impulses' sum [N m s]. The peak is one tick's,
@@ -436,7 +441,7 @@ def main(argv: list[str] | None = None) -> int:
 
     stances = None
     if args.toe_off_stances is not None:
-        stances = tuple(x.strip() for x in args.toe_off_stances.split(",") if x.strip())
+        stances = _labels(args.toe_off_stances)
         if not stances:
             print(f"error: toe-off-stances={args.toe_off_stances!r} is not allowed: expected labels among "
                   f"{','.join(TOE_OFF_LABELS)}", file=sys.stderr)
@@ -446,7 +451,7 @@ def main(argv: list[str] | None = None) -> int:
                   board_shift=args.board_shift, run_com_offset=args.run_com_offset,
                   jump_com_offset=args.jump_com_offset, approach_speed_error=args.approach_speed_error,
                   board_with_speed_error=args.board_with_speed_error, landing_clearance=args.landing_clearance,
-                  progress_stances=tuple(x.strip() for x in args.progress_stances.split(",") if x.strip()))
+                  progress_stances=_labels(args.progress_stances))
     if args.robustness and args.approach_speed_error != 0.0:
         print(f"error: approach-speed-error={args.approach_speed_error!r} is not allowed with --robustness: "
               "expected 0 (the robustness cases set their own speed errors)", file=sys.stderr)
