@@ -632,6 +632,19 @@ def test_the_re_solves_of_a_mirrored_thrust_see_the_mirrored_state_and_come_back
     np.testing.assert_allclose(jp.thrust.foot_rel, PlanStep.from_plan(plan, "thrust").foot_rel * [1, -1, 1])
 
 
+def _first_touchdown(sm: RunningStateMachine, g: object) -> tuple[float, np.ndarray, dict[str, np.ndarray]]:
+    """Start ``sm`` at the gait's TOF state and land its right foot where it planned, 0.3 m
+    ahead of the CoM: the touchdown time [s], CoM [m] and feet [m]."""
+    com, vel = np.array(g.tof_position), np.array(g.tof_velocity)  # type: ignore[attr-defined]
+    feet = {"right": com + np.array([0.3, -0.09, -0.85]), "left": com + np.array([-0.6, 0.09, -0.5])}
+    sm.start(0.0, com, vel, feet)
+    t_td = sm.current_placement.touchdown_time
+    td_com, td_vel = ballistic(com, vel, t_td)
+    feet["right"] = np.array([td_com[0] + 0.3, -0.09, 0.0])
+    sm.reference(t_td, td_com, td_vel, feet, {"right": True, "left": False})
+    return t_td, td_com, feet
+
+
 def test_the_running_state_machine_lets_the_planner_steer_at_each_liftoff(gait) -> None:
     g, spec = gait
     calls = []
@@ -641,13 +654,7 @@ def test_the_running_state_machine_lets_the_planner_steer_at_each_liftoff(gait) 
             calls.append((index, leg, float(vel[0])))
 
     sm = RunningStateMachine(spec, Recording(spec, energy_matching=False), placement=FootPlacement(spec))
-    com, vel = np.array(g.tof_position), np.array(g.tof_velocity)
-    feet = {"right": com + np.array([0.3, -0.09, -0.85]), "left": com + np.array([-0.6, 0.09, -0.5])}
-    sm.start(0.0, com, vel, feet)
-    t_td = sm.current_placement.touchdown_time
-    td_com, td_vel = ballistic(com, vel, t_td)
-    feet["right"] = np.array([td_com[0] + 0.3, -0.09, 0.0])
-    sm.reference(t_td, td_com, td_vel, feet, {"right": True, "left": False})
+    t_td, td_com, feet = _first_touchdown(sm, g)
     assert calls == []
     sm.reference(t_td + sm.stance_ref.duration + 1e-3, td_com, np.array([5.9, 0.0, 1.0]), feet, {"right": True, "left": False})
     assert calls == [(1, "left", 5.9)]  # before stance 1, on the next leg, with the liftoff state
@@ -901,13 +908,7 @@ def test_the_state_machine_indexes_the_named_jump_stances_by_progress(gait) -> N
     def first_stance(settings: RunnerSettings) -> object:
         sm = RunningStateMachine(spec, LandingFirst(spec, energy_matching=False), placement=FootPlacement(spec),
                                  settings=settings)
-        com, vel = np.array(g.tof_position), np.array(g.tof_velocity)
-        feet = {"right": com + np.array([0.3, -0.09, -0.85]), "left": com + np.array([-0.6, 0.09, -0.5])}
-        sm.start(0.0, com, vel, feet)
-        t_td = sm.current_placement.touchdown_time
-        td_com, td_vel = ballistic(com, vel, t_td)
-        feet["right"] = np.array([td_com[0] + 0.3, -0.09, 0.0])
-        sm.reference(t_td, td_com, td_vel, feet, {"right": True, "left": False})
+        _first_touchdown(sm, g)
         return sm.stance_ref
 
     assert isinstance(first_stance(RunnerSettings()), SampledStance)
