@@ -63,6 +63,7 @@ from ljump.control.swing import SwingTrajectory
 from ljump.errors import ConfigError
 
 STANCE_LABELS: tuple[str, ...] = ("run", "thrust", "landing")  # StepRecord.label's values
+JUMP_STANCE_LABELS: tuple[str, ...] = ("thrust", "landing")  # the plan's stances among them
 #: what RunnerSettings.toe_off_stances may name: the stance labels, and "run-on", the running
 #: stances after a jump's landing only
 TOE_OFF_LABELS: tuple[str, ...] = (*STANCE_LABELS, "run-on")
@@ -175,10 +176,10 @@ class RunnerSettings:
     progress_stances: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
-        if set(self.progress_stances) - {"thrust", "landing"}:
+        if set(self.progress_stances) - set(JUMP_STANCE_LABELS):
             raise ConfigError(
                 f"progress_stances={','.join(self.progress_stances)!r} is not allowed: "
-                "expected labels among thrust,landing"
+                f"expected labels among {','.join(JUMP_STANCE_LABELS)}"
             )
         if set(self.toe_off_stances) - set(TOE_OFF_LABELS):
             raise ConfigError(
@@ -205,7 +206,7 @@ class RunnerSettings:
         into the stance labelled ``label``."""
         if label == "landing" and self.landing_touchdown_clearance is not None:
             return self.landing_touchdown_clearance
-        return self.jump_touchdown_clearance if label in ("thrust", "landing") else self.touchdown_clearance
+        return self.jump_touchdown_clearance if label in JUMP_STANCE_LABELS else self.touchdown_clearance
 
     def torso_lean(self, label: str, phase: str, steps: Sequence[StepRecord]) -> float:
         """Extra forward pitch of the torso's target [rad] while the state machine is in
