@@ -91,6 +91,7 @@ for _threads in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_threads, "1")
 os.environ.setdefault("MUJOCO_GL", "egl")
 
+from ljump.control.running import JUMP_STANCE_LABELS, STANCE_LABELS  # noqa: E402
 from ljump.errors import ConfigError, LjumpError  # noqa: E402
 from ljump.io import write_json  # noqa: E402
 from ljump.sim.batch_stats import paired_comparison, paired_shift, wilson_interval  # noqa: E402
@@ -253,7 +254,7 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
     rotation = {}
     touchdown = {}  # how each jump stance began
     for step in doc["steps"]:
-        if step["label"] in ("thrust", "landing") and "liftoff_torso_pitch" in step:
+        if step["label"] in JUMP_STANCE_LABELS and "liftoff_torso_pitch" in step:
             rotation[step["label"]] = (math.degrees(step["liftoff_torso_pitch"]), step["liftoff_angular_momentum"][1])
             touchdown[step["label"]] = {
                 "pitch": math.degrees(step["touchdown_torso_pitch"]),  # torso [deg]
@@ -283,7 +284,7 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
     # the pitch momentum each stance gave the body, as the QP planned it and as the robot got it
     # [kg m²/s]: the running stances' medians, the thrust's and the landing's own
     pitch_impulse: dict[str, list[float]] = {}
-    for label in ("run", "thrust", "landing"):
+    for label in STANCE_LABELS:
         pairs = [(st["planned_angular_impulse"][1], st["delivered_angular_impulse"][1])
                  for st in doc["steps"] if st["label"] == label and "planned_angular_impulse" in st]
         pairs = [p for p in pairs if all(math.isfinite(x) for x in p)]

@@ -37,12 +37,12 @@ import sys
 for _threads in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_threads, "1")  # as examples/05: a seed repeats bit for bit
 
+from ljump.control.running import STANCE_LABELS as LABELS  # noqa: E402
 from ljump.errors import ConfigError, LjumpError  # noqa: E402
 
 SPEED = 6.0  # [m/s]
 GAP_BELOW_SPAN = 0.6  # [m] the pit is this much narrower than the nominal template span (issue 8)
 JITTER = 0.05  # [m/s] examples/05's release noise
-LABELS = ("run", "thrust", "landing")
 
 
 def parse(argv: list[str]) -> argparse.Namespace:

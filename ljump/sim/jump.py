@@ -38,6 +38,7 @@ from ljump.control.robot import JOINT_NAMES, mujoco_to_pinocchio, pinocchio_to_m
 from ljump.control.running import (
     FootPlacement,
     GaitSpec,
+    JUMP_STANCE_LABELS,
     JumpPlanner,
     RunnerSettings,
     RunningStateMachine,
@@ -464,7 +465,7 @@ def run_simulation(
             # Thrust and landing end in long flights: the body must leave the ground without
             # spin (angular momentum is conserved in flight), so their stances weight the
             # angular-momentum rows more than running does.
-            jumping = machine.phase == "stance" and machine.label in ("thrust", "landing")
+            jumping = machine.phase == "stance" and machine.label in JUMP_STANCE_LABELS
             controller.centroidal.weight[3:] = angular_weight_jump if jumping else angular_weight
             # In the long flight of the jump the body's pitch can only be held by moving limbs;
             # keep the torso/pelvis orientation weights of stance there.
