@@ -12,7 +12,10 @@ series are a :class:`~ljump.sim.mujoco_sim.SimResult` so the existing metrics an
 Entry points: :func:`run_simulation` (the loop), :func:`simulate_run` / :func:`simulate_jump`
 (scenes, video, sim.json documents), :func:`run_command` (``ljump simulate
 --speed/--gap/--plan``). The gait, the jump plan and its re-solves are in :mod:`ljump.sim.plans`;
-the robustness checks in :mod:`ljump.sim.robustness`.
+the robustness checks in :mod:`ljump.sim.robustness`; the run's record
+(:mod:`ljump.sim.run_record`), its sim.json document (:mod:`ljump.sim.run_summary`), its figures
+(:mod:`ljump.sim.run_figures`) and the video and viewer hooks (:mod:`ljump.sim.frame_hooks`)
+in modules of their own, whose names are re-exported here.
 Choices made here for this humanoid (each explained where it is defined): the template point
 3 cm below the CoM in running and 6 cm above it in the jump's stances (leg reach), a
 forward-leaning pelvis (hip range), a take-off board from a calibration approach.
@@ -22,9 +25,8 @@ from __future__ import annotations
 import logging
 import math
 import time
-from collections.abc import Callable, Iterator, Mapping
-from contextlib import contextmanager
-from dataclasses import dataclass, field, replace
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -33,7 +35,6 @@ import numpy as np
 import pinocchio as pin
 
 from ljump.control.controller import ControllerGains, ControllerRobot, WholeBodyController
-from ljump.control.proxqp_backend import loaded_build
 from ljump.control.robot import JOINT_NAMES, mujoco_to_pinocchio, pinocchio_to_mujoco
 from ljump.control.running import (
     FootPlacement,
@@ -50,11 +51,17 @@ from ljump.control.running import (
 from ljump.control.runup import RunUp
 from ljump.errors import ConfigError, SimulationError
 from ljump.sim.bridge import FEET, controller_robot
+from ljump.sim.frame_hooks import frame_hooks
 from ljump.sim.model import FOOT_CONTACT_GEOMS
-from ljump.sim.mujoco_sim import CONTACT_FORCE_THRESHOLD, SimResult, foot_forces, joint_stop_torques, records_to_result
+from ljump.sim.mujoco_sim import CONTACT_FORCE_THRESHOLD, foot_forces, joint_stop_torques, records_to_result
 from ljump.sim.plans import (
     BOARD_WINDOW, JumpSetup, jump_plan, landing_replanner, running_gait, thrust_replanner,
 )
+# The run's record, its sim.json document and its figures live in modules of their own; their
+# names are re-exported here, where the commands, examples and tests have always found them.
+from ljump.sim.run_figures import RUN_FIGURES, save_run_figures
+from ljump.sim.run_record import RunResult
+from ljump.sim.run_summary import run_summary, stance_angular_impulse, step_speeds
 from ljump.sim.scenarios import nominal_qpos
 from ljump.sim.scenes import Gap, load_runway, pit_geom_ids
 from ljump.sim.threads import single_threaded
@@ -126,65 +133,6 @@ def release_state(
 
 
 # -- the run -----------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True, eq=False)
-class RunResult:
-    """A run (or run-jump-run) simulation.
-
-    Attributes:
-        sim: the recorded series (:class:`SimResult`).
-        steps: stances as the state machine saw them (touchdown/liftoff times, feet, TOF errors).
-        events: (name, time) of touchdowns and liftoffs.
-        pit_contacts: number of controller ticks at which a foot touched the pit floor.
-        labels: per tick, the state machine's current step label.
-        phase: per tick, ``flight`` or ``stance``.
-        torso_pitch: per tick, the torso's forward pitch about the world y axis [rad], (N,).
-        angular_momentum: per tick, the centroidal angular momentum (world axes, about the
-            CoM) [kg m²/s], (N, 3); its y component is the pitch momentum a jump must not
-            take into its flight.
-        ankle_stop_torque: per tick, |torque| of the right and left ankle-pitch range stops
-            [N m], (N, 2) (:func:`ljump.sim.mujoco_sim.joint_stop_torques`).
-        qp_recovered: per tick, the rigid QP was infeasible and the recovery QP answered, (N,).
-        planned_angular_rate: per tick, the rate of centroidal angular momentum the QP planned
-            (``A_g q̈ + Ȧ_g v`` of its ``q̈``, the controller model's) [N m], (N, 3); NaN at a
-            tick whose QP failed. Against the change of ``angular_momentum`` it tells a spin the
-            controller chose from one the robot took on its own (:func:`stance_angular_impulse`).
-    """
-
-    sim: SimResult
-    steps: tuple[StepRecord, ...]
-    events: tuple[tuple[str, float], ...]
-    pit_contacts: int = 0
-    labels: tuple[str, ...] = ()
-    phase: tuple[str, ...] = ()
-    extras: Mapping[str, Any] = field(default_factory=dict)
-    torso_pitch: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    angular_momentum: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
-    ankle_stop_torque: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
-    qp_recovered: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
-    planned_angular_rate: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
-
-    @property
-    def tick_period(self) -> float:
-        """The controller tick [s] (the median spacing of the record; 0 for fewer than two)."""
-        return float(np.median(np.diff(self.sim.t))) if len(self.sim.t) > 1 else 0.0
-
-    def tick(self, t: float) -> int:
-        """Index of the last controller tick not after ``t`` [s]."""
-        return min(max(int(np.searchsorted(self.sim.t, t + 1e-9)) - 1, 0), len(self.sim.t) - 1)
-
-    def stance_ticks(self, step: StepRecord) -> slice:
-        """The ticks of ``step``'s stance, touchdown to liftoff, both included."""
-        return slice(self.tick(step.touchdown_time), self.tick(step.liftoff_time) + 1)
-
-    def airborne_tick(self, t: float) -> int | None:
-        """Index of the first tick at or after ``t`` [s] with no foot in contact (a stance
-        reference can end while the toe still touches); ``None`` if the record ends first."""
-        start = self.tick(t)
-        air = ~np.logical_or.reduce([np.asarray(v[start:], bool) for v in self.sim.touching.values()])
-        hits = np.flatnonzero(air)
-        return start + int(hits[0]) if len(hits) else None
 
 
 @dataclass(frozen=True, eq=False)
@@ -549,223 +497,7 @@ def run_simulation(
 
 
 
-def step_speeds(steps: tuple[StepRecord, ...]) -> list[float]:
-    """Mean forward CoM speed from each touchdown to the next [m/s]."""
-    out = []
-    for a, b in zip(steps[:-1], steps[1:]):
-        dt = b.touchdown_time - a.touchdown_time
-        out.append((b.touchdown_com[0] - a.touchdown_com[0]) / dt if dt > 0 else float("nan"))
-    return out
-
-
-def _body_state(result: RunResult, step: StepRecord) -> dict[str, Any]:
-    """sim.json step keys of the body's rotation (empty for a run recorded without them): torso
-    pitch [rad] and centroidal angular momentum [kg m²/s] as the foot lands (the tick before
-    the touchdown was seen) and as the body leaves the ground (the first tick after the
-    stance with both feet off it)."""
-    if len(result.torso_pitch) == 0:
-        return {}
-    ticks = {"touchdown": max(result.tick(step.touchdown_time) - 1, 0), "liftoff": result.airborne_tick(step.liftoff_time)}
-    out: dict[str, Any] = {}
-    for event, i in ticks.items():
-        if i is not None:
-            out[f"{event}_torso_pitch"] = float(result.torso_pitch[i])
-            out[f"{event}_angular_momentum"] = result.angular_momentum[i].tolist()
-    return out
-
-
-def _ankle_stop(result: RunResult, step: StepRecord) -> dict[str, Any]:
-    """sim.json step keys of the stance ankle's range stop from touchdown to liftoff: its peak
-    torque [N m] and impulse [N m s] (empty for a run recorded without them)."""
-    if len(result.ankle_stop_torque) == 0:
-        return {}
-    torque = result.ankle_stop_torque[result.stance_ticks(step), 0 if step.leg == "right" else 1]
-    return {"ankle_stop_peak": float(torque.max(initial=0.0)), "ankle_stop_impulse": float(torque.sum() * result.tick_period)}
-
-
-def stance_angular_impulse(result: RunResult, step: StepRecord) -> tuple[np.ndarray, np.ndarray]:
-    """Change of the centroidal angular momentum over ``step``'s stance ticks [kg m²/s], world
-    axes: ``(planned, delivered)``. Planned: the sum of the QP's planned rates
-    (:attr:`RunResult.planned_angular_rate`) times the tick; delivered: the robot's measured
-    momentum after the stance's last tick minus before its first. Only the ground's moment
-    about the CoM changes the momentum, so a difference is wrench the robot did not get as
-    planned (the QP's model: a rigid flat or toe-line contact, the controller's masses), and a
-    large planned change is spin the controller chose (docs/humanoid-jump.md, sixteenth
-    session). NaN where the record lacks the rates, or a stance tick's QP failed."""
-    nan = np.full(3, np.nan)
-    if len(result.planned_angular_rate) == 0 or len(result.angular_momentum) == 0:
-        return nan, nan.copy()
-    ticks = result.stance_ticks(step)
-    planned = result.planned_angular_rate[ticks].sum(axis=0) * result.tick_period
-    after = min(ticks.stop, len(result.angular_momentum) - 1)
-    delivered = result.angular_momentum[after] - result.angular_momentum[ticks.start]
-    return planned, delivered
-
-
-def _angular_impulse(result: RunResult, step: StepRecord) -> dict[str, Any]:
-    """sim.json step keys ``planned_angular_impulse`` and ``delivered_angular_impulse``
-    (:func:`stance_angular_impulse`; empty for a run recorded without the rates)."""
-    if len(result.planned_angular_rate) == 0:
-        return {}
-    planned, delivered = stance_angular_impulse(result, step)
-    return {"planned_angular_impulse": planned.tolist(), "delivered_angular_impulse": delivered.tolist()}
-
-
-def _qp_recoveries(result: RunResult, step: StepRecord) -> dict[str, Any]:
-    """sim.json step keys ``qp_recoveries``: controller ticks from touchdown to liftoff answered
-    by the recovery QP (the rigid QP infeasible; empty for a run recorded without them), and
-    ``qp_failures``: those where the recovery QP failed too and fallback torques acted."""
-    if len(result.qp_recovered) == 0:
-        return {}
-    ticks = result.stance_ticks(step)
-    return {"qp_recoveries": int(np.count_nonzero(result.qp_recovered[ticks])),
-            "qp_failures": int(np.count_nonzero(~np.asarray(result.sim.qp_ok, dtype=bool)[ticks]))}
-
-
-def run_summary(
-    result: RunResult,
-    *,
-    template_span: float | None = None,
-    measured_span: float | None = None,
-    skip_steps: int = 2,
-) -> dict[str, Any]:
-    """The ``sim.json`` document of a run (DESIGN §8 keys and run extras).
-
-    ``approach_speed`` / ``final_speed`` are mean step speeds over the first / last half of the
-    steps after the first ``skip_steps`` (the release transient).
-    """
-    from ljump.sim.metrics import summary
-
-    doc = summary(result.sim)
-    speeds = step_speeds(result.steps)
-    usable = speeds[skip_steps:] if len(speeds) > skip_steps else speeds
-    half = max(len(usable) // 2, 1)
-    doc["scenario"] = "run" if template_span is None else "jump"
-    doc["approach_speed"] = float(np.mean(usable[:half])) if usable else None
-    doc["final_speed"] = float(np.mean(usable[-half:])) if usable else None
-    doc["template_span"] = template_span
-    doc["measured_span"] = measured_span
-    doc["steps"] = [
-        {
-            "foot": s.leg,
-            "touchdown_time": s.touchdown_time,
-            "planned_touchdown_time": s.planned_touchdown_time,  # [s] the placement's prediction
-            "liftoff_time": s.liftoff_time,
-            "position": list(s.foot),
-            "label": s.label,
-            "planned_position": list(s.planned),
-            "touchdown_com": list(s.touchdown_com),  # [m] the robot's CoM as the foot landed
-            "touchdown_velocity": list(s.touchdown_velocity),
-            "liftoff_velocity": list(s.liftoff_velocity),
-            # [m/s] what the stance reference lifted off with: the robot falls short of its
-            # vertical component when the QP's ground force drops to its floor late in a
-            # flat-footed stance (docs/humanoid-jump.md, fourteenth session)
-            "reference_liftoff_velocity": list(s.reference_liftoff_velocity),
-            **_body_state(result, s),
-            **_ankle_stop(result, s),
-            **_qp_recoveries(result, s),
-            **_angular_impulse(result, s),
-        }
-        for s in result.steps
-    ]
-    # ticks answered by the recovery QP (joint ranges softened): a degraded solve, not a failure
-    doc["qp_recoveries"] = int(np.count_nonzero(result.qp_recovered))
-    doc["step_speeds"] = speeds
-    # realtime_factor: simulated time / wall time of the control loop and physics, without the
-    # video and the thrust and landing re-solves (whose wall time is this key) [s]
-    doc["replan_wall_time"] = float(result.sim.extras.get("replan_time", 0.0))
-    doc["pit_contacts"] = int(result.pit_contacts)
-    doc["joint_stops"] = result.sim.extras.get("joint_stops", {})
-    doc["toe_off"] = bool(result.sim.extras.get("toe_off", False))
-    # [m] the robot's CoM above the template point in the running stances (ljump.sim.plans)
-    doc["com_offset"] = result.sim.extras.get("com_offset")
-    # which of ProxSuite's builds solved the QPs: the vectorised ones' last bits move with the
-    # heap, the portable one's do not (ljump.control.proxqp_backend)
-    doc["proxsuite_build"] = loaded_build()
-    lateral = [s.touchdown_com[1] for s in result.steps]
-    doc["lateral_drift"] = float(np.max(np.abs(lateral))) if lateral else None
-    return doc
-
-
 # -- command support ---------------------------------------------------------------------------
-
-RUN_FIGURES = ("run_com_xz.png", "run_velocity.png")
-
-
-def save_run_figures(result: RunResult, out: str | Path) -> list[Path]:
-    """Template vs humanoid CoM in the x-z plane and CoM velocities vs time (two PNGs), plus the
-    GRF and torque figures of :func:`ljump.sim.plots.save_sim_figures`; atomic writes."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ljump.control.robot import JOINT_NAMES as NAMES
-    from ljump.io import atomic_path
-    from ljump.sim.plots import save_sim_figures
-
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    s = result.sim
-    stance = np.array([p == "stance" for p in result.phase]) if result.phase else np.zeros(len(s.t), bool)
-    paths = []
-    fig, ax = plt.subplots(figsize=(10, 3.5))
-    ref = np.where(stance[:, None], s.com_ref, np.nan)
-    ax.plot(s.com[:, 0], s.com[:, 2], "C0", lw=1.2, label="humanoid CoM")
-    ax.plot(ref[:, 0], ref[:, 2], "k--", lw=1, label="template (stance reference)")
-    for st in result.steps:
-        ax.plot(st.foot[0], 0.0, "^", color="C3" if st.leg == "right" else "C2", ms=5)
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("z [m]")
-    ax.set_title("CoM: template vs humanoid (triangles: footprints)")
-    ax.legend(loc="lower right", fontsize=8)
-    fig.tight_layout()
-    with atomic_path(out / RUN_FIGURES[0]) as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
-    plt.close(fig)
-    paths.append(out / RUN_FIGURES[0])
-    fig, axes = plt.subplots(3, 1, figsize=(10, 6), sharex=True)
-    for k, (ax, name) in enumerate(zip(axes, ("vx", "vy", "vz"))):
-        ax.plot(s.t, s.com_vel[:, k], "C0", lw=1, label="humanoid")
-        axes[k].set_ylabel(f"{name} [m/s]")
-    vref = np.gradient(s.com_ref, s.t, axis=0) if len(s.t) > 2 else np.zeros_like(s.com_ref)
-    for k in range(3):
-        axes[k].plot(s.t, np.where(stance, vref[:, k], np.nan), "k--", lw=0.8, label="template (stance)")
-    axes[0].legend(loc="lower right", fontsize=8)
-    axes[-1].set_xlabel("time [s]")
-    fig.suptitle("CoM velocity")
-    fig.tight_layout()
-    with atomic_path(out / RUN_FIGURES[1]) as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
-    plt.close(fig)
-    paths.append(out / RUN_FIGURES[1])
-    paths += save_sim_figures(s, out, NAMES)
-    return paths
-
-
-class _Viewer:
-    """``on_step`` hook that mirrors the simulation in MuJoCo's passive viewer, in real time."""
-
-    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
-        import mujoco.viewer
-
-        try:
-            self._handle = mujoco.viewer.launch_passive(model, data)
-        except Exception as exc:  # no display / GL
-            raise SimulationError(f"cannot open the interactive viewer: {exc}") from exc
-        self._wall0 = time.perf_counter()
-
-    def __call__(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
-        if not self._handle.is_running():
-            return
-        lag = data.time - (time.perf_counter() - self._wall0)
-        if lag > 0:
-            time.sleep(lag)
-        self._handle.sync()
-
-    def close(self) -> None:
-        self._handle.close()
-
 
 def simulate_run(
     speed: float,
@@ -790,37 +522,10 @@ def simulate_run(
     gait = running_gait(speed, config, com_offset=com_offset, toe_off=toe_off)
     scene_gap = Gap(200.0 - 20.0 - 10.0, gap) if gap is not None else None
     mj_model, mj_data, pin_model = load_models(scene_gap, model_file)
-    with _frame_hooks(mj_model, mj_data, video, viewer, fps) as on_step:
+    with frame_hooks(mj_model, mj_data, video, viewer, fps) as on_step:
         result = run_simulation(gait, duration=duration, models=(mj_model, mj_data, pin_model),
                                 on_step=on_step, gains=running_gains(toe_off))
     return result, {**run_summary(result), "model_file": None if model_file is None else str(model_file)}
-
-
-@contextmanager
-def _frame_hooks(mj_model: mujoco.MjModel, mj_data: mujoco.MjData, video: Any, viewer: bool,
-                 fps: float) -> Iterator[Callable[[mujoco.MjModel, mujoco.MjData], None] | None]:
-    """The per-step hook that feeds the video recorder and/or the viewer (None if neither);
-    recorders are closed on success and aborted on any error."""
-    hooks: list[Any] = []
-    if video is not None:
-        from ljump.sim.render import VideoRecorder
-
-        hooks.append(VideoRecorder(mj_model, video, fps=fps))
-    if viewer:
-        hooks.append(_Viewer(mj_model, mj_data))
-
-    def on_step(m: mujoco.MjModel, d: mujoco.MjData) -> None:
-        for h in hooks:
-            h(m, d)
-
-    try:
-        yield on_step if hooks else None
-    except BaseException:
-        for h in hooks:
-            getattr(h, "abort", getattr(h, "close", lambda: None))()
-        raise
-    for h in hooks:
-        h.close()
 
 
 def _stops_line(stops: dict[str, dict[str, float]], top: int = 2) -> str:
@@ -910,6 +615,14 @@ def board_layout(board_x: float, board_shift: float = 0.0) -> tuple[float, tuple
         raise ConfigError(f"board_shift={board_shift!r} is not allowed: expected a number >= 0 m")
     lo, hi = BOARD_WINDOW
     return board_x + (GAP_MARGIN + board_shift), (lo, hi + board_shift)
+
+
+def check_runup_early(runup_early: int) -> int:
+    """``runup_early`` (:func:`simulate_jump`'s, running stances) if it is a whole number >= 0,
+    else a one-line ConfigError."""
+    if isinstance(runup_early, bool) or not isinstance(runup_early, int) or runup_early < 0:
+        raise ConfigError(f"runup_early={runup_early!r} is not allowed: expected a whole number >= 0")
+    return runup_early
 
 
 def runs_after_landing(steps: list[StepRecord] | tuple[StepRecord, ...]) -> int:
@@ -1035,8 +748,7 @@ def simulate_jump(
     ``board_with_speed_error``: the board's calibration approach runs with the settings'
     approach speed error (:func:`approach_board`'s ``with_speed_error``, a diagnostic).
     """
-    if runup_early < 0:
-        raise ConfigError(f"runup_early={runup_early!r} is not allowed: expected a whole number >= 0")
+    check_runup_early(runup_early)
     board_layout(0.0, board_shift)  # a bad shift is an error before the calibration run
     if plan_offset is None:
         plan_offset = PLAN_OFFSET
@@ -1064,7 +776,7 @@ def simulate_jump(
     most_before = steps_before if runup is None else runup.latest
     if duration is None:
         duration = (most_before + 2 + steps_after + 2) * gait.step_time + 1.0
-    with _frame_hooks(mj_model, mj_data, video, viewer, fps) as on_step:
+    with frame_hooks(mj_model, mj_data, video, viewer, fps) as on_step:
         result = run_simulation(
             gait, duration=duration, planner=planner, models=(mj_model, mj_data, pin_model),
             on_step=on_step, stop_after_steps=lambda steps: runs_after_landing(steps) >= steps_after,
@@ -1117,3 +829,48 @@ def simulate_jump(
         "span": dict(js.result.span),
     }
     return result, doc
+
+
+__all__ = [
+    "Board",
+    "GAP_MARGIN",
+    "JUMP_ANGULAR_SCALE",
+    "JUMP_FLIGHT_ORIENTATION",
+    "LEAD_LEG",
+    "PELVIS_LEAN",
+    "PITCH_MOMENTUM_DEADBAND",
+    "PITCH_MOMENTUM_GAIN",
+    "PLAN_OFFSET",
+    "RUNUP_EARLY",
+    "RUNUP_STEPS",
+    "RUN_ELBOW",
+    "RUN_FIGURES",
+    "ReplanPoint",
+    "RunResult",
+    "SPEED_GAIN",
+    "SPEED_INTEGRAL_GAIN",
+    "STANCE_SWING_SCALE",
+    "STEPS_AFTER",
+    "STEPS_BEFORE",
+    "TOE_OFF_MARGIN",
+    "TRAIL_LEG",
+    "approach_board",
+    "board_layout",
+    "check_runup_early",
+    "body_angular_momentum",
+    "jump_span",
+    "load_models",
+    "pitch_rotation",
+    "release_off_speed",
+    "release_state",
+    "run_command",
+    "run_simulation",
+    "run_summary",
+    "running_gains",
+    "runs_after_landing",
+    "save_run_figures",
+    "simulate_jump",
+    "simulate_run",
+    "stance_angular_impulse",
+    "step_speeds",
+]

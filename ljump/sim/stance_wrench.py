@@ -21,7 +21,7 @@ import numpy as np
 from ljump.control.gait_spec import other
 from ljump.control.step_planners import StepRecord
 from ljump.errors import ConfigError
-from ljump.sim.jump import RunResult
+from ljump.sim.run_record import RunResult
 
 #: [N] below this vertical force the centre of pressure is not computed (touchdown, liftoff)
 MIN_COP_FORCE = 200.0
