@@ -58,11 +58,14 @@ takes the run-up's error out of the jump (docs/humanoid-jump.md, twenty-first se
 of the thrust's 3 cm (``RunnerSettings.landing_touchdown_clearance``; docs/humanoid-jump.md,
 twenty-third session). ``--progress-stances thrust,landing`` runs those jump stances' CoM
 references by the CoM's progress over the foot instead of by the clock
-(``RunnerSettings.progress_stances``; twenty-fifth session).
+(``RunnerSettings.progress_stances``; twenty-fifth session). ``--runup-early N`` calibrates the
+take-off board N running stances after the sixth, so that a run-up that arrives early can
+still take off after six (``simulate_jump(runup_early=N)``, also in the robustness cases;
+thirteenth and twenty-sixth sessions).
 
 Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--first-seed 0] [--first-run-seed 0] [--workers 2] [--robustness [--cases NAMES]]
       [--release-offset -0.3] [--toe-off [--toe-off-stances run,landing] [--toe-off-ramp N]] [--model MJCF]
-      [--approach-lean RAD [--approach-lean-from N]] [--board-shift M] [--run-com-offset M] [--jump-com-offset M]
+      [--approach-lean RAD [--approach-lean-from N]] [--board-shift M] [--runup-early N] [--run-com-offset M] [--jump-com-offset M]
       [--approach-speed-error V [--board-with-speed-error]] [--landing-clearance M] [--progress-stances LABELS] [--set KEY=VALUE ...]
       [--json FILE]
       python examples/05_simulation_batches.py --compare BASELINE.json CHANGED.json
@@ -130,6 +133,9 @@ class Robot:
     #: the pit and the board window's end this much further from the calibrated board [m]
     #: (``simulate_jump(board_shift=...)``)
     board_shift: float = 0.0
+    #: the board calibrated this many running stances after the sixth, so that an approach that
+    #: arrives early may take off sooner (``simulate_jump(runup_early=...)``; 0: the library's)
+    runup_early: int = 0
     #: the robot's CoM above the template point in the steady runs and in the jumps' running
     #: stances [m] (None: ``steady_com_offset(toe_off)`` and ``JUMP_COM_OFFSET`` of ljump.sim.plans)
     run_com_offset: float | None = None
@@ -231,6 +237,7 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
         result, doc = simulate_jump(SPEED, gap=gap, setup=setup, release_velocity=release,
                                     toe_off=robot.toe_off, model_file=robot.model, settings=robot.settings(),
                                     board_shift=robot.board_shift, board_with_speed_error=robot.board_with_speed_error,
+                                    runup_early=robot.runup_early,
                                     before_replan=before_replan)
     except LjumpError as exc:  # recorded as this run's outcome; the batch goes on
         return {"seed": seed, "outcome": "stopped by an error", "error": f"{type(exc).__name__}: {exc}", "span": None,
@@ -327,7 +334,7 @@ def robustness(case: str, jump: bool, overrides: tuple[str, ...] = (), robot: Ro
         setup = jump_plan(SPEED, _plan_config(overrides), com_offset=robot.jump_com_offset)
         doc = robustness_check(case, jump=setup, gap=setup.template_span - GAP_BELOW_SPAN, speed=SPEED,
                                toe_off=robot.toe_off, model_file=robot.model, settings=robot.settings(),
-                               board_shift=robot.board_shift)
+                               board_shift=robot.board_shift, runup_early=robot.runup_early)
     else:
         doc = robustness_check(case, duration=6.0, speed=SPEED, toe_off=robot.toe_off, model_file=robot.model,
                                settings=robot.settings(), com_offset=robot.run_com_offset)
@@ -395,6 +402,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--board-shift", type=float, default=0.0, metavar="M",
                     help="the pit and the re-solve's board window end this much further from the calibrated "
                          "board [m] (simulate_jump(board_shift=...); default 0)")
+    ap.add_argument("--runup-early", type=int, default=0, metavar="N",
+                    help="calibrate the take-off board N running stances after the sixth, so an approach that "
+                         "arrives early can still take off after six (simulate_jump(runup_early=N); default 0)")
     ap.add_argument("--run-com-offset", type=float, default=None, metavar="M",
                     help="the steady runs' CoM above the template point [m] (default: 0 on flat feet, 0.03 "
                          "with --toe-off; 0.03 gives the seventeenth session's flat-footed steady running)")
@@ -437,7 +447,7 @@ def main(argv: list[str] | None = None) -> int:
 
         load_models(None, args.model)  # so does a missing or unreadable model
     from ljump.control.running import TOE_OFF_LABELS
-    from ljump.sim.jump import board_layout
+    from ljump.sim.jump import board_layout, check_runup_early
     from ljump.sim.plans import check_com_offset
 
     stances = None
@@ -449,7 +459,7 @@ def main(argv: list[str] | None = None) -> int:
             return 2
     robot = Robot(toe_off=args.toe_off, model=args.model, toe_off_stances=stances, toe_off_ramp=args.toe_off_ramp,
                   approach_lean=args.approach_lean, approach_lean_from=args.approach_lean_from,
-                  board_shift=args.board_shift, run_com_offset=args.run_com_offset,
+                  board_shift=args.board_shift, runup_early=args.runup_early, run_com_offset=args.run_com_offset,
                   jump_com_offset=args.jump_com_offset, approach_speed_error=args.approach_speed_error,
                   board_with_speed_error=args.board_with_speed_error, landing_clearance=args.landing_clearance,
                   progress_stances=_labels(args.progress_stances))
@@ -469,6 +479,7 @@ def main(argv: list[str] | None = None) -> int:
         cases = _robustness_cases(args.cases) if args.robustness else []  # an unknown case stops here
         robot.settings()  # so does an unknown label or a bad lean, before any simulation
         board_layout(0.0, robot.board_shift)  # so does a bad board shift
+        check_runup_early(robot.runup_early)  # and a bad run-up count
         for offset in (args.run_com_offset, args.jump_com_offset):  # and a bad CoM offset
             if offset is not None:
                 check_com_offset(offset)

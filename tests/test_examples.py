@@ -101,7 +101,8 @@ def test_example5_simulation_batches(tmp_path: Path) -> None:
     for flag, value, key in (("--board-shift", "-0.2", "board_shift"), ("--approach-lean-from", "-1", "approach_lean_from"),
                              ("--run-com-offset", "0.5", "com_offset"), ("--jump-com-offset", "nan", "com_offset"),
                              ("--approach-speed-error", "2", "approach_speed_error"),
-                             ("--landing-clearance", "-0.01", "landing_touchdown_clearance")):
+                             ("--landing-clearance", "-0.01", "landing_touchdown_clearance"),
+                             ("--runup-early", "-1", "runup_early")):
         refused = subprocess.run([sys.executable, str(EXAMPLES / "05_simulation_batches.py"), "--fast", flag, value],
                                  cwd=ROOT, capture_output=True, text=True, timeout=60)
         assert refused.returncode == 2 and refused.stderr.count("\n") == 1 and key in refused.stderr, refused.stderr
@@ -129,6 +130,9 @@ def test_example6_span_falls_with_the_approach_apex() -> None:
     bad = subprocess.run([sys.executable, str(EXAMPLES / "06_approach_apex.py"), "--heights", "1.0,x"],
                          cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2 and bad.stderr.strip().count("\n") == 0 and "--heights" in bad.stderr, bad.stderr
+    slow = subprocess.run([sys.executable, str(EXAMPLES / "06_approach_apex.py"), "--apex-speed", "-1"],
+                          cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert slow.returncode == 2 and slow.stderr.strip().count("\n") == 0 and "--apex-speed" in slow.stderr, slow.stderr
 
 
 def test_example7_stance_trace() -> None:
