@@ -8,7 +8,8 @@ more downward speed into a stance that may neither sink further nor push harder:
 its foot less far ahead and jumps shorter. This script re-solves the humanoid's thrust from
 apexes of several heights at the gait's speed and prints, per height:
 
-- the span without a board, the touchdown angle and the downward speed at touchdown, and the
+- the span without a board, the touchdown angle, the downward speed at touchdown, how far past
+  the apex the thrust foot lands (``foot``), and the
   sensitivities (d span estimate / d bound) of the stance's CoM-height floor and liftoff leg
   length, the two bounds the plan leans on;
 - the span with the foot on a take-off board ``--leads`` metres ahead of the apex, as the
@@ -19,7 +20,7 @@ Heights are the template point's; the robot's CoM is ``PLAN_OFFSET`` (-0.06 m) b
 jump, so a robot whose running flights peak at the running gait's apex target brings its thrust
 a template apex ``com_offset - PLAN_OFFSET`` (9 cm) above the gait's TOF (the last line).
 
-Run:  python examples/06_approach_apex.py [--fast] [--heights 0.98,1.02,1.07] [--leads 1.2,1.5]
+Run:  python examples/06_approach_apex.py [--fast] [--heights 0.98,1.02,1.07] [--leads 1.2,1.5] [--apex-speed V]
 """
 
 from __future__ import annotations
@@ -85,19 +86,24 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--speed", type=float, default=6.0, help="running speed [m/s]")
     parser.add_argument("--heights", default=None, help="apex heights, template point [m] (comma-separated)")
     parser.add_argument("--leads", default=None, help="board ahead of the apex [m] (comma-separated)")
+    parser.add_argument("--apex-speed", type=float, default=None, metavar="V",
+                        help="forward speed at the apex [m/s] (default: the plan's TOF speed), e.g. a robustness "
+                             "run's sim.json replan.apex velocity")
     args = parser.parse_args(argv)
     heights = _floats(args.heights, "--heights") if args.heights else (HEIGHTS_FAST if args.fast else HEIGHTS)
     leads = _floats(args.leads, "--leads") if args.leads else (LEADS[-1:] if args.fast else LEADS)
+    if args.apex_speed is not None and not (math.isfinite(args.apex_speed) and args.apex_speed > 0.0):
+        raise ljump.ConfigError(f"--apex-speed={args.apex_speed!r} is not allowed: expected a speed > 0 m/s")
 
     from ljump.sim.jump import PLAN_OFFSET
     from ljump.sim.plans import jump_plan
 
     setup = jump_plan(args.speed, ljump.update_config(ljump.load_config(), FAST) if args.fast else None)
-    speed = float(setup.result.gait.tof_velocity[0])
+    speed = float(setup.result.gait.tof_velocity[0]) if args.apex_speed is None else args.apex_speed
     nominal_height = float(setup.result.gait.tof_position[2])
     print(f"humanoid plan at {args.speed:g} m/s: nominal span {setup.template_span:.3f} m from its TOF "
-          f"{nominal_height:.3f} m high (template point) at {speed:.2f} m/s")
-    header = (f"{'apex [m]':>8s} {'CoM [m]':>8s} {'span [m]':>9s} {'flight':>7s} {'theta':>6s} {'vz_td':>6s} "
+          f"{nominal_height:.3f} m high (template point); apexes at {speed:.3f} m/s")
+    header = (f"{'apex [m]':>8s} {'CoM [m]':>8s} {'span [m]':>9s} {'flight':>7s} {'theta':>6s} {'vz_td':>6s} {'foot':>6s} "
               f"{'dS/d min_com_height':>20s} {'dS/d liftoff_leg':>17s}"
               + "".join(f"{f'board {lead:g} m':>13s}" for lead in leads))
     print(header)
@@ -111,7 +117,7 @@ def main(argv: list[str] | None = None) -> int:
         terms = res.thrust.terms
         spans.append((height, float(res.span["total"])))
         print(f"{height:8.3f} {height + PLAN_OFFSET:8.3f} {res.span['total']:9.3f} {res.span['flight']:7.3f} "
-              f"{math.degrees(res.thrust.parameters.theta):6.1f} {res.thrust_sim.touchdown_velocity[2]:6.2f} "
+              f"{math.degrees(res.thrust.parameters.theta):6.1f} {res.thrust_sim.touchdown_velocity[2]:6.2f} {res.thrust_sim.foot_position[0]:6.3f} "
               f"{terms['min_com_height'].sensitivity:20.2f} {terms['liftoff_leg_length'].sensitivity:17.2f}"
               + "".join(board_resolve(setup, height, speed, lead) for lead in leads))
     if len(spans) >= 2:
