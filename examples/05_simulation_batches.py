@@ -340,7 +340,8 @@ def robustness(case: str, jump: bool, overrides: tuple[str, ...] = (), robot: Ro
                                settings=robot.settings(), com_offset=robot.run_com_offset)
     return {"case": case, "jump": jump, "fell": doc["fell"], "steps": len(doc["steps"]),
             "cleared": doc.get("cleared_gap"), "span": doc.get("measured_span"), "drift": doc["lateral_drift"],
-            "runup": doc.get("runup"), "approach_speed": doc.get("approach_speed")}
+            "runup": doc.get("runup"), "approach_speed": doc.get("approach_speed"),
+            "landing_margin": doc.get("landing_margin")}
 
 
 def _ankle_pitch_limit(model_file: str | None = None) -> float:
@@ -617,6 +618,9 @@ def main(argv: list[str] | None = None) -> int:
     for c in checks:
         what = "run-jump-run" if c["jump"] else "6 s run"
         span = "" if c["span"] is None else f", span {c['span']:.3f} m, cleared {c['cleared']}"
+        if c["span"] is not None and c.get("landing_margin") is not None:
+            # cleared is false for a run that fell, also after a landing past the pit: say where it landed
+            span += f" (landing foot {c['landing_margin']:+.2f} m past the pit)"
         runup = c["runup"]
         if runup is not None and "thrust_index" in runup:
             span += f", thrust after {runup['thrust_index']} running steps off the {runup['leg']} leg"
