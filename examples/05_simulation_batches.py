@@ -134,7 +134,8 @@ class Robot:
     #: (``simulate_jump(board_shift=...)``)
     board_shift: float = 0.0
     #: the board calibrated this many running stances after the sixth, so that an approach that
-    #: arrives early may take off sooner (``simulate_jump(runup_early=...)``; 0: the library's)
+    #: arrives early may take off sooner (``simulate_jump(runup_early=...)``; 0, as the library's
+    #: ``RUNUP_EARLY``: the six-stance board)
     runup_early: int = 0
     #: the robot's CoM above the template point in the steady runs and in the jumps' running
     #: stances [m] (None: ``steady_com_offset(toe_off)`` and ``JUMP_COM_OFFSET`` of ljump.sim.plans)
