@@ -244,7 +244,7 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
         return {"seed": seed, "outcome": "stopped by an error", "error": f"{type(exc).__name__}: {exc}", "span": None,
                 "plan": None, "nominal_plan": None, "board_lead": None, "approach_apex": None, "plan_tof_height": tof_height,
                 "cleared": None, "gap": gap,
-                "rotation": {}, "touchdown": {}, "thrust_index": None, "ankle_stop_peak": None,
+                "rotation": {}, "touchdown": {}, "thrust_index": None, "reach_floor": None, "ankle_stop_peak": None,
                 "ankle_stop_impulse": None, "run_on_late_ms": [], "pitch_impulse": {},
                 "fallback_ticks": None, "first_fallback": None}
     labels = [s.label for s in result.steps]
@@ -303,6 +303,8 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
             "plan_tof_height": tof_height,
             "cleared": doc["cleared_gap"], "gap": gap, "rotation": rotation, "touchdown": touchdown,
             "thrust_index": (doc["runup"] or {}).get("thrust_index"),  # running steps before the thrust
+            # [m] the thrust's CoM floor lowered so a late run-up's plan reaches the board (or None)
+            "reach_floor": replan.get("reach_floor"),
             "ankle_stop_peak": stop_peak, "ankle_stop_impulse": stop_impulse,
             # how late each running touchdown after the landing came [ms] (docs/humanoid-jump.md,
             # thirteenth and fourteenth sessions)
@@ -342,7 +344,7 @@ def robustness(case: str, jump: bool, overrides: tuple[str, ...] = (), robot: Ro
     return {"case": case, "jump": jump, "fell": doc["fell"], "steps": len(doc["steps"]),
             "cleared": doc.get("cleared_gap"), "span": doc.get("measured_span"), "drift": doc["lateral_drift"],
             "runup": doc.get("runup"), "approach_speed": doc.get("approach_speed"),
-            "landing_margin": doc.get("landing_margin")}
+            "landing_margin": doc.get("landing_margin"), "reach_floor": (doc.get("replan") or {}).get("reach_floor")}
 
 
 def _ankle_pitch_limit(model_file: str | None = None) -> float:
@@ -563,6 +565,13 @@ def main(argv: list[str] | None = None) -> int:
         if len(leads) > 1:
             print(f"  the approach's last flight peaked {min(leads):.2f}-{max(leads):.2f} m before the take-off board "
                   f"(sd {statistics.stdev(leads):.2f} m)")
+        # A late run-up's board reached by a deeper thrust (ljump.sim.plans.REACH_FLOORS)
+        deeper = [j for j in jumps if j.get("reach_floor") is not None]
+        if deeper:
+            floors = ", ".join(f"{f:g} m in {sum(j['reach_floor'] == f for j in deeper)}"
+                               for f in sorted({j["reach_floor"] for j in deeper}, reverse=True))
+            print(f"  the thrust's CoM floor was lowered to reach the board in {len(deeper)} runs ({floors}); "
+                  f"{sum(j['outcome'] == 'completed' for j in deeper)} of them completed")
         apexes = [j["approach_apex"] for j in jumps if j["approach_apex"] is not None]
         if apexes:
             print(f"  the thrust was re-solved from an apex {statistics.median(apexes):.3f} m high (template point, "
@@ -622,6 +631,8 @@ def main(argv: list[str] | None = None) -> int:
         if c["span"] is not None and c.get("landing_margin") is not None:
             # cleared is false for a run that fell, also after a landing past the pit: say where it landed
             span += f" (landing foot {c['landing_margin']:+.2f} m past the pit)"
+        if c.get("reach_floor") is not None:
+            span += f", thrust floor lowered to {c['reach_floor']:g} m to reach the board"
         runup = c["runup"]
         if runup is not None and "thrust_index" in runup:
             span += f", thrust after {runup['thrust_index']} running steps off the {runup['leg']} leg"

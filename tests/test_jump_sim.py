@@ -427,6 +427,28 @@ def test_a_short_plan_on_the_board_gives_way_to_the_free_plan_unless_its_foot_is
         assert replan.state["short_board_span"] is None and replan.state["span"] == 1.1
 
 
+def test_a_board_beyond_a_late_run_ups_reach_is_reached_by_a_deeper_thrust(jump_setup) -> None:
+    """Held 0.3 m/s slow, the robustness run-up met the thrust 0.42 m later than the board's
+    calibration; at the plan's 0.85 m CoM floor no thrust puts its foot that far ahead, and the
+    free plan took off 0.44 m early and fell into the pit. The re-solve now lowers the floor
+    (REACH_FLOORS, highest first) until the free plan's foot lands on the board."""
+    from ljump.sim.plans import BOARD_WINDOW, REACH_FLOORS, thrust_replanner
+
+    setup = jump_setup
+    gait = setup.result.gait
+    apex, velocity = np.array(gait.tof_position), np.array(gait.tof_velocity)
+    free_foot = float(setup.result.thrust_sim.foot_position[0] + apex[0])
+    board_x = free_foot + 0.4  # the window starts 0.2 m past the nominal floor's reach
+    replan = thrust_replanner(setup, board_x=board_x)
+    thrust, _ = replan(apex, velocity)
+    state = replan.state
+    assert state["ok"] and state["on_board"] and state["reach_floor"] in REACH_FLOORS[1:]
+    assert "Maximum_Iterations_Exceeded" in state["error"]  # the board at 0.85 m: out of reach
+    foot = float(thrust.plan_foot[0] + apex[0])  # [m, world]: the plan's TOF is at x = 0
+    assert board_x + BOARD_WINDOW[0] - 1e-6 <= foot <= board_x + BOARD_WINDOW[1] + 1e-6
+    assert state["span"] > setup.template_span + 0.1  # a deeper thrust also jumps further
+
+
 def test_a_jump_runs_its_approach_at_the_offset_it_was_tuned_behind(short_jump) -> None:
     """The thrust, landing and board were tuned behind an approach with the CoM 3 cm above the
     template point; a steady run has it at the point (see ``ljump.sim.plans``). sim.json

@@ -138,6 +138,15 @@ BOARD_WINDOW = (-0.2, 0.1)
 #: got a 1.143 m plan on the board (nominal 2.2 m), took off at vz 1.0 m/s and fell into the pit;
 #: on-board plans inside the window are 2.19-2.21 m, a board 29 cm early gives 1.89 m (86%).
 SHORT_PLAN_FRACTION = 0.8
+#: [m] template CoM floors (``thrust.min_com_height``) a thrust re-solve lowers its stance to, in
+#: turn, when a late run-up's board is beyond the free plan's reach at the humanoid plan's 0.85 m
+#: (:data:`HUMANOID_JUMP_SETTINGS`). The free optimum sits on that floor: from the held-slow
+#: robustness apex (1.05 m, 5.68 m/s) its thrust foot lands 1.30, 1.38, 1.46, 1.53, 1.58 and
+#: 1.63 m past the apex at floors of 0.85-0.75 m (2 cm steps), and the span grows 2.21 -> 2.69 m,
+#: while no plan at 0.85 m puts the foot further (docs/humanoid-jump.md, twenty-sixth and
+#: twenty-seventh sessions). The lowest is 0.76 m: the robot's CoM 0.70 m (PLAN_OFFSET below it),
+#: against the paper's 0.72 m template floor and the 700 N m knees.
+REACH_FLOORS = (0.82, 0.79, 0.76)
 
 
 @dataclass(frozen=True, eq=False)
@@ -214,7 +223,10 @@ def thrust_replanner(
     ``thrust.terms.board`` term), so a run-up that arrives late still takes off in front of the
     pit. An on-board plan shorter than :data:`SHORT_PLAN_FRACTION` of the nominal span is
     re-solved without the board, and that plan is taken if its foot is not late
-    (:func:`prefer_free_plan`; ``state['short_board_span']`` keeps the span set aside)."""
+    (:func:`prefer_free_plan`; ``state['short_board_span']`` keeps the span set aside). A board
+    out of reach of a late run-up (the free plan's foot lands before the window) is reached by a
+    deeper thrust: the free plan at the highest of :data:`REACH_FLOORS` whose foot lands on the
+    board, re-solved on it if the foot lands past it (``state['reach_floor']``)."""
     from ljump.api import update_config
     from ljump.jump.pipeline import optimize_jump
     from ljump.jump.plan import build_plan
@@ -240,22 +252,47 @@ def thrust_replanner(
         def span(solved: tuple[Any, Any]) -> float:
             return float(solved[0].span["total"])
 
+        def foot_x(solved: tuple[Any, Any]) -> float:
+            return float(solved[0].thrust_sim.foot_position[0] + apex[0])  # [m, world]
+
+        def reach_board(free: tuple[Any, Any], earliest: float, latest: float) -> tuple[float, tuple[Any, Any]] | None:
+            """(floor, plan) of the highest :data:`REACH_FLOORS` floor whose free plan puts the
+            foot on or past the board window's start ``earliest`` [m, world], its foot pulled
+            back onto the board if it lands past ``latest``; None if the foot is not late, or
+            no floor reaches. Free solves converge where a board out of reach runs IPOPT to
+            BOARD_MAX_ITER, so the floors are tried without the board."""
+            if foot_x(free) >= earliest:
+                return None
+            for floor in (f for f in REACH_FLOORS if f < cfg.thrust.min_com_height):
+                lowered = update_config(cfg, {"thrust.min_com_height": floor})
+                deeper = solve(lowered)
+                if deeper is None or foot_x(deeper) < earliest:
+                    continue
+                if foot_x(deeper) > latest:
+                    deeper = solve(update_config(lowered, board_terms))
+                return None if deeper is None else (floor, deeper)
+            return None
+
         chosen, short_board_span = None, None
         lo, hi = BOARD_WINDOW if board_window is None else board_window
+        board_terms = {} if board_x is None else {
+            "thrust.terms.board.x": float(board_x + 0.5 * (lo + hi) - apex[0]),
+            "thrust.terms.board.half_width": 0.5 * (hi - lo), "solver.max_iter": BOARD_MAX_ITER}
         if board_x is not None:  # the plan's TOF is at x = 0: the board relative to the apex
             # A board out of reach ran IPOPT to its 500 iterations (24 s); a feasible one
             # converges in < 60, so the board attempt gets BOARD_MAX_ITER.
-            chosen = solve(update_config(cfg, {"thrust.terms.board.x": float(board_x + 0.5 * (lo + hi) - apex[0]),
-                                               "thrust.terms.board.half_width": 0.5 * (hi - lo),
-                                               "solver.max_iter": BOARD_MAX_ITER}))
+            chosen = solve(update_config(cfg, board_terms))
         on_board = chosen is not None
+        reach_floor = None
         if chosen is None or span(chosen) < SHORT_PLAN_FRACTION * setup.template_span:
             free = solve(cfg)  # without the board: the board is out of reach, or its plan is short
+            if chosen is None and free is not None and board_x is not None:
+                reached = reach_board(free, float(board_x) + lo, float(board_x) + hi)
+                if reached is not None:
+                    reach_floor, chosen, on_board = reached[0], reached[1], True
             if chosen is None:
                 chosen = free
-            elif free is not None and prefer_free_plan(
-                    span(chosen), span(free),
-                    float(free[0].thrust_sim.foot_position[0] + apex[0]), float(board_x) + hi):
+            elif free is not None and prefer_free_plan(span(chosen), span(free), foot_x(free), float(board_x) + hi):
                 short_board_span, chosen, on_board = span(chosen), free, False
         if chosen is None:
             _LOG.warning("thrust re-solve failed (%s); keeping the nominal plan", errors)
@@ -268,6 +305,7 @@ def thrust_replanner(
             error="; ".join(errors) or None,
             board_x=board_x,  # with the apex in the replan record: enough to repeat the re-solve
             short_board_span=short_board_span,  # [m] an on-board plan set aside for the free one
+            reach_floor=reach_floor,  # [m] the lowered thrust floor that reached the board, or None
         )
         return PlanStep.from_plan(plan, "thrust"), PlanStep.from_plan(plan, "landing")
 
