@@ -14,13 +14,19 @@ apexes of several heights at the gait's speed and prints, per height:
   length, the two bounds the plan leans on;
 - the span with the foot on a take-off board ``--leads`` metres ahead of the apex, as the
   simulation's run-up asks (an on-board plan shorter than 80% of the nominal is re-solved
-  without the board; that one is shown as ``free``).
+  without the board; that one is shown as ``free``; a board beyond the free plan's reach is
+  reached by a deeper thrust, shown with the lowered CoM floor, e.g. ``2.641 @0.76``).
+
+``--floors`` adds a table of the free re-solve from each apex at other CoM floors
+(``thrust.min_com_height``): how far past the apex the foot lands and the span, the reach a
+deeper thrust buys (``ljump.sim.plans.REACH_FLOORS``).
 
 Heights are the template point's; the robot's CoM is ``PLAN_OFFSET`` (-0.06 m) below it in the
 jump, so a robot whose running flights peak at the running gait's apex target brings its thrust
 a template apex ``com_offset - PLAN_OFFSET`` (9 cm) above the gait's TOF (the last line).
 
 Run:  python examples/06_approach_apex.py [--fast] [--heights 0.98,1.02,1.07] [--leads 1.2,1.5] [--apex-speed V]
+      [--floors 0.85,0.81,0.77]
 """
 
 from __future__ import annotations
@@ -53,9 +59,10 @@ def _floats(text: str, name: str) -> tuple[float, ...]:
     return values
 
 
-def free_resolve(setup: Any, height: float, speed: float) -> Any:
+def free_resolve(setup: Any, height: float, speed: float, floor: float | None = None) -> Any:
     """The thrust and landing re-solved from an apex ``height`` [m] high at ``speed`` [m/s],
-    as the simulation's re-solve without a board does (a :class:`~ljump.jump.pipeline.JumpResult`).
+    as the simulation's re-solve without a board does (a :class:`~ljump.jump.pipeline.JumpResult`),
+    with the thrust's CoM floor at ``floor`` [m] (default: the plan's).
     Like that re-solve, a result whose plan cannot be built (e.g. a landing flight that never
     comes down to the gait's touchdown height) is a failure (:class:`ljump.LjumpError`)."""
     from ljump.jump.pipeline import optimize_jump
@@ -63,7 +70,9 @@ def free_resolve(setup: Any, height: float, speed: float) -> Any:
     from ljump.sim.plans import apex_gait
 
     gait = apex_gait(setup, np.array([0.0, 0.0, height]), np.array([speed, 0.0, 0.0]))
-    result = optimize_jump(setup.result.speed, setup.result.config, gait=gait, warm_start=setup.result)
+    config = setup.result.config if floor is None else ljump.update_config(
+        setup.result.config, {"thrust.min_com_height": floor})
+    result = optimize_jump(setup.result.speed, config, gait=gait, warm_start=setup.result)
     build_plan(result, steps_before=0, steps_after=0)
     return result
 
@@ -77,7 +86,8 @@ def board_resolve(setup: Any, height: float, speed: float, lead: float) -> str:
     state = replan.state  # type: ignore[attr-defined]
     if not state.get("ok"):
         return f"{'failed':>13s}"
-    return f"{state['span']:.3f}{'' if state['on_board'] else ' free'}".rjust(13)
+    how = " free" if not state["on_board"] else ("" if state.get("reach_floor") is None else f" @{state['reach_floor']:g}")
+    return f"{state['span']:.3f}{how}".rjust(13)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -89,11 +99,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--apex-speed", type=float, default=None, metavar="V",
                         help="forward speed at the apex [m/s] (default: the plan's TOF speed), e.g. a robustness "
                              "run's sim.json replan.apex velocity")
+    parser.add_argument("--floors", default=None,
+                        help="also re-solve each apex without a board at these thrust CoM floors [m] (comma-separated)")
     args = parser.parse_args(argv)
     heights = _floats(args.heights, "--heights") if args.heights else (HEIGHTS_FAST if args.fast else HEIGHTS)
     leads = _floats(args.leads, "--leads") if args.leads else (LEADS[-1:] if args.fast else LEADS)
     if args.apex_speed is not None and not (math.isfinite(args.apex_speed) and args.apex_speed > 0.0):
         raise ljump.ConfigError(f"--apex-speed={args.apex_speed!r} is not allowed: expected a speed > 0 m/s")
+    floors = _floats(args.floors, "--floors") if args.floors else ()
 
     from ljump.sim.jump import PLAN_OFFSET
     from ljump.sim.plans import jump_plan
@@ -124,6 +137,17 @@ def main(argv: list[str] | None = None) -> int:
         z, s = np.array(spans).T
         slope = float(np.polyfit(z, s, 1)[0])
         print(f"span against apex height: {slope:+.2f} m/m (least squares over {len(spans)} heights)")
+    if floors:
+        print(f"{'apex [m]':>8s} {'floor [m]':>9s} {'span [m]':>9s} {'foot [m]':>9s} {'theta':>6s} {'vz_lo':>6s}")
+    for height in heights if floors else ():
+        for floor in floors:
+            try:
+                res = free_resolve(setup, height, speed, floor)
+            except ljump.LjumpError as exc:
+                print(f"{height:8.3f} {floor:9.3f}  failed: {exc}")
+                continue
+            print(f"{height:8.3f} {floor:9.3f} {res.span['total']:9.3f} {res.thrust_sim.foot_position[0]:9.3f} "
+                  f"{math.degrees(res.thrust.parameters.theta):6.1f} {res.thrust_sim.liftoff_velocity[2]:6.2f}")
     gait = setup.gait  # the approach's gait: the robot's CoM JUMP_COM_OFFSET above the template point
     robot_apex = gait.tof_height + gait.com_offset
     print(f"a robot whose flights peak at the running gait's target (CoM {robot_apex:.3f} m) enters the thrust "

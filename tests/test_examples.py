@@ -116,8 +116,14 @@ def test_example5_simulation_batches(tmp_path: Path) -> None:
 def test_example6_span_falls_with_the_approach_apex() -> None:
     """The humanoid's re-solved thrust jumps shorter from a higher apex (its stance may neither
     sink below 0.85 m nor push above 3.5 kN), and the table says how the robot's running apex
-    maps onto the template's."""
-    out = run("06_approach_apex.py")
+    maps onto the template's; a deeper thrust (a lower CoM floor) puts the foot further ahead
+    and jumps further, which is how a late run-up's board is reached."""
+    out = run("06_approach_apex.py", "--floors", "0.85,0.79")
+    floors = re.findall(r"^\s+(\d\.\d{3})\s+(0\.\d{3})\s+(\d\.\d{3})\s+(\d\.\d{3})\s+\d+\.\d\s+(\d\.\d\d)$", out, re.M)
+    deep = {(float(z), float(f)): (float(span), float(foot)) for z, f, span, foot, _ in floors}
+    assert set(deep) == {(z, f) for z in (0.98, 1.07) for f in (0.85, 0.79)}, out
+    for z in (0.98, 1.07):
+        assert deep[z, 0.79][1] > deep[z, 0.85][1] + 0.15 and deep[z, 0.79][0] > deep[z, 0.85][0] + 0.2
     rows = re.findall(r"^\s+(\d\.\d{3})\s+(\d\.\d{3})\s+(\d\.\d{3})\s+(\d\.\d{3})\s+(\d+\.\d)\s+(-\d\.\d\d)", out, re.M)
     table = {float(z): (float(com), float(span), float(vz)) for z, com, span, _, _, vz in rows}
     assert set(table) == {0.98, 1.07}, out
@@ -133,6 +139,9 @@ def test_example6_span_falls_with_the_approach_apex() -> None:
     slow = subprocess.run([sys.executable, str(EXAMPLES / "06_approach_apex.py"), "--apex-speed", "-1"],
                           cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert slow.returncode == 2 and slow.stderr.strip().count("\n") == 0 and "--apex-speed" in slow.stderr, slow.stderr
+    floor = subprocess.run([sys.executable, str(EXAMPLES / "06_approach_apex.py"), "--floors", "0.8,-1"],
+                           cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert floor.returncode == 2 and floor.stderr.strip().count("\n") == 0 and "--floors" in floor.stderr, floor.stderr
 
 
 def test_example7_stance_trace() -> None:
