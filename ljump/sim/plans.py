@@ -292,7 +292,8 @@ def thrust_replanner(
                     reach_floor, chosen, on_board = reached[0], reached[1], True
             if chosen is None:
                 chosen = free
-            elif free is not None and prefer_free_plan(span(chosen), span(free), foot_x(free), float(board_x) + hi):
+            elif free is not None and reach_floor is None and prefer_free_plan(
+                    span(chosen), span(free), foot_x(free), float(board_x) + hi):  # a short plan on the board
                 short_board_span, chosen, on_board = span(chosen), free, False
         if chosen is None:
             _LOG.warning("thrust re-solve failed (%s); keeping the nominal plan", errors)
