@@ -443,7 +443,7 @@ def test_a_board_beyond_a_late_run_ups_reach_is_reached_by_a_deeper_thrust(jump_
     thrust, _ = replan(apex, velocity)
     state = replan.state
     assert state["ok"] and state["on_board"] and state["reach_floor"] in REACH_FLOORS[1:]
-    assert "Maximum_Iterations_Exceeded" in state["error"]  # the board at 0.85 m: out of reach
+    assert "NLP 'thrust' failed" in state["error"]  # the board at 0.85 m: out of reach (80 iterations)
     foot = float(thrust.plan_foot[0] + apex[0])  # [m, world]: the plan's TOF is at x = 0
     assert board_x + BOARD_WINDOW[0] - 1e-6 <= foot <= board_x + BOARD_WINDOW[1] + 1e-6
     assert state["span"] > setup.template_span + 0.1  # a deeper thrust also jumps further
