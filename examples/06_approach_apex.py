@@ -139,15 +139,14 @@ def main(argv: list[str] | None = None) -> int:
         print(f"span against apex height: {slope:+.2f} m/m (least squares over {len(spans)} heights)")
     if floors:
         print(f"{'apex [m]':>8s} {'floor [m]':>9s} {'span [m]':>9s} {'foot [m]':>9s} {'theta':>6s} {'vz_lo':>6s}")
-    for height in heights if floors else ():
-        for floor in floors:
-            try:
-                res = free_resolve(setup, height, speed, floor)
-            except ljump.LjumpError as exc:
-                print(f"{height:8.3f} {floor:9.3f}  failed: {exc}")
-                continue
-            print(f"{height:8.3f} {floor:9.3f} {res.span['total']:9.3f} {res.thrust_sim.foot_position[0]:9.3f} "
-                  f"{math.degrees(res.thrust.parameters.theta):6.1f} {res.thrust_sim.liftoff_velocity[2]:6.2f}")
+    for height, floor in ((h, f) for h in heights for f in floors):
+        try:
+            res = free_resolve(setup, height, speed, floor)
+        except ljump.LjumpError as exc:
+            print(f"{height:8.3f} {floor:9.3f}  failed: {exc}")
+            continue
+        print(f"{height:8.3f} {floor:9.3f} {res.span['total']:9.3f} {res.thrust_sim.foot_position[0]:9.3f} "
+              f"{math.degrees(res.thrust.parameters.theta):6.1f} {res.thrust_sim.liftoff_velocity[2]:6.2f}")
     gait = setup.gait  # the approach's gait: the robot's CoM JUMP_COM_OFFSET above the template point
     robot_apex = gait.tof_height + gait.com_offset
     print(f"a robot whose flights peak at the running gait's target (CoM {robot_apex:.3f} m) enters the thrust "
