@@ -330,6 +330,18 @@ def test_touchdown_clearance_per_stance_label_and_the_landing_own_when_set() -> 
             RunnerSettings(landing_touchdown_clearance=bad)
 
 
+def test_the_landing_swing_retracts_by_its_own_fraction_when_set() -> None:
+    """Every swing retracts by ``retraction`` unless it swings into the landing and
+    ``landing_retraction`` is set; a fraction outside [0, 1] is refused."""
+    shared = RunnerSettings(retraction=0.5)
+    assert [shared.retraction_for(label) for label in ("run", "thrust", "landing")] == [0.5, 0.5, 0.5]
+    own = RunnerSettings(retraction=0.5, landing_retraction=0.25)
+    assert [own.retraction_for(label) for label in ("run", "thrust", "landing")] == [0.5, 0.5, 0.25]
+    for bad in (-0.1, 1.5, float("nan")):
+        with pytest.raises(ConfigError, match="landing_retraction="):
+            RunnerSettings(landing_retraction=bad)
+
+
 def test_state_machine_switches_on_contact_and_reference_end(gait) -> None:
     g, spec = gait
     sm = RunningStateMachine(spec, SlipRunPlanner(spec, energy_matching=False))

@@ -81,6 +81,9 @@ class RunnerSettings:
         descent_speed: downward sole speed at the planned touchdown [m/s].
         retraction: touchdown foot velocity relative to the CoM, as a fraction of -v_com
             (1: the foot lands at rest on the ground; 0: it lands moving with the body) [-].
+        landing_retraction: the same for the swing into a jump's landing (None: ``retraction``).
+            The landing's foot is planned a few centimetres ahead of the CoM, and the retracting
+            foot loses that reach at 2.85 m/s (0.5 x 5.7) for every millisecond it comes late.
         min_flight: a touchdown is accepted this long after liftoff at the earliest [s].
         replan_until: stop re-planning the touchdown point this long before touchdown [s].
         arm_gain: shoulder pitch per metre of opposite-foot lead [rad/m].
@@ -164,6 +167,7 @@ class RunnerSettings:
     touchdown_clearance: float = 0.0
     jump_touchdown_clearance: float = 0.03
     landing_touchdown_clearance: float | None = None
+    landing_retraction: float | None = None
     contact_loss_time: float = 0.008
     jump_tuck_height: float = 0.3
     min_stance_fraction: float = 0.6
@@ -193,6 +197,9 @@ class RunnerSettings:
         if self.landing_touchdown_clearance is not None and not (0.0 <= self.landing_touchdown_clearance <= 0.2):
             raise ConfigError(f"landing_touchdown_clearance={self.landing_touchdown_clearance!r} is not allowed: "
                               "expected a height in [0, 0.2] m (or None: the thrust's)")
+        if self.landing_retraction is not None and not (0.0 <= self.landing_retraction <= 1.0):
+            raise ConfigError(f"landing_retraction={self.landing_retraction!r} is not allowed: "
+                              "expected a fraction in [0, 1] (or None: retraction's)")
         if not (math.isfinite(self.approach_lean) and abs(self.approach_lean) < 0.5 * math.pi):
             raise ConfigError(f"approach_lean={self.approach_lean!r} is not allowed: expected a pitch in (-pi/2, pi/2) rad")
         if not (math.isfinite(self.approach_speed_error) and abs(self.approach_speed_error) <= MAX_APPROACH_SPEED_ERROR):
@@ -200,6 +207,10 @@ class RunnerSettings:
                 f"approach_speed_error={self.approach_speed_error!r} is not allowed: "
                 f"expected a speed within ±{MAX_APPROACH_SPEED_ERROR} m/s"
             )
+
+    def retraction_for(self, label: str) -> float:
+        """The swing's touchdown retraction (see :attr:`retraction`) into the stance ``label``."""
+        return self.landing_retraction if label == "landing" and self.landing_retraction is not None else self.retraction
 
     def clearance(self, label: str) -> float:
         """The swing sole's planned touchdown height above the ground [m] for a touchdown
@@ -297,7 +308,7 @@ class RunningStateMachine:
         return gs.p_hip(leg) + leg_vec - gs.offset
 
     def _end_velocity(self, com_velocity: np.ndarray) -> np.ndarray:
-        return -self.settings.retraction * np.asarray(com_velocity, float)[:2]
+        return -self.settings.retraction_for(self._label) * np.asarray(com_velocity, float)[:2]
 
     def start(self, t: float, com: np.ndarray, com_velocity: np.ndarray, feet: Mapping[str, np.ndarray]) -> None:
         """Initialise at release (in flight): swing trajectories from the current foot positions.
