@@ -57,7 +57,9 @@ takes the run-up's error out of the jump (docs/humanoid-jump.md, twenty-first se
 
 ``--landing-clearance M`` aims the landing foot's swing at a touchdown M above the ground instead
 of the thrust's 3 cm (``RunnerSettings.landing_touchdown_clearance``; docs/humanoid-jump.md,
-twenty-third session). ``--progress-stances thrust,landing`` runs those jump stances' CoM
+twenty-third session); ``--landing-retraction F`` lets that foot meet the ground moving back
+against the CoM at F times its speed instead of the running swings' 0.5
+(``RunnerSettings.landing_retraction``; twenty-eighth session). ``--progress-stances thrust,landing`` runs those jump stances' CoM
 references by the CoM's progress over the foot instead of by the clock
 (``RunnerSettings.progress_stances``; twenty-fifth session). ``--runup-early N`` calibrates the
 take-off board N running stances after the sixth, so that a run-up that arrives early can
@@ -67,7 +69,7 @@ thirteenth and twenty-sixth sessions).
 Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--first-seed 0] [--first-run-seed 0] [--workers 2] [--robustness [--cases NAMES]]
       [--release-offset -0.3] [--toe-off [--toe-off-stances run,landing] [--toe-off-ramp N]] [--model MJCF]
       [--approach-lean RAD [--approach-lean-from N]] [--board-shift M] [--runup-early N] [--run-com-offset M] [--jump-com-offset M]
-      [--approach-speed-error V [--board-with-speed-error]] [--landing-clearance M] [--progress-stances LABELS] [--set KEY=VALUE ...]
+      [--approach-speed-error V [--board-with-speed-error]] [--landing-clearance M] [--landing-retraction F] [--progress-stances LABELS] [--set KEY=VALUE ...]
       [--json FILE]
       python examples/05_simulation_batches.py --compare BASELINE.json CHANGED.json
 """
@@ -111,6 +113,11 @@ LANDING_PITCH_SPLIT = 12.0  # [deg] torso pitch at the landing's liftoff that th
 #: with seeds 2000-2031: 0 of 11 shorter plans completed, 15 of 21 longer ones; on this script's
 #: seeds 0-31 (--jumps 32), 2 of 5 and 18 of 27.
 PLAN_SPAN_SPLIT = 0.93
+#: [m] how far ahead of the CoM the landing foot met the ground that the summary splits on. The
+#: landing plans its foot 3-5 cm ahead and a late foot, retracting, lands nearer or behind: of
+#: 121 distinct landings in six batches (docs/humanoid-jump.md, twenty-eighth session) 34 of 51
+#: completed below 2 cm, 62 of 70 at or above (Fisher's exact p = 0.006).
+LANDING_REACH_SPLIT = 0.02
 
 
 @dataclass(frozen=True)
@@ -151,6 +158,9 @@ class Robot:
     #: the landing swing's planned touchdown height above the ground [m]
     #: (``RunnerSettings.landing_touchdown_clearance``; None: the thrust's)
     landing_clearance: float | None = None
+    #: the landing swing's touchdown retraction (``RunnerSettings.landing_retraction``; None: the
+    #: running swings')
+    landing_retraction: float | None = None
     #: the jump stances whose reference runs by the CoM's progress over the foot
     #: (``RunnerSettings.progress_stances``; docs/humanoid-jump.md, twenty-fifth session)
     progress_stances: tuple[str, ...] = ()
@@ -161,7 +171,7 @@ class Robot:
 
         lean = {"toe_off_ramp_stances": self.toe_off_ramp, "approach_lean": self.approach_lean,
                 "approach_lean_from": self.approach_lean_from, "approach_speed_error": self.approach_speed_error,
-                "landing_touchdown_clearance": self.landing_clearance,
+                "landing_touchdown_clearance": self.landing_clearance, "landing_retraction": self.landing_retraction,
                 "progress_stances": self.progress_stances}
         if self.toe_off_stances is None:
             return RunnerSettings(**lean)
@@ -418,6 +428,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--approach-speed-error", type=float, default=0.0, metavar="V",
                     help="release the runs V m/s off the gait's speed and hold the aim there until the jump's "
                          "landing (RunnerSettings.approach_speed_error; the robustness cases' approach_+-0.3)")
+    ap.add_argument("--landing-retraction", type=float, default=None, metavar="F",
+                    help="the landing swing's foot meets the ground moving back against the CoM at F times "
+                         "its speed (RunnerSettings.landing_retraction; default: the running swings' 0.5)")
     ap.add_argument("--landing-clearance", type=float, default=None, metavar="M",
                     help="the landing swing aims its touchdown M above the ground "
                          "(RunnerSettings.landing_touchdown_clearance; default: the thrust's 3 cm)")
@@ -467,6 +480,7 @@ def main(argv: list[str] | None = None) -> int:
                   board_shift=args.board_shift, runup_early=args.runup_early, run_com_offset=args.run_com_offset,
                   jump_com_offset=args.jump_com_offset, approach_speed_error=args.approach_speed_error,
                   board_with_speed_error=args.board_with_speed_error, landing_clearance=args.landing_clearance,
+                  landing_retraction=args.landing_retraction,
                   progress_stances=_labels(args.progress_stances))
     if args.robustness and args.approach_speed_error != 0.0:
         print(f"error: approach-speed-error={args.approach_speed_error!r} is not allowed with --robustness: "
@@ -580,6 +594,9 @@ def main(argv: list[str] | None = None) -> int:
         planned = [j for j in jumps if j["plan"] is not None]
         _print_split(planned, lambda j: j["plan"] / j["nominal_plan"], PLAN_SPAN_SPLIT,
                      lambda name: f"re-solved plan {name} {PLAN_SPAN_SPLIT:g} of the nominal span")
+        touched = [j for j in jumps if "landing" in j["touchdown"]]
+        _print_split(touched, lambda j: j["touchdown"]["landing"]["reach"], LANDING_REACH_SPLIT,
+                     lambda name: f"landing foot {name} {100 * LANDING_REACH_SPLIT:g} cm ahead of the CoM at its touchdown")
         # The landing stance decides most runs: the torso pitch with which the body leaves it.
         landed = [j for j in jumps if "landing" in j["rotation"]]
         _print_split(landed, lambda j: j["rotation"]["landing"][0], LANDING_PITCH_SPLIT,
