@@ -59,12 +59,12 @@ takes the run-up's error out of the jump (docs/humanoid-jump.md, twenty-first se
 of the thrust's 3 cm (``RunnerSettings.landing_touchdown_clearance``; docs/humanoid-jump.md,
 twenty-third session); ``--landing-retraction F`` lets that foot meet the ground moving back
 against the CoM at F times its speed instead of the running swings' 0.5
-(``RunnerSettings.landing_retraction``; twenty-eighth session). ``--progress-stances thrust,landing`` runs those jump stances' CoM
-references by the CoM's progress over the foot instead of by the clock
-(``RunnerSettings.progress_stances``; twenty-fifth session). ``--runup-early N`` calibrates the
-take-off board N running stances after the sixth, so that a run-up that arrives early can
-still take off after six (``simulate_jump(runup_early=N)``, also in the robustness cases;
-thirteenth and twenty-sixth sessions).
+(``RunnerSettings.landing_retraction``; twenty-eighth session). ``--progress-stances
+thrust,landing`` runs those jump stances' CoM references by the CoM's progress over the foot
+instead of by the clock (``RunnerSettings.progress_stances``; twenty-fifth session).
+``--runup-early N`` calibrates the take-off board N running stances after the sixth, so that a
+run-up that arrives early can still take off after six (``simulate_jump(runup_early=N)``, also
+in the robustness cases; thirteenth and twenty-sixth sessions).
 
 Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--first-seed 0] [--first-run-seed 0] [--workers 2] [--robustness [--cases NAMES]]
       [--release-offset -0.3] [--toe-off [--toe-off-stances run,landing] [--toe-off-ramp N]] [--model MJCF]

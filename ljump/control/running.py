@@ -82,8 +82,10 @@ class RunnerSettings:
         retraction: touchdown foot velocity relative to the CoM, as a fraction of -v_com
             (1: the foot lands at rest on the ground; 0: it lands moving with the body) [-].
         landing_retraction: the same for the swing into a jump's landing (None: ``retraction``).
-            The landing's foot is planned a few centimetres ahead of the CoM, and the retracting
-            foot loses that reach at 2.85 m/s (0.5 x 5.7) for every millisecond it comes late.
+            The landing's foot is planned only ~4.5 cm ahead of the CoM, and at 0.5 and 5.7 m/s
+            the retracting foot loses ~3 mm of that reach for every millisecond it comes late.
+            At 0, 0.25 and 0.75, 22, 20 and 18 of 32 jittered run-jump-runs completed against 22
+            at 0.5 (docs/humanoid-jump.md, twenty-eighth session): a knob for a study.
         min_flight: a touchdown is accepted this long after liftoff at the earliest [s].
         replan_until: stop re-planning the touchdown point this long before touchdown [s].
         arm_gain: shoulder pitch per metre of opposite-foot lead [rad/m].
