@@ -599,7 +599,9 @@ GAP_MARGIN = 0.15  # [m] take-off board (thrust foot centre) to the pit's near e
 #: humanoid's plan loses ~2 m of span per metre of apex height (examples/06_approach_apex.py).
 PLAN_OFFSET = -0.06
 JUMP_ANGULAR_SCALE = 2.0  # angular-momentum weight factor in thrust and landing stances (3/3 flat jumps vs 2/3 at 1, spans shorter at 5)
-JUMP_FLIGHT_ORIENTATION = 0.3  # torso/pelvis weight factor in the jump's flight (1.0: 4 of 16 jittered jumps completed, 0.3: 7)
+#: torso/pelvis weight factor in the jump's flight (1.0: 4 of 16 jittered jumps completed, 0.3: 7;
+#: twenty-eighth session, 32 jittered jumps: 0.1 15, 0.3 22, 0.5 22; docs/humanoid-jump.md)
+JUMP_FLIGHT_ORIENTATION = 0.3
 
 
 def board_layout(board_x: float, board_shift: float = 0.0) -> tuple[float, tuple[float, float]]:
