@@ -128,7 +128,11 @@ class RunnerSettings:
             toe-off approach's thrust -1.2 instead of +17.3 kg m²/s and 12 instead of 10 of 32
             jittered jumps (docs/humanoid-jump.md, seventeenth session).
         jump_tuck_height: the thrust leg's sole height above the ground at the end of its
-            swing in the jump's flight [m] (its horizontal path is the running schedule's).
+            swing in the jump's flight [m] (its horizontal path is the running schedule's). A
+            lower tuck brings the first run-on touchdown down sooner: at 0.1 m, 73 of 96
+            jittered run-jump-runs completed against 65, screened on shared run-ups, and is the
+            candidate default once the README's batches are rerun with it (docs/humanoid-jump.md,
+            twenty-ninth session).
         contact_loss_time, min_stance_fraction: the stance ends early when the stance foot has
             reported no contact for ``contact_loss_time`` [s] after ``min_stance_fraction`` of
             the reference's duration with the CoM rising (the foot plant's bounce also opens
