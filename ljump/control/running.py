@@ -130,7 +130,7 @@ class RunnerSettings:
         jump_tuck_height: the thrust leg's sole height above the ground at the end of its
             swing in the jump's flight [m] (its horizontal path is the running schedule's). A
             lower tuck brings the first run-on touchdown down sooner: at 0.1 m, 73 of 96
-            jittered run-jump-runs completed against 65, screened on shared run-ups, and is the
+            jittered run-jump-runs completed against 65, screened on shared run-ups: the
             candidate default once the README's batches are rerun with it (docs/humanoid-jump.md,
             twenty-ninth session).
         contact_loss_time, min_stance_fraction: the stance ends early when the stance foot has
