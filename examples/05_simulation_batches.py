@@ -59,7 +59,9 @@ takes the run-up's error out of the jump (docs/humanoid-jump.md, twenty-first se
 of the thrust's 3 cm (``RunnerSettings.landing_touchdown_clearance``; docs/humanoid-jump.md,
 twenty-third session); ``--landing-retraction F`` lets that foot meet the ground moving back
 against the CoM at F times its speed instead of the running swings' 0.5
-(``RunnerSettings.landing_retraction``; twenty-eighth session). ``--progress-stances
+(``RunnerSettings.landing_retraction``; twenty-eighth session). ``--tuck-height M`` ends the
+thrust leg's swing through the jump's flight M above the ground instead of 0.3 m
+(``RunnerSettings.jump_tuck_height``; 0.1 m in the thirtieth session's batches). ``--progress-stances
 thrust,landing`` runs those jump stances' CoM references by the CoM's progress over the foot
 instead of by the clock (``RunnerSettings.progress_stances``; twenty-fifth session).
 ``--runup-early N`` calibrates the take-off board N running stances after the sixth, so that a
@@ -69,7 +71,7 @@ in the robustness cases; thirteenth and twenty-sixth sessions).
 Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--first-seed 0] [--first-run-seed 0] [--workers 2] [--robustness [--cases NAMES]]
       [--release-offset -0.3] [--toe-off [--toe-off-stances run,landing] [--toe-off-ramp N]] [--model MJCF]
       [--approach-lean RAD [--approach-lean-from N]] [--board-shift M] [--runup-early N] [--run-com-offset M] [--jump-com-offset M]
-      [--approach-speed-error V [--board-with-speed-error]] [--landing-clearance M] [--landing-retraction F] [--progress-stances LABELS] [--set KEY=VALUE ...]
+      [--approach-speed-error V [--board-with-speed-error]] [--landing-clearance M] [--landing-retraction F] [--tuck-height M] [--progress-stances LABELS] [--set KEY=VALUE ...]
       [--json FILE]
       python examples/05_simulation_batches.py --compare BASELINE.json CHANGED.json
 """
@@ -164,6 +166,9 @@ class Robot:
     #: the jump stances whose reference runs by the CoM's progress over the foot
     #: (``RunnerSettings.progress_stances``; docs/humanoid-jump.md, twenty-fifth session)
     progress_stances: tuple[str, ...] = ()
+    #: the thrust leg's sole height above the ground at the end of its swing in the jump's
+    #: flight [m] (``RunnerSettings.jump_tuck_height``; None: the library's 0.3)
+    tuck_height: float | None = None
 
     def settings(self) -> Any:
         """The state machine's settings for this robot."""
@@ -173,6 +178,8 @@ class Robot:
                 "approach_lean_from": self.approach_lean_from, "approach_speed_error": self.approach_speed_error,
                 "landing_touchdown_clearance": self.landing_clearance, "landing_retraction": self.landing_retraction,
                 "progress_stances": self.progress_stances}
+        if self.tuck_height is not None:
+            lean["jump_tuck_height"] = self.tuck_height
         if self.toe_off_stances is None:
             return RunnerSettings(**lean)
         return RunnerSettings(toe_off_stances=self.toe_off_stances, **lean)
@@ -434,6 +441,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--landing-clearance", type=float, default=None, metavar="M",
                     help="the landing swing aims its touchdown M above the ground "
                          "(RunnerSettings.landing_touchdown_clearance; default: the thrust's 3 cm)")
+    ap.add_argument("--tuck-height", type=float, default=None, metavar="M",
+                    help="the thrust leg ends its swing through the jump's flight M above the ground "
+                         "(RunnerSettings.jump_tuck_height; default 0.3)")
     ap.add_argument("--progress-stances", default="", metavar="LABELS",
                     help="the jump stances (thrust,landing) whose CoM reference runs by the CoM's progress over "
                          "the foot instead of by the clock (RunnerSettings.progress_stances; default: none)")
@@ -480,7 +490,7 @@ def main(argv: list[str] | None = None) -> int:
                   board_shift=args.board_shift, runup_early=args.runup_early, run_com_offset=args.run_com_offset,
                   jump_com_offset=args.jump_com_offset, approach_speed_error=args.approach_speed_error,
                   board_with_speed_error=args.board_with_speed_error, landing_clearance=args.landing_clearance,
-                  landing_retraction=args.landing_retraction,
+                  landing_retraction=args.landing_retraction, tuck_height=args.tuck_height,
                   progress_stances=_labels(args.progress_stances))
     if args.robustness and args.approach_speed_error != 0.0:
         print(f"error: approach-speed-error={args.approach_speed_error!r} is not allowed with --robustness: "

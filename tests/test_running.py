@@ -485,14 +485,20 @@ def test_the_thrust_leg_comes_down_like_a_running_foot_after_the_landing(gait) -
     speed 0). Retargeted at the landing's liftoff for its running touchdown, it must descend at
     the running speed and go on below the ground if late. With the tuck's 0, the first running
     touchdown after the landing came 76-87 ms late in the jumps that fell two steps after the
-    landing, and 15-31 ms late in jumps that completed."""
+    landing, and 15-31 ms late in jumps that completed. A tuck outside [0, swing_height] is
+    refused."""
     g, spec = gait
 
     class ThrustThenLanding(SlipRunPlanner):
         def next_label(self, index: int) -> str:
             return ("thrust", "landing")[index] if index < 2 else "run"
 
-    sm = RunningStateMachine(spec, ThrustThenLanding(spec, energy_matching=False), placement=FootPlacement(spec))
+    for bad in (-0.01, 0.4, float("nan")):
+        with pytest.raises(ConfigError, match="jump_tuck_height="):
+            RunnerSettings(jump_tuck_height=bad)
+    settings = RunnerSettings(jump_tuck_height=0.17)
+    sm = RunningStateMachine(spec, ThrustThenLanding(spec, energy_matching=False), placement=FootPlacement(spec),
+                             settings=settings)
     com, vel = np.array(g.tof_position), np.array(g.tof_velocity)
     feet = {"right": com + np.array([0.3, -0.09, -0.85]), "left": com + np.array([-0.6, 0.09, -0.5])}
     sm.start(0.0, com, vel, feet)
@@ -500,7 +506,9 @@ def test_the_thrust_leg_comes_down_like_a_running_foot_after_the_landing(gait) -
     for label in ("thrust", "landing"):
         t = _one_stance(sm, t, com, vel, feet, label, 6.0)
         if label == "thrust":
-            assert sm.swing["right"].descent_speed == 0.0  # the tuck through the jump's flight
+            tuck = sm.swing["right"]
+            assert tuck.descent_speed == 0.0  # the tuck through the jump's flight, hovering at its height
+            assert tuck._vertical(tuck.t_end)[0] == pytest.approx(sm.placement.ground_height + 0.17)
     swing = sm.swing["right"]
     assert sm.next_leg == "right" and swing.descent_speed == sm.settings.descent_speed > 0.0
     z_late, _, _ = swing._vertical(swing.t_end + 0.05)

@@ -128,11 +128,13 @@ class RunnerSettings:
             toe-off approach's thrust -1.2 instead of +17.3 kg m²/s and 12 instead of 10 of 32
             jittered jumps (docs/humanoid-jump.md, seventeenth session).
         jump_tuck_height: the thrust leg's sole height above the ground at the end of its
-            swing in the jump's flight [m] (its horizontal path is the running schedule's). A
-            lower tuck brings the first run-on touchdown down sooner: at 0.1 m, 73 of 96
-            jittered run-jump-runs completed against 65, screened on shared run-ups: the
-            candidate default once the README's batches are rerun with it (docs/humanoid-jump.md,
-            twenty-ninth session).
+            swing in the jump's flight [m], in [0, ``swing_height``] (its horizontal path is the
+            running schedule's). A lower tuck brings the first run-on touchdown down sooner (a
+            median 7 instead of 17 ms late at 0.1 m), but the outcomes do not follow across
+            conditions: at 0.1 m the README's jittered batches complete 49 of 64 unperturbed
+            against 44 and 6 of 32 held 0.3 m/s fast against 3, but 37 of 64 held slow against
+            42, and the CI's two-step short jump falls (docs/humanoid-jump.md, twenty-ninth and
+            thirtieth sessions).
         contact_loss_time, min_stance_fraction: the stance ends early when the stance foot has
             reported no contact for ``contact_loss_time`` [s] after ``min_stance_fraction`` of
             the reference's duration with the CoM rising (the foot plant's bounce also opens
@@ -203,6 +205,9 @@ class RunnerSettings:
         if self.landing_touchdown_clearance is not None and not (0.0 <= self.landing_touchdown_clearance <= 0.2):
             raise ConfigError(f"landing_touchdown_clearance={self.landing_touchdown_clearance!r} is not allowed: "
                               "expected a height in [0, 0.2] m (or None: the thrust's)")
+        if not (0.0 <= self.jump_tuck_height <= self.swing_height):
+            raise ConfigError(f"jump_tuck_height={self.jump_tuck_height!r} is not allowed: "
+                              f"expected a height in [0, swing_height={self.swing_height}] m")
         if self.landing_retraction is not None and not (0.0 <= self.landing_retraction <= 1.0):
             raise ConfigError(f"landing_retraction={self.landing_retraction!r} is not allowed: "
                               "expected a fraction in [0, 1] (or None: retraction's)")
