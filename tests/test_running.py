@@ -3,6 +3,7 @@ the flight/stance state machine and the jump planner's step sequence."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from types import SimpleNamespace
@@ -934,3 +935,20 @@ def test_the_state_machine_indexes_the_named_jump_stances_by_progress(gait) -> N
     assert isinstance(first_stance(RunnerSettings()), SampledStance)
     assert isinstance(first_stance(RunnerSettings(progress_stances=("landing",))), ProgressIndexedStance)
     assert isinstance(first_stance(RunnerSettings(progress_stances=("thrust",))), SampledStance)
+
+
+def test_the_landing_foot_reaches_further_ahead_by_landing_reach_and_the_thrust_not(gait) -> None:
+    _, spec = gait
+    com, vel = np.array([4.0, 0.1, 1.2]), np.array([3.0, 4.0, -0.5])  # heading (0.6, 0.8)
+    plain = JumpPlanner.from_plan(_fake_plan(), SlipRunPlanner(spec), steps_before=2)
+    reach = JumpPlanner.from_plan(_fake_plan(), SlipRunPlanner(spec), steps_before=2)
+    reach.landing_reach = 0.05
+    a, b = plain.placement("landing", "left", 1.0, com, vel), reach.placement("landing", "left", 1.0, com, vel)
+    np.testing.assert_allclose(b.foot - a.foot, [0.03, 0.04, 0.0], atol=1e-12)
+    assert b.touchdown_time == a.touchdown_time
+    np.testing.assert_allclose(b.com, a.com, atol=1e-12)
+    a, b = plain.placement("thrust", "right", 1.0, com, vel), reach.placement("thrust", "right", 1.0, com, vel)
+    np.testing.assert_allclose(b.foot, a.foot, atol=1e-12)
+    for bad in (0.5, -0.2, float("nan")):
+        with pytest.raises(ConfigError, match="landing_reach"):
+            dataclasses.replace(plain, landing_reach=bad)

@@ -8,6 +8,7 @@ Pure NumPy (DESIGN §2 import rule). Units SI, world frame, x forward.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -266,6 +267,12 @@ class JumpPlanner:
             CoM starts to fall). The re-solve reads the planner's fields after the call, so the
             hook may change them (``None`` for the step's re-solve skips it). A caller's view
             of the run at that point, e.g. to fork it (examples/08); ``None``: no call.
+        landing_reach: the landing foot is placed this much further ahead of the CoM than the
+            plan's foot, along the flight's horizontal velocity [m], in [-0.1, 0.3] (the stance
+            reference, anchored on the measured foot, follows it). 0: the plan's foot, 4.5 cm
+            ahead of the CoM. At 0.06 m the landing leaves with 5.4 kg m²/s less forward spin on
+            26 of 27 jittered jumps, but 38 of 64 complete against 44 (docs/humanoid-jump.md,
+            thirty-first session): a knob for a study of the run-on, not a fix.
     """
 
     run: SlipRunPlanner
@@ -280,10 +287,13 @@ class JumpPlanner:
     aim_landing_apex: bool = True
     runup: RunUp | None = None
     before_replan: Callable[[str, np.ndarray, np.ndarray], None] | None = None
+    landing_reach: float = 0.0
 
     def __post_init__(self) -> None:
         if self.steps_before < 0:
             raise ConfigError(f"steps_before={self.steps_before!r} is not allowed: expected a number >= 0")
+        if not (math.isfinite(self.landing_reach) and -0.1 <= self.landing_reach <= 0.3):
+            raise ConfigError(f"landing_reach={self.landing_reach!r} is not allowed: expected a distance in [-0.1, 0.3] m")
         self._replanned = False
         self._landing_replanned = False
         self._mirrored = False  # the thrust is on the other leg than the plan's
@@ -433,5 +443,9 @@ class JumpPlanner:
             dt = max(float(vel[2]) / g, 0.0)
         p_td, _ = ballistic(p, np.asarray(vel, float), dt, g)
         foot = p_td + step.foot_rel
+        heading = np.asarray(vel, float)[:2]
+        speed = float(np.linalg.norm(heading))
+        if label == "landing" and self.landing_reach != 0.0 and speed > 0.0:
+            foot[:2] += self.landing_reach * heading / speed
         foot[2] = self.ground_height
         return Placement(leg, float("nan"), float("nan"), foot, t + dt, p_td + self.offset, np.full(3, np.nan))
