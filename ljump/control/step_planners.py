@@ -443,9 +443,10 @@ class JumpPlanner:
             dt = max(float(vel[2]) / g, 0.0)
         p_td, _ = ballistic(p, np.asarray(vel, float), dt, g)
         foot = p_td + step.foot_rel
-        heading = np.asarray(vel, float)[:2]
-        speed = float(np.linalg.norm(heading))
-        if label == "landing" and self.landing_reach != 0.0 and speed > 0.0:
-            foot[:2] += self.landing_reach * heading / speed
+        if label == "landing" and self.landing_reach != 0.0:
+            heading = np.asarray(vel, float)[:2]
+            speed = float(np.linalg.norm(heading))
+            if speed > 0.0:
+                foot[:2] += self.landing_reach * heading / speed
         foot[2] = self.ground_height
         return Placement(leg, float("nan"), float("nan"), foot, t + dt, p_td + self.offset, np.full(3, np.nan))
