@@ -49,12 +49,16 @@ on 32 seeds cannot. It predicts outcomes across seeds, but a change that lowers 
 complete more jumps: a landing foot aimed 1 cm above the ground lowered it by 3 kg m²/s and
 completed 44 of 64 against 42 (docs/humanoid-jump.md, twenty-third session).
 
+``--approach-speed-error V`` releases every run V m/s off the gait's speed and holds its aim there
+until the landing, as examples/05's flag of that name (issue 8's held ±0.3 m/s approaches); the
+base run then repeats examples/05's batch with the same flag.
+
 Wall time: 32 seeds with the base run and five variants, branched in the jump's flight, took
 23 min on 2 cores (sharing them with another screen for the first 10), where six examples/05
 batches of 32 jumps take about 48 min.
 
 Run:  python examples/08_branch_screen.py [--fast] [--seeds 0-31] [--at landing|thrust] [--variant NAME:CHANGE[;CHANGE]] ...
-      [--nudges K] [--baseline BATCH.json] [--json FILE]
+      [--nudges K] [--approach-speed-error V] [--baseline BATCH.json] [--json FILE]
       python examples/08_branch_screen.py --summarize FILE [--baseline BATCH.json]
 e.g.  python examples/08_branch_screen.py --seeds 0-31 --variant "slow_ramp:settings.recovery_rate=0.05" --baseline base.json
 """
@@ -242,11 +246,14 @@ class Brancher:
         return os.path.join(self.out_dir, f"{seed}.{name}.json")
 
 
-def run_seed(batches: ModuleType, brancher: Brancher, seed: int, jitter: float) -> dict[str, dict[str, Any]]:
-    """One seed: the shared run and its copies; returns variant name -> row."""
+def run_seed(batches: ModuleType, brancher: Brancher, seed: int, jitter: float,
+             approach_speed_error: float = 0.0) -> dict[str, dict[str, Any]]:
+    """One seed: the shared run and its copies (``approach_speed_error`` [m/s], held until the
+    landing, as examples/05's ``Robot``); returns variant name -> row."""
     brancher.reset()
+    robot = batches.Robot(approach_speed_error=approach_speed_error)
     try:
-        row = batches.jump_run(seed, jitter, before_replan=brancher.before_replan)
+        row = batches.jump_run(seed, jitter, robot=robot, before_replan=brancher.before_replan)
     except Exception as exc:  # a copy that crashes records it and still exits below
         row = {"seed": seed, "outcome": f"stopped by {type(exc).__name__}: {exc}", "span": None, "plan": None}
     with open(brancher.row_path(seed, brancher.name), "w", encoding="utf-8") as fh:
@@ -378,6 +385,17 @@ def summarize_draws(batches: ModuleType, rows: dict[str, list[dict[str, Any]]], 
                   f"(median of {len(spread)} seeds); between seeds (sd of their means) {statistics.stdev(means):.2f}")
 
 
+def _check_approach_speed_error(error: float) -> None:
+    """``--approach-speed-error`` [m/s] within what RunnerSettings takes (a ConfigError naming the flag)."""
+    from ljump.control.running import MAX_APPROACH_SPEED_ERROR, RunnerSettings
+
+    try:
+        RunnerSettings(approach_speed_error=error)
+    except ConfigError:
+        raise ConfigError(f"--approach-speed-error={error!r} is not allowed: "
+                          f"expected a speed within ±{MAX_APPROACH_SPEED_ERROR} m/s") from None
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", default="0-31", help="run-jump-run seeds, A-B inclusive (examples/05's --first-seed)")
@@ -388,6 +406,9 @@ def main(argv: list[str] | None = None) -> int:
                     help=f"also run K copies of each variant and of the base run nudged by k x {NUDGE:g} m/s "
                          "forward at the branch (k = 1..K): more draws per run-up of seeds whose outcome is chance")
     ap.add_argument("--jitter", type=float, default=0.05, help="release velocity noise, std [m/s] (examples/05's)")
+    ap.add_argument("--approach-speed-error", type=float, default=0.0, metavar="V",
+                    help="release the runs V m/s off the gait's speed and hold the aim there until the landing "
+                         "(examples/05's flag; RunnerSettings.approach_speed_error)")
     ap.add_argument("--baseline", metavar="BATCH.json", help="an examples/05 --json batch the base runs should repeat")
     ap.add_argument("--json", metavar="FILE", help="write every variant's rows to FILE")
     ap.add_argument("--summarize", metavar="FILE", help="print the summary of a screen's --json FILE again; runs nothing")
@@ -408,6 +429,7 @@ def main(argv: list[str] | None = None) -> int:
             raise ConfigError(f"--variant names {','.join(names)!r} are not allowed: expected each name once")
         if not 0 <= args.nudges <= 16:
             raise ConfigError(f"--nudges={args.nudges!r} is not allowed: expected a whole number in 0..16")
+        _check_approach_speed_error(args.approach_speed_error)
         baseline = None if args.baseline is None else (args.baseline, load_baseline(args.baseline))
         saved = None if args.summarize is None else load_screen(args.summarize)
     except ConfigError as exc:
@@ -426,7 +448,7 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix="ljump-branch-") as out_dir:
         brancher = Brancher(args.at, copies, out_dir)
         for seed in seeds:
-            got = run_seed(batches, brancher, seed, args.jitter)
+            got = run_seed(batches, brancher, seed, args.jitter, args.approach_speed_error)
             for name in rows:
                 rows[name].append(got[name])
             line = "; ".join(f"{name} {rows[name][-1]['outcome']}" for name in unnudged)
