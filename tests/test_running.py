@@ -952,3 +952,27 @@ def test_the_landing_foot_reaches_further_ahead_by_landing_reach_and_the_thrust_
     for bad in (0.5, -0.2, float("nan")):
         with pytest.raises(ConfigError, match="landing_reach"):
             dataclasses.replace(plain, landing_reach=bad)
+
+
+def test_a_slip_landing_stance_is_the_running_stance_from_the_measured_touchdown(gait) -> None:
+    _, spec = gait
+    com, vel, foot = np.array([4.0, 0.1, 0.85]), np.array([6.2, -0.1, -1.6]), np.array([4.1, 0.05, 0.0])
+    run = SlipRunPlanner(spec)
+    run.energy_offset = 0.7
+    slip = JumpPlanner.from_plan(_fake_plan(), run, steps_before=2, offset=0.0)
+    slip.landing_stance = "slip"
+    ref = slip.stance("landing", 1.0, com, vel, foot)
+    p0, v0, _ = ref.at(0.0)
+    np.testing.assert_allclose(p0, com, atol=1e-9)  # starts on the measured state
+    np.testing.assert_allclose(v0[:2], vel[:2], atol=1e-9)
+    # the same reference a running touchdown would get, but the running energy integral is
+    # not fed the landing's deficit
+    assert run.energy_offset == 0.7
+    running = SlipRunPlanner(spec, energy_offset=0.7).slip_reference(com, vel, foot)
+    np.testing.assert_allclose(ref.at(0.05)[0], running.at(0.05)[0], atol=1e-12)
+    assert ref.duration == running.duration
+    plan = JumpPlanner.from_plan(_fake_plan(), SlipRunPlanner(spec), steps_before=2, offset=0.0)
+    assert not isinstance(plan.stance("landing", 1.0, com, vel, foot), SlipStanceReference)
+    for bad in ("SLIP", "run", ""):
+        with pytest.raises(ConfigError, match="landing_stance"):
+            dataclasses.replace(plan, landing_stance=bad)

@@ -22,6 +22,9 @@ from ljump.control.runup import RunUp
 from ljump.control.stance_reference import SampledStance, SlipStanceReference, StanceReference, aimed_at_apex, slip_stance
 from ljump.errors import ConfigError
 
+#: the landing stance references :attr:`JumpPlanner.landing_stance` may name
+LANDING_STANCES: tuple[str, ...] = ("plan", "slip")
+
 
 @dataclass(frozen=True)
 class StepRecord:
@@ -129,11 +132,19 @@ class SlipRunPlanner:
             return SampledStance(st.t, st.position + gs.offset, st.velocity, st.acceleration, st.foot)
         ground = float(foot[2])
         measured = 0.5 * float(vel @ vel) + gs.g * (float(com[2]) - gs.com_offset - ground)
-        nominal = self.target_energy()
         self.energy_offset = float(
-            np.clip(self.energy_offset + self.energy_gain * (nominal - measured), -self.max_energy_offset, self.max_energy_offset)
+            np.clip(self.energy_offset + self.energy_gain * (self.target_energy() - measured),
+                    -self.max_energy_offset, self.max_energy_offset)
         )
-        target = nominal + self.energy_offset + gs.g * ground
+        return self.slip_reference(com, vel, foot)
+
+    def slip_reference(self, com: np.ndarray, vel: np.ndarray, foot: np.ndarray) -> SlipStanceReference:
+        """The energy-matched SLIP stance from a touchdown now (robot CoM [m], its velocity
+        [m/s], the foot on the ground [m]), with the current energy offset and no update of
+        it (:meth:`stance` updates it first)."""
+        gs = self.gait
+        ground = float(foot[2])
+        target = self.target_energy() + self.energy_offset + gs.g * ground
         return SlipStanceReference.at_touchdown(
             com, vel, foot, gs.k_s, gs.mass, target, g=gs.g, offset=gs.offset, replan_period=self.replan_period,
             apex_height=gs.tof_height + ground if self.aim_apex else None,
@@ -273,6 +284,11 @@ class JumpPlanner:
             ahead of the CoM. At 0.06 m the landing leaves with 5.4 kg m²/s less forward spin on
             26 of 27 jittered jumps, but 38 of 64 complete against 44 (docs/humanoid-jump.md,
             thirty-first session): a knob for a study of the run-on, not a fix.
+        landing_stance: the landing stance's CoM reference, one of :data:`LANDING_STANCES`:
+            ``"plan"``, the plan's landing stance anchored on the measured foot (with
+            ``aim_landing_apex``'s push); ``"slip"``, the running steps' energy-matched SLIP
+            stance from the measured touchdown state, aimed at the gait's TOF height
+            (:meth:`SlipRunPlanner.slip_reference`). The foot is placed by the plan either way.
     """
 
     run: SlipRunPlanner
@@ -288,12 +304,16 @@ class JumpPlanner:
     runup: RunUp | None = None
     before_replan: Callable[[str, np.ndarray, np.ndarray], None] | None = None
     landing_reach: float = 0.0
+    landing_stance: str = "plan"
 
     def __post_init__(self) -> None:
         if self.steps_before < 0:
             raise ConfigError(f"steps_before={self.steps_before!r} is not allowed: expected a number >= 0")
         if not (math.isfinite(self.landing_reach) and -0.1 <= self.landing_reach <= 0.3):
             raise ConfigError(f"landing_reach={self.landing_reach!r} is not allowed: expected a distance in [-0.1, 0.3] m")
+        if self.landing_stance not in LANDING_STANCES:
+            raise ConfigError(f"landing_stance={self.landing_stance!r} is not allowed: expected one of "
+                              f"{', '.join(LANDING_STANCES)}")
         self._replanned = False
         self._landing_replanned = False
         self._mirrored = False  # the thrust is on the other leg than the plan's
@@ -422,6 +442,10 @@ class JumpPlanner:
     def stance(self, label: str, t: float, com: np.ndarray, vel: np.ndarray, foot: np.ndarray) -> StanceReference:
         if label == "run":
             return self.run.stance(label, t, com, vel, foot)
+        if label == "landing" and self.landing_stance == "slip":
+            # not run.stance: the running energy integral is for running touchdowns, and a
+            # landing's is the jump's (its deficit would bias the next running steps)
+            return self.run.slip_reference(com, vel, foot)
         ref = self._step(label).reference(foot, com, self.offset)
         if label == "landing" and self.aim_landing_apex:
             gs = self.run.gait
