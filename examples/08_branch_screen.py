@@ -157,6 +157,13 @@ def parse_variant(text: str) -> tuple[str, tuple[Change, ...]]:
                 dataclasses.replace(RunnerSettings(), **{field: value})
             except (ConfigError, TypeError) as exc:
                 raise ConfigError(f"--variant={text!r}: {exc}") from None
+        if target == "planner":  # checked as JumpPlanner's constructor checks it
+            from ljump.control.step_planners import check_planner_field
+
+            try:
+                check_planner_field(field, value)
+            except ConfigError as exc:
+                raise ConfigError(f"--variant={text!r}: {exc}") from None
         changes.append(Change(target, field, value))
     return name, tuple(changes)
 

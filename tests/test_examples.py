@@ -199,7 +199,8 @@ def test_example8_branch_screen(tmp_path: Path) -> None:
     for flag, value, expect in (("--variant", "x:settings.nope=1", "--variant='x:settings.nope=1' is not allowed"),
                                 ("--baseline", str(not_a_batch), f"--baseline={str(not_a_batch)!r} is not allowed"),
                                 ("--summarize", str(batch), f"--summarize={str(batch)!r} is not allowed"),
-                                ("--approach-speed-error", "1.5", "--approach-speed-error=1.5 is not allowed")):
+                                ("--approach-speed-error", "1.5", "--approach-speed-error=1.5 is not allowed"),
+                                ("--variant", "x:planner.landing_stance='slpi'", "landing_stance='slpi' is not allowed")):
         bad = subprocess.run([sys.executable, str(EXAMPLES / "08_branch_screen.py"), flag, value],
                              cwd=ROOT, capture_output=True, text=True, timeout=60)
         assert bad.returncode == 2 and bad.stderr.strip().count("\n") == 0 and expect in bad.stderr, bad.stderr

@@ -9,6 +9,7 @@ Pure NumPy (DESIGN §2 import rule). Units SI, world frame, x forward.
 from __future__ import annotations
 
 import math
+import numbers
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -24,6 +25,23 @@ from ljump.errors import ConfigError
 
 #: the landing stance references :attr:`JumpPlanner.landing_stance` may name
 LANDING_STANCES: tuple[str, ...] = ("plan", "slip")
+#: the :class:`JumpPlanner` fields :func:`check_planner_field` checks
+CHECKED_PLANNER_FIELDS: tuple[str, ...] = ("steps_before", "landing_reach", "landing_stance")
+
+
+def check_planner_field(name: str, value: object) -> None:
+    """A ConfigError naming ``name``, ``value`` and what is allowed if ``value`` is not one the
+    :class:`JumpPlanner` field ``name`` takes; fields outside :data:`CHECKED_PLANNER_FIELDS`
+    pass. (A caller that changes a planner's field in a running simulation checks it here,
+    as the constructor does.)"""
+    if name == "steps_before" and not (isinstance(value, numbers.Integral) and not isinstance(value, bool) and value >= 0):
+        raise ConfigError(f"steps_before={value!r} is not allowed: expected a whole number >= 0")
+    if name == "landing_reach" and not (
+        isinstance(value, (int, float)) and math.isfinite(value) and -0.1 <= value <= 0.3
+    ):
+        raise ConfigError(f"landing_reach={value!r} is not allowed: expected a distance in [-0.1, 0.3] m")
+    if name == "landing_stance" and value not in LANDING_STANCES:
+        raise ConfigError(f"landing_stance={value!r} is not allowed: expected one of {', '.join(LANDING_STANCES)}")
 
 
 @dataclass(frozen=True)
@@ -307,13 +325,8 @@ class JumpPlanner:
     landing_stance: str = "plan"
 
     def __post_init__(self) -> None:
-        if self.steps_before < 0:
-            raise ConfigError(f"steps_before={self.steps_before!r} is not allowed: expected a number >= 0")
-        if not (math.isfinite(self.landing_reach) and -0.1 <= self.landing_reach <= 0.3):
-            raise ConfigError(f"landing_reach={self.landing_reach!r} is not allowed: expected a distance in [-0.1, 0.3] m")
-        if self.landing_stance not in LANDING_STANCES:
-            raise ConfigError(f"landing_stance={self.landing_stance!r} is not allowed: expected one of "
-                              f"{', '.join(LANDING_STANCES)}")
+        for name in CHECKED_PLANNER_FIELDS:
+            check_planner_field(name, getattr(self, name))
         self._replanned = False
         self._landing_replanned = False
         self._mirrored = False  # the thrust is on the other leg than the plan's
