@@ -124,6 +124,19 @@ def _field_names(target: str) -> set[str]:
     return {f.name for f in dataclasses.fields(cls)}
 
 
+def _check_value(target: str, field: str, value: Any) -> None:
+    """Raise (ConfigError or TypeError) if ``value`` is not one a ``settings.`` or ``planner.``
+    ``field`` takes, as RunnerSettings' and JumpPlanner's constructors check them."""
+    if target == "settings":
+        from ljump.control.running import RunnerSettings
+
+        dataclasses.replace(RunnerSettings(), **{field: value})
+    elif target == "planner":
+        from ljump.control.step_planners import check_planner_field
+
+        check_planner_field(field, value)
+
+
 def parse_variant(text: str) -> tuple[str, tuple[Change, ...]]:
     """``NAME:CHANGE[;CHANGE...]`` -> (name, changes); a bad one is a ConfigError naming it."""
     name, sep, body = text.partition(":")
@@ -150,20 +163,10 @@ def parse_variant(text: str) -> tuple[str, tuple[Change, ...]]:
                 f"--variant={text!r} is not allowed: {part!r} is not a change; expected settings.FIELD=VALUE, "
                 "placement.FIELD=VALUE or planner.FIELD=VALUE (fields of RunnerSettings, FootPlacement, "
                 "JumpPlanner), angular_jump=SCALE or qvel.INDEX=DELTA")
-        if target == "settings":  # RunnerSettings checks its fields: a bad value stops here, not in a copy
-            from ljump.control.running import RunnerSettings
-
-            try:
-                dataclasses.replace(RunnerSettings(), **{field: value})
-            except (ConfigError, TypeError) as exc:
-                raise ConfigError(f"--variant={text!r}: {exc}") from None
-        if target == "planner":  # checked as JumpPlanner's constructor checks it
-            from ljump.control.step_planners import check_planner_field
-
-            try:
-                check_planner_field(field, value)
-            except ConfigError as exc:
-                raise ConfigError(f"--variant={text!r}: {exc}") from None
+        try:  # a bad value stops here, not in a copy
+            _check_value(target, field, value)
+        except (ConfigError, TypeError) as exc:
+            raise ConfigError(f"--variant={text!r}: {exc}") from None
         changes.append(Change(target, field, value))
     return name, tuple(changes)
 
