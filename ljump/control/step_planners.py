@@ -310,7 +310,7 @@ class JumpPlanner:
             ``"slip"`` alone completed 10 of 32 jittered jumps against 22 (the SLIP vaults over
             the plan's foot, 2.5 cm ahead of the CoM, and lifts off low); with the foot 0.10-0.20 m
             further ahead (``landing_reach``) 20 of 32, and held 0.3 m/s fast 7 of 32 against 3,
-            held slow 9 of 16 against 13 (docs/humanoid-jump.md, thirty-second session).
+            held slow 17 of 32 against 22 (docs/humanoid-jump.md, thirty-second session).
     """
 
     run: SlipRunPlanner
