@@ -949,7 +949,7 @@ def test_the_landing_foot_reaches_further_ahead_by_landing_reach_and_the_thrust_
     np.testing.assert_allclose(b.com, a.com, atol=1e-12)
     a, b = plain.placement("thrust", "right", 1.0, com, vel), reach.placement("thrust", "right", 1.0, com, vel)
     np.testing.assert_allclose(b.foot, a.foot, atol=1e-12)
-    for bad in (0.5, -0.2, float("nan")):
+    for bad in (0.5, -0.2, float("nan"), False, "0.1"):
         with pytest.raises(ConfigError, match="landing_reach"):
             dataclasses.replace(plain, landing_reach=bad)
 

@@ -37,7 +37,7 @@ def check_planner_field(name: str, value: object) -> None:
     if name == "steps_before" and not (isinstance(value, numbers.Integral) and not isinstance(value, bool) and value >= 0):
         raise ConfigError(f"steps_before={value!r} is not allowed: expected a whole number >= 0")
     if name == "landing_reach" and not (
-        isinstance(value, (int, float)) and math.isfinite(value) and -0.1 <= value <= 0.3
+        isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and -0.1 <= value <= 0.3
     ):
         raise ConfigError(f"landing_reach={value!r} is not allowed: expected a distance in [-0.1, 0.3] m")
     if name == "landing_stance" and value not in LANDING_STANCES:
