@@ -174,15 +174,17 @@ class Robot:
         """The state machine's settings for this robot."""
         from ljump.control.running import RunnerSettings
 
-        lean = {"toe_off_ramp_stances": self.toe_off_ramp, "approach_lean": self.approach_lean,
-                "approach_lean_from": self.approach_lean_from, "approach_speed_error": self.approach_speed_error,
-                "landing_touchdown_clearance": self.landing_clearance, "landing_retraction": self.landing_retraction,
-                "progress_stances": self.progress_stances}
+        fields: dict[str, Any] = {
+            "toe_off_ramp_stances": self.toe_off_ramp, "approach_lean": self.approach_lean,
+            "approach_lean_from": self.approach_lean_from, "approach_speed_error": self.approach_speed_error,
+            "landing_touchdown_clearance": self.landing_clearance, "landing_retraction": self.landing_retraction,
+            "progress_stances": self.progress_stances,
+        }
         if self.tuck_height is not None:
-            lean["jump_tuck_height"] = self.tuck_height
-        if self.toe_off_stances is None:
-            return RunnerSettings(**lean)
-        return RunnerSettings(toe_off_stances=self.toe_off_stances, **lean)
+            fields["jump_tuck_height"] = self.tuck_height
+        if self.toe_off_stances is not None:
+            fields["toe_off_stances"] = self.toe_off_stances
+        return RunnerSettings(**fields)
 
 
 def _labels(text: str) -> tuple[str, ...]:
