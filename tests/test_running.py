@@ -318,29 +318,33 @@ def test_approach_lean_acts_from_its_stance_through_the_flight_into_the_thrust_o
         RunnerSettings(approach_lean=2.0)
 
 
-def test_touchdown_clearance_per_stance_label_and_the_landing_own_when_set() -> None:
-    """Running touchdowns aim at ``touchdown_clearance``, the thrust's at
-    ``jump_touchdown_clearance``, the landing's at ``landing_touchdown_clearance`` when set
-    (else the thrust's); a landing clearance outside [0, 0.2] m is refused."""
-    shared = RunnerSettings(touchdown_clearance=0.0, jump_touchdown_clearance=0.03, landing_touchdown_clearance=None)
-    assert [shared.clearance(label) for label in ("run", "thrust", "landing")] == [0.0, 0.03, 0.03]
-    own = RunnerSettings(jump_touchdown_clearance=0.03, landing_touchdown_clearance=0.01)
-    assert [own.clearance(label) for label in ("run", "thrust", "landing")] == [0.0, 0.03, 0.01]
-    for bad in (-0.01, 0.5, float("nan")):
-        with pytest.raises(ConfigError, match="landing_touchdown_clearance="):
-            RunnerSettings(landing_touchdown_clearance=bad)
-
-
-def test_the_landing_swing_retracts_by_its_own_fraction_when_set() -> None:
-    """Every swing retracts by ``retraction`` unless it swings into the landing and
-    ``landing_retraction`` is set; a fraction outside [0, 1] is refused."""
-    shared = RunnerSettings(retraction=0.5)
-    assert [shared.retraction_for(label) for label in ("run", "thrust", "landing")] == [0.5, 0.5, 0.5]
-    own = RunnerSettings(retraction=0.5, landing_retraction=0.25)
-    assert [own.retraction_for(label) for label in ("run", "thrust", "landing")] == [0.5, 0.5, 0.25]
-    for bad in (-0.1, 1.5, float("nan")):
-        with pytest.raises(ConfigError, match="landing_retraction="):
-            RunnerSettings(landing_retraction=bad)
+@pytest.mark.parametrize(
+    ("shared_fields", "landing_field", "landing_value", "per_label", "expected_shared", "expected_own", "bads"),
+    [
+        # running touchdowns aim at touchdown_clearance, the thrust's at jump_touchdown_clearance,
+        # the landing's at landing_touchdown_clearance when set (else the thrust's); [0, 0.2] m
+        ({"touchdown_clearance": 0.0, "jump_touchdown_clearance": 0.03}, "landing_touchdown_clearance", 0.01,
+         RunnerSettings.clearance, [0.0, 0.03, 0.03], [0.0, 0.03, 0.01], (-0.01, 0.5, float("nan"))),
+        # every swing retracts by retraction unless it swings into the landing and
+        # landing_retraction is set; a fraction in [0, 1]
+        ({"retraction": 0.5}, "landing_retraction", 0.25,
+         RunnerSettings.retraction_for, [0.5, 0.5, 0.5], [0.5, 0.5, 0.25], (-0.1, 1.5, float("nan"))),
+    ],
+    ids=["touchdown_clearance", "retraction"],
+)
+def test_the_landing_has_its_own_value_when_set_and_shares_the_others_otherwise(
+    shared_fields, landing_field, landing_value, per_label, expected_shared, expected_own, bads
+) -> None:
+    """A per-label setting: the landing's own field, ``None`` by default, falls back to the
+    shared value; set, it changes the landing only; out of range, it is refused by name."""
+    labels = ("run", "thrust", "landing")
+    shared = RunnerSettings(**shared_fields, **{landing_field: None})
+    assert [per_label(shared, label) for label in labels] == expected_shared
+    own = RunnerSettings(**shared_fields, **{landing_field: landing_value})
+    assert [per_label(own, label) for label in labels] == expected_own
+    for bad in bads:
+        with pytest.raises(ConfigError, match=f"{landing_field}="):
+            RunnerSettings(**{landing_field: bad})
 
 
 def test_state_machine_switches_on_contact_and_reference_end(gait) -> None:
