@@ -685,6 +685,58 @@ def test_the_running_state_machine_lets_the_planner_steer_at_each_liftoff(gait) 
     assert calls == [(1, "left", 5.9)]  # before stance 1, on the next leg, with the liftoff state
 
 
+def test_a_stride_trim_aims_the_next_running_stance_and_its_flight_and_not_the_jump(gait) -> None:
+    """The run-up's stride trim (thirty-third session): at the liftoff before stance 3, an apex
+    0.3 m ahead of the calibration's asks the next flight 1 cm lower (gain 0.1, three flights
+    left); stance 3's reference aims its apex and its energy that much lower, the state
+    machine hands the aim to the placement, and the thrust aims at the plan again."""
+    from ljump.control.runup import RunUp
+
+    g, spec = gait
+    apexes = (math.nan, 1.7, 2.9, 4.1, 5.3, 6.5, 7.7)
+    runup = RunUp(9.0, 1.3, 6, 8, apexes, trim_gain=0.1)
+    jp = JumpPlanner.from_plan(_fake_plan(), SlipRunPlanner(spec), steps_before=6, runup=runup)
+    jp.steer(3, "left", *_flight_to_apex(4.4))
+    assert jp.run.next_apex_offset == pytest.approx(-0.01, abs=1e-12) and jp.apex_offset == 0.0
+    assert jp.trims == [{"index": 3, "apex_x": pytest.approx(4.4), "apex_offset": pytest.approx(-0.01)}]
+    com, vel, foot = np.array([4.7, 0.0, 0.9]), np.array([6.0, 0.0, -0.8]), np.array([5.0, 0.0, 0.0])
+    plain = SlipRunPlanner(spec).stance("run", 1.0, com, vel, foot)
+    trimmed = jp.stance("run", 1.0, com, vel, foot)
+    assert jp.apex_offset == pytest.approx(-0.01)
+    assert trimmed.apex_height == pytest.approx(plain.apex_height - 0.01, abs=1e-12)
+    assert trimmed.target_energy == pytest.approx(plain.target_energy - G * 0.01, abs=1e-9)
+    # the placement takes the flight's apex error against the aim
+    placement = FootPlacement(spec)
+    apex, apex_vel = np.array([5.5, 0.0, spec.tof_height - 0.01]), np.array(spec.tof_velocity("left"))
+    assert placement.tof_error("left", apex, apex_vel)[0] == pytest.approx(-0.01)
+    placement.apex_offset = -0.01
+    assert placement.tof_error("left", apex, apex_vel)[0] == pytest.approx(0.0, abs=1e-12)
+    # the next touchdown's energy integral compares with the lower aim: a run that reached it
+    # adds no deficit
+    run = jp.run
+    reached = SlipRunPlanner(spec)
+    reached.apex_offset = -0.01
+    e_before = run.energy_offset
+    td = np.array([6.0, 0.0, 0.9])
+    run.stance("run", 1.3, td, vel, foot + [1.2, 0, 0])
+    reached.energy_offset = e_before
+    reached.stance("run", 1.3, td, vel, foot + [1.2, 0, 0])
+    assert run.energy_offset == pytest.approx(reached.energy_offset, abs=1e-12)
+    # the thrust and the landing aim at the plan; the run-on starts untrimmed
+    jp.stance("thrust", 2.0, com, vel, foot)
+    assert jp.apex_offset == 0.0 and jp.run.next_apex_offset == 0.0
+
+
+def test_the_state_machine_hands_the_planner_apex_aim_to_the_placement(gait) -> None:
+    g, spec = gait
+    planner = SlipRunPlanner(spec, energy_matching=False)
+    planner.apex_offset = 0.02  # a planner whose stances aim 2 cm higher
+    sm = RunningStateMachine(spec, planner, placement=FootPlacement(spec))
+    assert sm.placement.apex_offset == 0.0
+    _first_touchdown(sm, g)
+    assert sm.placement.apex_offset == 0.02
+
+
 def test_plan_step_reference_starts_at_the_robot_and_ends_on_the_plan() -> None:
     step = PlanStep.from_plan(_fake_plan(), "thrust")
     foot = np.array([10.0, 0.1, 0.0])

@@ -40,3 +40,42 @@ def test_the_thrust_never_comes_before_the_earliest_stance_and_always_at_the_lat
 def test_a_runup_window_must_be_a_nonempty_range_of_stances_after_the_first(earliest: int, latest: int) -> None:
     with pytest.raises(ConfigError, match="earliest"):
         RunUp(9.0, 1.3, earliest, latest)
+
+
+# calibration apexes before stances 1-6 (index 0, the release: NaN), 1.2 m apart
+APEXES = (float("nan"), 1.7, 2.9, 4.1, 5.3, 6.5, 7.7)
+TRIMMED = RunUp(9.0, 1.3, 6, 8, APEXES, trim_gain=0.1, trim_cap=0.03)
+
+
+def test_no_stride_trim_unless_a_gain_is_set() -> None:
+    assert RunUp(9.0, 1.3, 6, 8, APEXES).apex_trim(3, 4.6) == 0.0
+
+
+@pytest.mark.parametrize(
+    ("index", "apex_x", "trim"),
+    [
+        (3, 4.1, 0.0),  # on the calibration's apex
+        (3, 4.4, -0.1 * 0.3 / 3),  # 0.3 m ahead with three flights left (after stances 3, 4, 5): lower
+        (5, 5.2, 0.1 * 0.3 / 1),  # 0.3 m behind with one flight left: higher
+        (2, 4.9, -0.03),  # 2 m ahead: at the cap
+        (6, 8.5, 0.0),  # from the earliest thrust stance on: the run-up's choice, not a trim
+        (1, 1.0, 0.1 * 0.7 / 5),  # 0.7 m behind with five flights left
+        (0, 5.0, 0.0),  # the release flight has no calibration apex (NaN)
+    ],
+)
+def test_the_stride_trim_lowers_the_next_flight_of_a_run_ahead_of_its_calibration(index: int, apex_x: float,
+                                                                                  trim: float) -> None:
+    assert TRIMMED.apex_trim(index, apex_x) == pytest.approx(trim, abs=1e-12)
+
+
+def test_a_stride_trim_beyond_the_calibrated_stances_is_none() -> None:
+    short = RunUp(9.0, 1.3, 6, 8, APEXES[:4], trim_gain=0.1)
+    assert short.apex_trim(4, 9.0) == 0.0
+
+
+@pytest.mark.parametrize(("gain", "cap", "key"), [(-0.1, 0.03, "stride_trim_gain"), (2.0, 0.03, "stride_trim_gain"),
+                                                   (float("nan"), 0.03, "stride_trim_gain"), (True, 0.03, "stride_trim_gain"),
+                                                   (0.1, 0.0, "stride_trim_cap"), (0.1, 0.5, "stride_trim_cap")])
+def test_a_bad_stride_trim_is_refused_by_name(gain: float, cap: float, key: str) -> None:
+    with pytest.raises(ConfigError, match=f"{key}="):
+        RunUp(9.0, 1.3, 6, 8, APEXES, trim_gain=gain, trim_cap=cap)

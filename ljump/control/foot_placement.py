@@ -86,6 +86,10 @@ class FootPlacement:
             it. A foot far ahead brakes the body, and a braking force at the sole, below the
             CoM, pitches it further forward; closer in, the stance brakes less.
         pitch_momentum_deadband: [kg m²/s]; below it the term is off.
+        apex_offset: the flight's apex aim above the gait's TOF height [m] (a stride trim,
+            :class:`~ljump.control.runup.RunUp`): the apex error is taken against the aim,
+            so the placement does not undo it. Set by the running state machine at each
+            touchdown from the stance planner's aim.
     """
 
     gait: GaitSpec
@@ -101,6 +105,7 @@ class FootPlacement:
     speed_bias: float = 0.0
     pitch_momentum_gain: float = 0.0
     pitch_momentum_deadband: float = 0.0
+    apex_offset: float = 0.0
 
     def nominal_speed(self) -> float:
         """The forward speed the run returns to [m/s]."""
@@ -120,7 +125,7 @@ class FootPlacement:
         vy_target = v_nom[1] - self.lane_gain * (float(apex_position[1]) - self.lane_y)
         return np.array(
             [
-                float(apex_position[2]) - (gs.tof_height + self.ground_height),
+                float(apex_position[2]) - (gs.tof_height + self.ground_height + self.apex_offset),
                 float(apex_velocity[0]) - v_nom[0],
                 float(apex_velocity[1]) - vy_target,
             ]

@@ -58,6 +58,7 @@ from ljump.control.stance_reference import (
     half_sine_push,
     slip_stance,
 )
+from ljump.control.runup import check_stride_trim
 from ljump.control.step_planners import JumpPlanner, PlanStep, SlipRunPlanner, StepPlanner, StepRecord
 from ljump.control.swing import SwingTrajectory
 from ljump.errors import ConfigError
@@ -154,6 +155,11 @@ class RunnerSettings:
             A release off the gait's speed alone is gone within two stances (the ramp above):
             released 0.3 m/s fast, the jump's approach averaged 5.79 m/s against the
             unperturbed 5.91 (docs/humanoid-jump.md, twentieth session).
+        stride_trim_gain, stride_trim_cap: a run-jump-run's approach steers its flights'
+            apexes onto the board's calibration run (:class:`~ljump.control.runup.RunUp`'s
+            stride trim: the next flight aims ``gain`` [m/m] times the apex's lead over the
+            calibration's, per flight left, lower, at most ``cap`` [m]); gain 0: no trim.
+            Off by default (docs/humanoid-jump.md, thirty-third session).
         progress_stances: the jump stances (``thrust``, ``landing``) whose CoM reference runs
             by the CoM's progress over the foot instead of by the clock
             (:class:`~ljump.control.stance_reference.ProgressIndexedStance`): the robot, which
@@ -186,8 +192,11 @@ class RunnerSettings:
     approach_lean_from: int = 5
     approach_speed_error: float = 0.0
     progress_stances: tuple[str, ...] = ()
+    stride_trim_gain: float = 0.0
+    stride_trim_cap: float = 0.03
 
     def __post_init__(self) -> None:
+        check_stride_trim(self.stride_trim_gain, self.stride_trim_cap)
         if set(self.progress_stances) - set(JUMP_STANCE_LABELS):
             raise ConfigError(
                 f"progress_stances={','.join(self.progress_stances)!r} is not allowed: "
@@ -484,6 +493,10 @@ class RunningStateMachine:
         foot_ground = foot.copy()
         foot_ground[2] = self.placement.ground_height  # type: ignore[union-attr]
         self.stance_ref = self.planner.stance(self._label, t, com, vel, foot_ground)
+        # the flight after this stance is aimed at the planner's apex (a stride trim's, else
+        # the gait's TOF height), and the placement takes its apex error against that aim;
+        # a planner without the attribute aims at the gait's
+        self.placement.apex_offset = float(getattr(self.planner, "apex_offset", 0.0))  # type: ignore[union-attr]
         if self._label in self.settings.progress_stances:
             self.stance_ref = ProgressIndexedStance(self.stance_ref)  # type: ignore[arg-type]
         self.phase = "stance"

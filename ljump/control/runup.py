@@ -15,10 +15,21 @@ current flight will reach (ballistic prediction): of this apex and the next one 
 further, as the mean apex-to-apex distance of the approach so far), the thrust comes after the
 one whose distance to the board is nearer the calibration run's. Pure Python; units SI, world
 frame, x forward.
+
+A stride trim (off unless ``trim_gain`` > 0) steers the approach onto the calibration run's
+apexes before that choice: at the liftoff before stance ``i`` (earlier than ``earliest``), with
+the flight's apex ``d`` metres ahead of the calibration run's apex before the same stance, the
+next flight aims ``trim_gain * d / n`` lower (a raise when behind; at most ``trim_cap``), ``n``
+being the flights left before the earliest thrust. A lower flight is a shorter stride at the
+same speed. On toe-off feet a flight answers its aim: 3 cm lower on three flights moved the
+next touchdowns 0.15, 0.59 and 0.99 m back (0.15, 0.50, 0.87 on a second seed), 3 cm higher
+0.17, 0.27, 0.53 m on (0.17, 0.29, 0.57); on flat feet the same aims moved them by -0.56 to
++0.50 m with no common pattern (docs/humanoid-jump.md, thirty-third session).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from ljump.errors import ConfigError
@@ -33,18 +44,40 @@ class RunUp:
         board_lead: board minus the CoM x of the calibration run's last apex [m].
         earliest: first stance index (0-based) that may be the thrust.
         latest: last one; the thrust comes there whatever the lead.
+        apexes: the calibration run's apex x before each stance [m, world] (index 0, the
+            release: NaN), for the stride trim.
+        trim_gain: apex aim per metre of lead over the calibration run's apex, per flight
+            left [m/m] (0: no trim); trim_cap: the largest aim change [m].
     """
 
     board_x: float
     board_lead: float
     earliest: int
     latest: int
+    apexes: tuple[float, ...] = ()
+    trim_gain: float = 0.0
+    trim_cap: float = 0.03
 
     def __post_init__(self) -> None:
         if not 0 < self.earliest <= self.latest:
             raise ConfigError(
                 f"earliest={self.earliest!r}, latest={self.latest!r} are not allowed: expected 0 < earliest <= latest"
             )
+        check_stride_trim(self.trim_gain, self.trim_cap)
+
+    def apex_trim(self, index: int, apex_x: float) -> float:
+        """The change of the apex aim [m] of stance ``index``'s liftoff, decided at the liftoff
+        before it from that flight's apex at ``apex_x`` [m]: the stride trim (module docstring);
+        0 without a trim, from the earliest thrust stance on, or where the calibration has no
+        apex."""
+        if self.trim_gain == 0.0 or index >= self.earliest or index >= len(self.apexes):
+            return 0.0
+        reference = self.apexes[index]
+        if not math.isfinite(reference):
+            return 0.0
+        ahead = float(apex_x) - reference
+        flights_left = self.earliest - index
+        return max(-self.trim_cap, min(self.trim_cap, -self.trim_gain * ahead / flights_left))
 
     def lead_error(self, apex_x: float) -> float:
         """Board ahead of the apex at ``apex_x`` [m] minus the calibration's lead [m]."""
@@ -58,4 +91,13 @@ class RunUp:
         return index >= self.latest or self.lead_error(apex_x) <= 0.5 * float(stride)
 
 
-__all__ = ["RunUp"]
+def check_stride_trim(gain: float, cap: float) -> None:
+    """A ConfigError naming the value and what is allowed unless ``gain`` [m/m] is in [0, 1]
+    and ``cap`` [m] in (0, 0.1]."""
+    if isinstance(gain, bool) or not (isinstance(gain, (int, float)) and 0.0 <= gain <= 1.0):
+        raise ConfigError(f"stride_trim_gain={gain!r} is not allowed: expected a number in [0, 1] m/m")
+    if isinstance(cap, bool) or not (isinstance(cap, (int, float)) and 0.0 < cap <= 0.1):
+        raise ConfigError(f"stride_trim_cap={cap!r} is not allowed: expected a height in (0, 0.1] m")
+
+
+__all__ = ["RunUp", "check_stride_trim"]

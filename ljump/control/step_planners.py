@@ -114,6 +114,10 @@ class SlipRunPlanner:
         aim_apex: add the vertical correction that makes each flight peak at the gait's TOF
             height (:meth:`SlipStanceReference._aim_apex`). Without it 0 of 8 six-second runs at
             6 m/s stayed up (flights of 0.05-0.35 s); with it 8 of 8.
+        apex_offset: the last stance's apex aim above the gait's TOF height [m] (state; its
+            energy target moves with it, ``g`` per metre); next_apex_offset: the next
+            running stance's, which :meth:`stance` takes over (a stride trim sets it,
+            :class:`~ljump.control.runup.RunUp`; 0: the gait's apex).
     """
 
     gait: GaitSpec
@@ -124,6 +128,8 @@ class SlipRunPlanner:
     replan_period: float = 0.01
     speed_target: float | None = None
     aim_apex: bool = True
+    apex_offset: float = 0.0
+    next_apex_offset: float = 0.0
 
     def set_speed_target(self, speed: float | None) -> None:
         """Run at ``speed`` [m/s] instead of the gait's (``None``: the gait's): the energy target
@@ -150,10 +156,12 @@ class SlipRunPlanner:
             return SampledStance(st.t, st.position + gs.offset, st.velocity, st.acceleration, st.foot)
         ground = float(foot[2])
         measured = 0.5 * float(vel @ vel) + gs.g * (float(com[2]) - gs.com_offset - ground)
+        aimed = self.target_energy() + gs.g * self.apex_offset  # what the flight just ended aimed at
         self.energy_offset = float(
-            np.clip(self.energy_offset + self.energy_gain * (self.target_energy() - measured),
+            np.clip(self.energy_offset + self.energy_gain * (aimed - measured),
                     -self.max_energy_offset, self.max_energy_offset)
         )
+        self.apex_offset = self.next_apex_offset
         return self.slip_reference(com, vel, foot)
 
     def slip_reference(self, com: np.ndarray, vel: np.ndarray, foot: np.ndarray) -> SlipStanceReference:
@@ -162,10 +170,10 @@ class SlipRunPlanner:
         it (:meth:`stance` updates it first)."""
         gs = self.gait
         ground = float(foot[2])
-        target = self.target_energy() + self.energy_offset + gs.g * ground
+        target = self.target_energy() + self.energy_offset + gs.g * (ground + self.apex_offset)
         return SlipStanceReference.at_touchdown(
             com, vel, foot, gs.k_s, gs.mass, target, g=gs.g, offset=gs.offset, replan_period=self.replan_period,
-            apex_height=gs.tof_height + ground if self.aim_apex else None,
+            apex_height=gs.tof_height + ground + self.apex_offset if self.aim_apex else None,
         )
 
     def placement(self, label: str, leg: str, t: float, com: np.ndarray, vel: np.ndarray) -> Placement | None:
@@ -339,12 +347,25 @@ class JumpPlanner:
         self.steering: dict[str, object] | None = None  # the run-up's decision (sim.json)
         self._first_apex_x: float | None = None  # [m] the first flight apex steer() saw
         self._strides_seen = 0  # apex-to-apex strides since then
+        #: the stride trim's changes of the apex aim, one per trimmed stance (sim.json's runup)
+        self.trims: list[dict[str, float]] = []
+
+    @property
+    def apex_offset(self) -> float:
+        """The current stance's apex aim above the gait's TOF height [m] (the stride trim's;
+        0 in the thrust and the landing)."""
+        return self.run.apex_offset
 
     def steer(self, index: int, leg: str, com: np.ndarray, vel: np.ndarray) -> None:
         """At a liftoff: whether stance ``index`` (on ``leg``, after the flight from ``com``,
         ``vel`` [m, m/s]) is the thrust (with :attr:`runup`, see
         :class:`~ljump.control.runup.RunUp`); a thrust on the other leg than the plan's takes
         the mirrored plan."""
+        if self.runup is not None and self.runup.trim_gain > 0.0:
+            trim = self.runup.apex_trim(index, self.apex_x(com, vel))
+            self.run.next_apex_offset = trim
+            if trim != 0.0:
+                self.trims.append({"index": index, "apex_x": self.apex_x(com, vel), "apex_offset": trim})
         if self.thrust_index is None:
             assert self.runup is not None
             apex_x = self.apex_x(com, vel)
@@ -459,6 +480,7 @@ class JumpPlanner:
     def stance(self, label: str, t: float, com: np.ndarray, vel: np.ndarray, foot: np.ndarray) -> StanceReference:
         if label == "run":
             return self.run.stance(label, t, com, vel, foot)
+        self.run.apex_offset = self.run.next_apex_offset = 0.0  # the jump's stances aim at the plan
         if label == "landing" and self.landing_stance == "slip":
             # not run.stance: the running energy integral is for running touchdowns, and a
             # landing's is the jump's (its deficit would bias the next running steps)

@@ -645,10 +645,13 @@ def jump_span(steps: tuple[StepRecord, ...]) -> float | None:
 @dataclass(frozen=True)
 class Board:
     """The take-off board of a calibration approach: thrust foot centre ``x`` [m, world] and
-    ``lead``, how far it lay ahead of the CoM at the last flight's apex [m]."""
+    ``lead``, how far it lay ahead of the CoM at the last flight's apex [m]; ``apexes``: the
+    apex x of the flight before each of its stances [m, world] (index 0, the release's: NaN),
+    what a stride trim steers onto (:class:`~ljump.control.runup.RunUp`)."""
 
     x: float
     lead: float
+    apexes: tuple[float, ...] = ()
 
 
 def release_off_speed(gait: GaitSpec, error: float) -> np.ndarray:
@@ -699,9 +702,9 @@ def approach_board(
     if not thrust:
         raise SimulationError(f"calibration approach did not reach the thrust (fell: {result.sim.fell})")
     # the apex is predicted from the liftoff before the thrust, as the run-up's decision is
-    last = result.steps[result.steps.index(thrust[0]) - 1]
-    apex_x = planner.apex_x(np.asarray(last.liftoff_com), np.asarray(last.liftoff_velocity))
-    return Board(float(thrust[0].foot[0]), float(thrust[0].foot[0]) - apex_x)
+    before = result.steps[: result.steps.index(thrust[0])]
+    apexes = tuple(planner.apex_x(np.asarray(s.liftoff_com), np.asarray(s.liftoff_velocity)) for s in before)
+    return Board(float(thrust[0].foot[0]), float(thrust[0].foot[0]) - apexes[-1], (math.nan, *apexes))
 
 
 def simulate_jump(
@@ -768,7 +771,9 @@ def simulate_jump(
         board_x = board.x
         pit_start, board_window = board_layout(board_x, board_shift)
         scene_gap = Gap(pit_start, gap)
-        runup = RunUp(board.x, board.lead, max(steps_before, 1), calibrated + RUNUP_STEPS)
+        trim = run_kwargs.get("settings") or RunnerSettings()
+        runup = RunUp(board.x, board.lead, max(steps_before, 1), calibrated + RUNUP_STEPS, board.apexes,
+                      trim.stride_trim_gain, trim.stride_trim_cap)
     mj_model, mj_data, pin_model = load_models(scene_gap, model_file)
     planner = JumpPlanner.from_plan(js.plan, SlipRunPlanner(gait), steps_before, plan_offset, runup=runup)
     replanner = thrust_replanner(js, board_x=board_x, board_window=board_window) if replan else None
@@ -823,7 +828,8 @@ def simulate_jump(
         doc["span_error"] = None if span is None else (span - doc["template_span"]) / doc["template_span"]
     doc["runup"] = None if runup is None else {
         "board_lead": runup.board_lead, "earliest": runup.earliest, "latest": runup.latest,
-        "mirrored": planner.mirrored, **(planner.steering or {})}
+        "mirrored": planner.mirrored, **(planner.steering or {}),
+        **({"trims": planner.trims} if planner.trims else {})}
     doc["plan"] = {
         "board_x": board_x,
         "board_with_speed_error": bool(board_with_speed_error),  # calibrated on the perturbed approach
