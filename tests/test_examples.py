@@ -27,7 +27,7 @@ def run(script: str, *args: str) -> str:
 
 def test_every_example_has_a_docstring_and_fast_flag() -> None:
     scripts = sorted(EXAMPLES.glob("[0-9][0-9]_*.py"))
-    assert len(scripts) == 8
+    assert len(scripts) == 9
     for path in scripts:
         text = path.read_text()
         assert text.startswith('"""Example '), path.name
@@ -282,3 +282,23 @@ def test_example5_robustness_cases_are_chosen_by_name(capsys: Any) -> None:
         assert batches.main(["--runs", "0", "--jumps", "0", *argv]) == 2
         out = capsys.readouterr()
         assert out.out == "" and out.err.count("\n") == 1 and expect in out.err, out
+
+
+def test_example9_stride_response() -> None:
+    """Seed 0 on flat feet, the flights after stances 1 and 2 aimed 3 cm lower, then higher:
+    every later touchdown's shift against the unaimed run; aimed lower the touchdown after the
+    last aimed flight comes down behind the unaimed one's, aimed higher ahead of it (in this
+    run), and the per-flight gain lines follow; a bad flag is a one-line error, exit 2."""
+    out = run("09_stride_response.py", "--workers", "1")
+    rows = dict(re.findall(r"flat seed  0 aim ([+-]3) cm: feet ((?:[+-]\d\.\d\d ?){5})", out))
+    assert set(rows) == {"-3", "+3"}, out
+    lower, higher = ([float(x) for x in rows[k].split()] for k in ("-3", "+3"))
+    assert lower[:2] == [0.0, 0.0] and higher[:2] == [0.0, 0.0]  # before the first aimed flight lands
+    assert lower[3] < -0.05 and higher[3] > 0.05, out
+    gains = dict(re.findall(r"flat aimed (lower|higher):\s+(\d+\.\d) \(", out))
+    assert set(gains) == {"lower", "higher"} and all(float(g) > 0 for g in gains.values()), out
+    for flag, value in (("--feet", "heel"), ("--stances", "0,1"), ("--seeds", "a-b"), ("--delta", "0")):
+        bad = subprocess.run([sys.executable, str(EXAMPLES / "09_stride_response.py"), flag, value], cwd=ROOT,
+                             capture_output=True, text=True, timeout=60)
+        assert bad.returncode == 2 and bad.stderr.strip().count("\n") == 0, (flag, bad.stderr)
+        assert f"{flag[2:]}=" in bad.stderr, bad.stderr
