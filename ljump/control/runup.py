@@ -21,10 +21,12 @@ apexes before that choice: at the liftoff before stance ``i`` (earlier than ``ea
 the flight's apex ``d`` metres ahead of the calibration run's apex before the same stance, the
 next flight aims ``trim_gain * d / n`` lower (a raise when behind; at most ``trim_cap``), ``n``
 being the flights left before the earliest thrust. A lower flight is a shorter stride at the
-same speed. On toe-off feet a flight answers its aim: 3 cm lower on three flights moved the
-next touchdowns 0.15, 0.59 and 0.99 m back (0.15, 0.50, 0.87 on a second seed), 3 cm higher
-0.17, 0.27, 0.53 m on (0.17, 0.29, 0.57); on flat feet the same aims moved them by -0.56 to
-+0.50 m with no common pattern (docs/humanoid-jump.md, thirty-third session).
+same speed. How far a stride answers its aim was measured with examples/09 (steady runs, three
+flights aimed 3 cm off, six seeds; docs/humanoid-jump.md, thirty-third session): on feet that
+roll onto their toes, aimed lower, the touchdown after them came 10.2 m per metre of aim per
+flight sooner (median; 6.8 to 11.4), but aimed higher a high flight was followed by a low one
+on three of six seeds (0.9; -11.8 to 6.3); on flat feet 3.7 (1.0 to 6.3) lower and 2.8 (1.2 to
+3.7) higher, a weaker handle (the flat stance does not deliver the push it is asked for).
 """
 
 from __future__ import annotations
