@@ -362,10 +362,11 @@ class JumpPlanner:
         :class:`~ljump.control.runup.RunUp`); a thrust on the other leg than the plan's takes
         the mirrored plan."""
         if self.runup is not None and self.runup.trim_gain > 0.0:
-            trim = self.runup.apex_trim(index, self.apex_x(com, vel))
+            flight_apex_x = self.apex_x(com, vel)
+            trim = self.runup.apex_trim(index, flight_apex_x)
             self.run.next_apex_offset = trim
             if trim != 0.0:
-                self.trims.append({"index": index, "apex_x": self.apex_x(com, vel), "apex_offset": trim})
+                self.trims.append({"index": index, "apex_x": flight_apex_x, "apex_offset": trim})
         if self.thrust_index is None:
             assert self.runup is not None
             apex_x = self.apex_x(com, vel)

@@ -771,9 +771,9 @@ def simulate_jump(
         board_x = board.x
         pit_start, board_window = board_layout(board_x, board_shift)
         scene_gap = Gap(pit_start, gap)
-        trim = run_kwargs.get("settings") or RunnerSettings()
+        settings = run_kwargs.get("settings") or RunnerSettings()  # the stride trim's gain and cap
         runup = RunUp(board.x, board.lead, max(steps_before, 1), calibrated + RUNUP_STEPS, board.apexes,
-                      trim.stride_trim_gain, trim.stride_trim_cap)
+                      settings.stride_trim_gain, settings.stride_trim_cap)
     mj_model, mj_data, pin_model = load_models(scene_gap, model_file)
     planner = JumpPlanner.from_plan(js.plan, SlipRunPlanner(gait), steps_before, plan_offset, runup=runup)
     replanner = thrust_replanner(js, board_x=board_x, board_window=board_window) if replan else None
