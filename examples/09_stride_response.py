@@ -57,14 +57,12 @@ class Case:
 def run_case(case: Case) -> dict[str, Any]:
     """Simulate ``case``; its touchdown feet [m], times [s] and flight apexes [m]."""
     logging.disable(logging.WARNING)
-    from dataclasses import dataclass as _dataclass
-
     from ljump.control.step_planners import SlipRunPlanner
     from ljump.sim.jump import load_models, run_simulation, running_gains
     from ljump.sim.plans import running_gait
     from ljump.sim.robustness import jittered_release
 
-    @_dataclass
+    @dataclass
     class AimedRunPlanner(SlipRunPlanner):
         """SLIP running whose stances in ``aimed`` aim their flights ``delta`` m off the gait's
         TOF height (steer() runs at the liftoff before each stance)."""
