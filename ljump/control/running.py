@@ -58,7 +58,7 @@ from ljump.control.stance_reference import (
     half_sine_push,
     slip_stance,
 )
-from ljump.control.runup import check_stride_trim
+from ljump.control.runup import STRIDE_TRIM_CAP, check_stride_trim
 from ljump.control.step_planners import JumpPlanner, PlanStep, SlipRunPlanner, StepPlanner, StepRecord
 from ljump.control.swing import SwingTrajectory
 from ljump.errors import ConfigError
@@ -193,7 +193,7 @@ class RunnerSettings:
     approach_speed_error: float = 0.0
     progress_stances: tuple[str, ...] = ()
     stride_trim_gain: float = 0.0
-    stride_trim_cap: float = 0.03
+    stride_trim_cap: float = STRIDE_TRIM_CAP
 
     def __post_init__(self) -> None:
         check_stride_trim(self.stride_trim_gain, self.stride_trim_cap)

@@ -36,6 +36,9 @@ from dataclasses import dataclass
 
 from ljump.errors import ConfigError
 
+#: the stride trim's default cap on an apex aim change [m] (RunUp and RunnerSettings share it)
+STRIDE_TRIM_CAP = 0.03
+
 
 @dataclass(frozen=True)
 class RunUp:
@@ -58,7 +61,7 @@ class RunUp:
     latest: int
     apexes: tuple[float, ...] = ()
     trim_gain: float = 0.0
-    trim_cap: float = 0.03
+    trim_cap: float = STRIDE_TRIM_CAP
 
     def __post_init__(self) -> None:
         if not 0 < self.earliest <= self.latest:
@@ -102,4 +105,4 @@ def check_stride_trim(gain: float, cap: float) -> None:
         raise ConfigError(f"stride_trim_cap={cap!r} is not allowed: expected a height in (0, 0.1] m")
 
 
-__all__ = ["RunUp", "check_stride_trim"]
+__all__ = ["STRIDE_TRIM_CAP", "RunUp", "check_stride_trim"]
