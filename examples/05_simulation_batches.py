@@ -64,9 +64,10 @@ thrust leg's swing through the jump's flight M above the ground instead of 0.3 m
 (``RunnerSettings.jump_tuck_height``; 0.1 m in the thirtieth session's batches). ``--progress-stances
 thrust,landing`` runs those jump stances' CoM references by the CoM's progress over the foot
 instead of by the clock (``RunnerSettings.progress_stances``; twenty-fifth session).
-``--stride-trim G [--stride-trim-cap M]`` steers the approach's flights onto the board's
-calibration run by their apex aims (``RunnerSettings.stride_trim_gain`` / ``stride_trim_cap``,
-:class:`ljump.control.runup.RunUp`; thirty-third session).
+``--stride-trim G [--stride-trim-cap M] [--stride-trim-raise-cap M]`` steers the approach's
+flights onto the board's calibration run by their apex aims (``RunnerSettings.stride_trim_gain``
+/ ``stride_trim_cap`` / ``stride_trim_raise_cap``, :class:`ljump.control.runup.RunUp`;
+thirty-third and thirty-fourth sessions; a raise cap of 0: the trim only lowers).
 ``--runup-early N`` calibrates the take-off board N running stances after the sixth, so that a
 run-up that arrives early can still take off after six (``simulate_jump(runup_early=N)``, also
 in the robustness cases; thirteenth and twenty-sixth sessions).
@@ -74,7 +75,7 @@ in the robustness cases; thirteenth and twenty-sixth sessions).
 Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--first-seed 0] [--first-run-seed 0] [--workers 2] [--robustness [--cases NAMES]]
       [--release-offset -0.3] [--toe-off [--toe-off-stances run,landing] [--toe-off-ramp N]] [--model MJCF]
       [--approach-lean RAD [--approach-lean-from N]] [--board-shift M] [--runup-early N] [--run-com-offset M] [--jump-com-offset M]
-      [--approach-speed-error V [--board-with-speed-error]] [--landing-clearance M] [--landing-retraction F] [--tuck-height M] [--progress-stances LABELS] [--stride-trim G [--stride-trim-cap M]] [--set KEY=VALUE ...]
+      [--approach-speed-error V [--board-with-speed-error]] [--landing-clearance M] [--landing-retraction F] [--tuck-height M] [--progress-stances LABELS] [--stride-trim G [--stride-trim-cap M] [--stride-trim-raise-cap M]] [--set KEY=VALUE ...]
       [--json FILE]
       python examples/05_simulation_batches.py --compare BASELINE.json CHANGED.json
 """
@@ -172,9 +173,11 @@ class Robot:
     #: the thrust leg's sole height above the ground at the end of its swing in the jump's
     #: flight [m] (``RunnerSettings.jump_tuck_height``; None: the library's 0.3)
     tuck_height: float | None = None
-    #: the approach's stride trim (``RunnerSettings.stride_trim_gain`` [m/m], ``stride_trim_cap`` [m])
+    #: the approach's stride trim (``RunnerSettings.stride_trim_gain`` [m/m], ``stride_trim_cap`` [m],
+    #: ``stride_trim_raise_cap`` [m]; None: the lowering cap)
     stride_trim: float = 0.0
     stride_trim_cap: float = 0.03
+    stride_trim_raise_cap: float | None = None
 
     def settings(self) -> Any:
         """The state machine's settings for this robot."""
@@ -186,6 +189,7 @@ class Robot:
             "landing_touchdown_clearance": self.landing_clearance, "landing_retraction": self.landing_retraction,
             "progress_stances": self.progress_stances,
             "stride_trim_gain": self.stride_trim, "stride_trim_cap": self.stride_trim_cap,
+            "stride_trim_raise_cap": self.stride_trim_raise_cap,
         }
         if self.tuck_height is not None:
             fields["jump_tuck_height"] = self.tuck_height
@@ -460,7 +464,10 @@ def main(argv: list[str] | None = None) -> int:
                     help="the approach's flights aim G [m/m] times their apex's lead over the board's calibration "
                          "run, per flight left, lower (RunnerSettings.stride_trim_gain; default 0: no trim)")
     ap.add_argument("--stride-trim-cap", type=float, default=0.03, metavar="M",
-                    help="the stride trim's largest change of an apex aim [m] (RunnerSettings.stride_trim_cap)")
+                    help="the stride trim's largest lowering of an apex aim [m] (RunnerSettings.stride_trim_cap)")
+    ap.add_argument("--stride-trim-raise-cap", type=float, default=None, metavar="M",
+                    help="the stride trim's largest raise of an apex aim [m] (RunnerSettings.stride_trim_raise_cap; "
+                         "default: the lowering cap; 0: the trim only lowers)")
     ap.add_argument("--board-with-speed-error", action="store_true",
                     help="with --approach-speed-error: calibrate the take-off board on the perturbed approach "
                          "(simulate_jump(board_with_speed_error=True)), which takes the run-up's error out")
@@ -506,7 +513,7 @@ def main(argv: list[str] | None = None) -> int:
                   board_with_speed_error=args.board_with_speed_error, landing_clearance=args.landing_clearance,
                   landing_retraction=args.landing_retraction, tuck_height=args.tuck_height,
                   progress_stances=_labels(args.progress_stances), stride_trim=args.stride_trim,
-                  stride_trim_cap=args.stride_trim_cap)
+                  stride_trim_cap=args.stride_trim_cap, stride_trim_raise_cap=args.stride_trim_raise_cap)
     if args.robustness and args.approach_speed_error != 0.0:
         print(f"error: approach-speed-error={args.approach_speed_error!r} is not allowed with --robustness: "
               "expected 0 (the robustness cases set their own speed errors)", file=sys.stderr)

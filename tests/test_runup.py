@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from ljump.control.running import RunnerSettings
 from ljump.control.runup import RunUp
 from ljump.errors import ConfigError
 
@@ -73,9 +74,28 @@ def test_a_stride_trim_beyond_the_calibrated_stances_is_none() -> None:
     assert short.apex_trim(4, 9.0) == 0.0
 
 
-@pytest.mark.parametrize(("gain", "cap", "key"), [(-0.1, 0.03, "stride_trim_gain"), (2.0, 0.03, "stride_trim_gain"),
-                                                   (float("nan"), 0.03, "stride_trim_gain"), (True, 0.03, "stride_trim_gain"),
-                                                   (0.1, 0.0, "stride_trim_cap"), (0.1, 0.5, "stride_trim_cap")])
-def test_a_bad_stride_trim_is_refused_by_name(gain: float, cap: float, key: str) -> None:
+@pytest.mark.parametrize(("raise_cap", "index", "apex_x", "trim"), [
+    (0.01, 5, 5.2, 0.01),  # 0.3 m behind, one flight left: 0.03 asked, the raise cap gives 0.01
+    (0.0, 5, 5.2, 0.0),  # a raise cap of 0: the trim only lowers
+    (0.0, 3, 4.4, -0.1 * 0.3 / 3),  # and a lowering is untouched by it
+    (0.0, 2, 4.9, -0.03),  # nor its cap
+    (None, 5, 5.2, 0.03),  # None: the lowering cap
+])
+def test_a_raise_cap_limits_the_raises_of_a_run_behind_its_calibration_and_not_the_lowerings(
+        raise_cap: float | None, index: int, apex_x: float, trim: float) -> None:
+    runup = RunUp(9.0, 1.3, 6, 8, APEXES, trim_gain=0.1, trim_cap=0.03, trim_raise_cap=raise_cap)
+    assert runup.apex_trim(index, apex_x) == pytest.approx(trim, abs=1e-12)
+
+
+@pytest.mark.parametrize(("gain", "cap", "raise_cap", "key"), [
+    (-0.1, 0.03, None, "stride_trim_gain"), (2.0, 0.03, None, "stride_trim_gain"),
+    (float("nan"), 0.03, None, "stride_trim_gain"), (True, 0.03, None, "stride_trim_gain"),
+    (0.1, 0.0, None, "stride_trim_cap"), (0.1, 0.5, None, "stride_trim_cap"),
+    (0.1, 0.03, -0.01, "stride_trim_raise_cap"), (0.1, 0.03, 0.2, "stride_trim_raise_cap"),
+    (0.1, 0.03, float("nan"), "stride_trim_raise_cap"), (0.1, 0.03, False, "stride_trim_raise_cap"),
+])
+def test_a_bad_stride_trim_is_refused_by_name(gain: float, cap: float, raise_cap: float | None, key: str) -> None:
     with pytest.raises(ConfigError, match=f"{key}="):
-        RunUp(9.0, 1.3, 6, 8, APEXES, trim_gain=gain, trim_cap=cap)
+        RunUp(9.0, 1.3, 6, 8, APEXES, trim_gain=gain, trim_cap=cap, trim_raise_cap=raise_cap)
+    with pytest.raises(ConfigError, match=f"{key}="):
+        RunnerSettings(stride_trim_gain=gain, stride_trim_cap=cap, stride_trim_raise_cap=raise_cap)

@@ -160,6 +160,8 @@ class RunnerSettings:
             stride trim: the next flight aims ``gain`` [m/m] times the apex's lead over the
             calibration's, per flight left, lower, at most ``cap`` [m]); gain 0: no trim.
             Off by default (docs/humanoid-jump.md, thirty-third session).
+        stride_trim_raise_cap: the stride trim's largest raise of an aim [m] (a run-up
+            behind its calibration); None: ``stride_trim_cap``; 0: the trim only lowers.
         progress_stances: the jump stances (``thrust``, ``landing``) whose CoM reference runs
             by the CoM's progress over the foot instead of by the clock
             (:class:`~ljump.control.stance_reference.ProgressIndexedStance`): the robot, which
@@ -194,9 +196,10 @@ class RunnerSettings:
     progress_stances: tuple[str, ...] = ()
     stride_trim_gain: float = 0.0
     stride_trim_cap: float = STRIDE_TRIM_CAP
+    stride_trim_raise_cap: float | None = None
 
     def __post_init__(self) -> None:
-        check_stride_trim(self.stride_trim_gain, self.stride_trim_cap)
+        check_stride_trim(self.stride_trim_gain, self.stride_trim_cap, self.stride_trim_raise_cap)
         if set(self.progress_stances) - set(JUMP_STANCE_LABELS):
             raise ConfigError(
                 f"progress_stances={','.join(self.progress_stances)!r} is not allowed: "

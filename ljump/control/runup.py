@@ -19,8 +19,9 @@ frame, x forward.
 A stride trim (off unless ``trim_gain`` > 0) steers the approach onto the calibration run's
 apexes before that choice: at the liftoff before stance ``i`` (earlier than ``earliest``), with
 the flight's apex ``d`` metres ahead of the calibration run's apex before the same stance, the
-next flight aims ``trim_gain * d / n`` lower (a raise when behind; at most ``trim_cap``), ``n``
-being the flights left before the earliest thrust. A lower flight is a shorter stride at the
+next flight aims ``trim_gain * d / n`` lower (a raise when behind), ``n`` being the flights
+left before the earliest thrust; a lowering is capped at ``trim_cap``, a raise at
+``trim_raise_cap`` (the same unless set: a toe-off stride answers a raise unreliably, below). A lower flight is a shorter stride at the
 same speed. How far a stride answers its aim was measured with examples/09 (steady runs, three
 flights aimed 3 cm off, six seeds; docs/humanoid-jump.md, thirty-third session): on feet that
 roll onto their toes, aimed lower, the touchdown after them came 10.2 m per metre of aim per
@@ -52,7 +53,8 @@ class RunUp:
         apexes: the calibration run's apex x before each stance [m, world] (index 0, the
             release: NaN), for the stride trim.
         trim_gain: apex aim per metre of lead over the calibration run's apex, per flight
-            left [m/m] (0: no trim); trim_cap: the largest aim change [m].
+            left [m/m] (0: no trim); trim_cap: the largest lowering of an aim [m];
+            trim_raise_cap: the largest raise [m] (None: ``trim_cap``; 0: the trim only lowers).
     """
 
     board_x: float
@@ -62,13 +64,14 @@ class RunUp:
     apexes: tuple[float, ...] = ()
     trim_gain: float = 0.0
     trim_cap: float = STRIDE_TRIM_CAP
+    trim_raise_cap: float | None = None
 
     def __post_init__(self) -> None:
         if not 0 < self.earliest <= self.latest:
             raise ConfigError(
                 f"earliest={self.earliest!r}, latest={self.latest!r} are not allowed: expected 0 < earliest <= latest"
             )
-        check_stride_trim(self.trim_gain, self.trim_cap)
+        check_stride_trim(self.trim_gain, self.trim_cap, self.trim_raise_cap)
 
     def apex_trim(self, index: int, apex_x: float) -> float:
         """The change of the apex aim [m] of stance ``index``'s liftoff, decided at the liftoff
@@ -82,7 +85,8 @@ class RunUp:
             return 0.0
         ahead = float(apex_x) - reference
         flights_left = self.earliest - index
-        return max(-self.trim_cap, min(self.trim_cap, -self.trim_gain * ahead / flights_left))
+        raise_cap = self.trim_cap if self.trim_raise_cap is None else self.trim_raise_cap
+        return max(-self.trim_cap, min(raise_cap, -self.trim_gain * ahead / flights_left))
 
     def lead_error(self, apex_x: float) -> float:
         """Board ahead of the apex at ``apex_x`` [m] minus the calibration's lead [m]."""
@@ -96,13 +100,19 @@ class RunUp:
         return index >= self.latest or self.lead_error(apex_x) <= 0.5 * float(stride)
 
 
-def check_stride_trim(gain: float, cap: float) -> None:
-    """A ConfigError naming the value and what is allowed unless ``gain`` [m/m] is in [0, 1]
-    and ``cap`` [m] in (0, 0.1]."""
+def check_stride_trim(gain: float, cap: float, raise_cap: float | None = None) -> None:
+    """A ConfigError naming the value and what is allowed unless ``gain`` [m/m] is in [0, 1],
+    ``cap`` [m] in (0, 0.1] and ``raise_cap`` [m] None or in [0, 0.1]."""
     if isinstance(gain, bool) or not (isinstance(gain, (int, float)) and 0.0 <= gain <= 1.0):
         raise ConfigError(f"stride_trim_gain={gain!r} is not allowed: expected a number in [0, 1] m/m")
     if isinstance(cap, bool) or not (isinstance(cap, (int, float)) and 0.0 < cap <= 0.1):
         raise ConfigError(f"stride_trim_cap={cap!r} is not allowed: expected a height in (0, 0.1] m")
+    if raise_cap is not None and (
+        isinstance(raise_cap, bool) or not (isinstance(raise_cap, (int, float)) and 0.0 <= raise_cap <= 0.1)
+    ):
+        raise ConfigError(
+            f"stride_trim_raise_cap={raise_cap!r} is not allowed: expected None (the lowering cap) or a height in [0, 0.1] m"
+        )
 
 
 __all__ = ["STRIDE_TRIM_CAP", "RunUp", "check_stride_trim"]

@@ -771,9 +771,9 @@ def simulate_jump(
         board_x = board.x
         pit_start, board_window = board_layout(board_x, board_shift)
         scene_gap = Gap(pit_start, gap)
-        settings = run_kwargs.get("settings") or RunnerSettings()  # the stride trim's gain and cap
+        settings = run_kwargs.get("settings") or RunnerSettings()  # the stride trim's gain and caps
         runup = RunUp(board.x, board.lead, max(steps_before, 1), calibrated + RUNUP_STEPS, board.apexes,
-                      settings.stride_trim_gain, settings.stride_trim_cap)
+                      settings.stride_trim_gain, settings.stride_trim_cap, settings.stride_trim_raise_cap)
     mj_model, mj_data, pin_model = load_models(scene_gap, model_file)
     planner = JumpPlanner.from_plan(js.plan, SlipRunPlanner(gait), steps_before, plan_offset, runup=runup)
     replanner = thrust_replanner(js, board_x=board_x, board_window=board_window) if replan else None
