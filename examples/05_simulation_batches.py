@@ -42,7 +42,9 @@ the landing only, and ``--toe-off-ramp N`` lets their feet roll later in the fir
 
 ``--approach-lean RAD`` pitches the torso's target forward from the sixth running stance
 (``--approach-lean-from N``, 0-based) until the thrust, so that a toe-off approach reaches the
-thrust leaning as a flat-footed one does (``RunnerSettings.approach_lean``), and
+thrust leaning as a flat-footed one does (``RunnerSettings.approach_lean``; ``--approach-lean-until
+N`` ends the leaning running stances before index N, the flight into the thrust still leaning,
+``RunnerSettings.approach_lean_until``, thirty-fourth session), and
 ``--board-shift M`` moves the pit and the re-solve's board window end M further on
 (``simulate_jump(board_shift=...)``; docs/humanoid-jump.md, seventeenth session):
 
@@ -74,7 +76,7 @@ in the robustness cases; thirteenth and twenty-sixth sessions).
 
 Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--first-seed 0] [--first-run-seed 0] [--workers 2] [--robustness [--cases NAMES]]
       [--release-offset -0.3] [--toe-off [--toe-off-stances run,landing] [--toe-off-ramp N]] [--model MJCF]
-      [--approach-lean RAD [--approach-lean-from N]] [--board-shift M] [--runup-early N] [--run-com-offset M] [--jump-com-offset M]
+      [--approach-lean RAD [--approach-lean-from N] [--approach-lean-until N]] [--board-shift M] [--runup-early N] [--run-com-offset M] [--jump-com-offset M]
       [--approach-speed-error V [--board-with-speed-error]] [--landing-clearance M] [--landing-retraction F] [--tuck-height M] [--progress-stances LABELS] [--stride-trim G [--stride-trim-cap M] [--stride-trim-raise-cap M]] [--set KEY=VALUE ...]
       [--json FILE]
       python examples/05_simulation_batches.py --compare BASELINE.json CHANGED.json
@@ -141,9 +143,11 @@ class Robot:
     #: (``RunnerSettings.toe_off_ramp_stances``)
     toe_off_ramp: int = 0
     #: the torso target's extra forward pitch before the thrust [rad] and the running stance it
-    #: starts at (``RunnerSettings.approach_lean`` / ``approach_lean_from``)
+    #: starts at (``RunnerSettings.approach_lean`` / ``approach_lean_from``), and the one before
+    #: which the leaning running stances end (``approach_lean_until``; None: the thrust)
     approach_lean: float = 0.0
     approach_lean_from: int = 5
+    approach_lean_until: int | None = None
     #: the pit and the board window's end this much further from the calibrated board [m]
     #: (``simulate_jump(board_shift=...)``)
     board_shift: float = 0.0
@@ -185,7 +189,8 @@ class Robot:
 
         fields: dict[str, Any] = {
             "toe_off_ramp_stances": self.toe_off_ramp, "approach_lean": self.approach_lean,
-            "approach_lean_from": self.approach_lean_from, "approach_speed_error": self.approach_speed_error,
+            "approach_lean_from": self.approach_lean_from, "approach_lean_until": self.approach_lean_until,
+            "approach_speed_error": self.approach_speed_error,
             "landing_touchdown_clearance": self.landing_clearance, "landing_retraction": self.landing_retraction,
             "progress_stances": self.progress_stances,
             "stride_trim_gain": self.stride_trim, "stride_trim_cap": self.stride_trim_cap,
@@ -434,6 +439,9 @@ def main(argv: list[str] | None = None) -> int:
                          "on until the thrust (RunnerSettings.approach_lean; e.g. 0.4 behind a toe-off approach)")
     ap.add_argument("--approach-lean-from", type=int, default=5, metavar="N",
                     help="the 0-based running stance the approach lean starts at (default 5: the sixth)")
+    ap.add_argument("--approach-lean-until", type=int, default=None, metavar="N",
+                    help="the leaning running stances end before this 0-based index; the flight into the thrust "
+                         "still leans (RunnerSettings.approach_lean_until; default: every one until the thrust)")
     ap.add_argument("--board-shift", type=float, default=0.0, metavar="M",
                     help="the pit and the re-solve's board window end this much further from the calibrated "
                          "board [m] (simulate_jump(board_shift=...); default 0)")
@@ -508,6 +516,7 @@ def main(argv: list[str] | None = None) -> int:
             return 2
     robot = Robot(toe_off=args.toe_off, model=args.model, toe_off_stances=stances, toe_off_ramp=args.toe_off_ramp,
                   approach_lean=args.approach_lean, approach_lean_from=args.approach_lean_from,
+                  approach_lean_until=args.approach_lean_until,
                   board_shift=args.board_shift, runup_early=args.runup_early, run_com_offset=args.run_com_offset,
                   jump_com_offset=args.jump_com_offset, approach_speed_error=args.approach_speed_error,
                   board_with_speed_error=args.board_with_speed_error, landing_clearance=args.landing_clearance,

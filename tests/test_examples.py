@@ -99,6 +99,7 @@ def test_example5_simulation_batches(tmp_path: Path) -> None:
     assert missing.returncode == 2 and missing.stderr.count("\n") == 1 and "none.xml" in missing.stderr, missing.stderr
     assert missing.stdout == ""
     for flag, value, key in (("--board-shift", "-0.2", "board_shift"), ("--approach-lean-from", "-1", "approach_lean_from"),
+                             ("--approach-lean-until", "5", "approach_lean_until"),
                              ("--run-com-offset", "0.5", "com_offset"), ("--jump-com-offset", "nan", "com_offset"),
                              ("--approach-speed-error", "2", "approach_speed_error"),
                              ("--landing-clearance", "-0.01", "landing_touchdown_clearance"),

@@ -314,6 +314,23 @@ def test_approach_lean_acts_from_its_stance_through_the_flight_into_the_thrust_o
     assert RunnerSettings().torso_lean("run", "stance", _steps(*["run"] * 9)) == 0.0  # off by default
     with pytest.raises(ConfigError, match="approach_lean_from=-1 is not allowed"):
         RunnerSettings(approach_lean_from=-1)
+
+
+def test_approach_lean_until_ends_the_leaning_running_stances_and_keeps_the_flight_into_the_thrust() -> None:
+    """With ``approach_lean_until`` a postponed thrust's extra running stances run upright
+    (docs/humanoid-jump.md, thirty-fourth session); validated against ``approach_lean_from``."""
+    lean = RunnerSettings(approach_lean=0.3, approach_lean_from=5, approach_lean_until=6)
+    assert lean.torso_lean("run", "stance", _steps(*["run"] * 5)) == 0.3  # the sixth stance leans
+    assert lean.torso_lean("thrust", "flight", _steps(*["run"] * 6)) == 0.3  # a thrust after six
+    assert lean.torso_lean("run", "flight", _steps(*["run"] * 6)) == 0.0  # the thrust postponed
+    assert lean.torso_lean("run", "stance", _steps(*["run"] * 6)) == 0.0
+    assert lean.torso_lean("thrust", "flight", _steps(*["run"] * 8)) == 0.3  # into a thrust after eight
+    assert lean.torso_lean("thrust", "stance", _steps(*["run"] * 8)) == 0.0
+    unbounded = RunnerSettings(approach_lean=0.3, approach_lean_from=5)
+    assert unbounded.torso_lean("run", "stance", _steps(*["run"] * 7)) == 0.3  # the default: every one
+    for bad in (5, 3, 6.0, True):
+        with pytest.raises(ConfigError, match=f"approach_lean_until={bad!r} is not allowed"):
+            RunnerSettings(approach_lean=0.3, approach_lean_from=5, approach_lean_until=bad)  # type: ignore[arg-type]
     with pytest.raises(ConfigError, match="approach_lean=2.0 is not allowed"):
         RunnerSettings(approach_lean=2.0)
 

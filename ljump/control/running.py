@@ -128,6 +128,13 @@ class RunnerSettings:
             ~14 kg m²/s of forward spin. 0.4 rad from the sixth stance (index 5) on gave the
             toe-off approach's thrust -1.2 instead of +17.3 kg m²/s and 12 instead of 10 of 32
             jittered jumps (docs/humanoid-jump.md, seventeenth session).
+        approach_lean_until: the running stances that lean end before this index (None: every
+            one before the thrust); the flight into the thrust leans whatever its index. A
+            run-up that postpones its thrust past the earliest stance otherwise runs leaned
+            for one or two stances more: behind the toe-off approach held 0.3 m/s slow (no
+            trim), the 5 thrusts after 7 or 8 stances left with the torso pitched 37-38 deg
+            (median) against 19 deg after six, and none completed (docs/humanoid-jump.md,
+            thirty-fourth session).
         jump_tuck_height: the thrust leg's sole height above the ground at the end of its
             swing in the jump's flight [m], in [0, ``swing_height``] (its horizontal path is the
             running schedule's). A lower tuck brings the first run-on touchdown down sooner (a
@@ -192,6 +199,7 @@ class RunnerSettings:
     toe_off_ramp_shift: float = -0.2
     approach_lean: float = 0.0
     approach_lean_from: int = 5
+    approach_lean_until: int | None = None
     approach_speed_error: float = 0.0
     progress_stances: tuple[str, ...] = ()
     stride_trim_gain: float = 0.0
@@ -214,6 +222,14 @@ class RunnerSettings:
             raise ConfigError(f"toe_off_ramp_stances={self.toe_off_ramp_stances!r} is not allowed: expected a number >= 0")
         if self.approach_lean_from < 0:
             raise ConfigError(f"approach_lean_from={self.approach_lean_from!r} is not allowed: expected a whole number >= 0")
+        if self.approach_lean_until is not None and not (
+            isinstance(self.approach_lean_until, int) and not isinstance(self.approach_lean_until, bool)
+            and self.approach_lean_until > self.approach_lean_from
+        ):
+            raise ConfigError(
+                f"approach_lean_until={self.approach_lean_until!r} is not allowed: expected None or a whole number "
+                f"> approach_lean_from={self.approach_lean_from}"
+            )
         if self.landing_touchdown_clearance is not None and not (0.0 <= self.landing_touchdown_clearance <= 0.2):
             raise ConfigError(f"landing_touchdown_clearance={self.landing_touchdown_clearance!r} is not allowed: "
                               "expected a height in [0, 0.2] m (or None: the thrust's)")
@@ -249,6 +265,9 @@ class RunnerSettings:
         if self.approach_lean == 0.0 or len(steps) < self.approach_lean_from:
             return 0.0
         if any(st.label == "thrust" for st in steps) or (phase == "stance" and label == "thrust"):
+            return 0.0
+        into_thrust = phase == "flight" and label == "thrust"
+        if self.approach_lean_until is not None and len(steps) >= self.approach_lean_until and not into_thrust:
             return 0.0
         return self.approach_lean
 
