@@ -135,8 +135,8 @@ class RunnerSettings:
             trim), the 5 thrusts after 7 or 8 stances left with the torso pitched 37-38 deg
             (median) against 19 deg after six, and none completed. Ended after the sixth
             (``approach_lean_until=6``), they left at 6.5-30 deg, and 2 more of 128 jittered
-            jumps completed in four batches, so it stays off (docs/humanoid-jump.md,
-            thirty-fourth session).
+            jumps completed in four batches with the lowering-only stride trim, so it stays off
+            (docs/humanoid-jump.md, thirty-fourth session).
         jump_tuck_height: the thrust leg's sole height above the ground at the end of its
             swing in the jump's flight [m], in [0, ``swing_height``] (its horizontal path is the
             running schedule's). A lower tuck brings the first run-on touchdown down sooner (a
