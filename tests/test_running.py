@@ -314,6 +314,8 @@ def test_approach_lean_acts_from_its_stance_through_the_flight_into_the_thrust_o
     assert RunnerSettings().torso_lean("run", "stance", _steps(*["run"] * 9)) == 0.0  # off by default
     with pytest.raises(ConfigError, match="approach_lean_from=-1 is not allowed"):
         RunnerSettings(approach_lean_from=-1)
+    with pytest.raises(ConfigError, match="approach_lean=2.0 is not allowed"):
+        RunnerSettings(approach_lean=2.0)
 
 
 def test_approach_lean_until_ends_the_leaning_running_stances_and_keeps_the_flight_into_the_thrust() -> None:
@@ -331,8 +333,6 @@ def test_approach_lean_until_ends_the_leaning_running_stances_and_keeps_the_flig
     for bad in (5, 3, 6.0, True):
         with pytest.raises(ConfigError, match=f"approach_lean_until={bad!r} is not allowed"):
             RunnerSettings(approach_lean=0.3, approach_lean_from=5, approach_lean_until=bad)  # type: ignore[arg-type]
-    with pytest.raises(ConfigError, match="approach_lean=2.0 is not allowed"):
-        RunnerSettings(approach_lean=2.0)
 
 
 @pytest.mark.parametrize(

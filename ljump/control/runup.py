@@ -21,13 +21,16 @@ apexes before that choice: at the liftoff before stance ``i`` (earlier than ``ea
 the flight's apex ``d`` metres ahead of the calibration run's apex before the same stance, the
 next flight aims ``trim_gain * d / n`` lower (a raise when behind), ``n`` being the flights
 left before the earliest thrust; a lowering is capped at ``trim_cap``, a raise at
-``trim_raise_cap`` (the same unless set: a toe-off stride answers a raise unreliably, below). A lower flight is a shorter stride at the
-same speed. How far a stride answers its aim was measured with examples/09 (steady runs, three
-flights aimed 3 cm off, six seeds; docs/humanoid-jump.md, thirty-third session): on feet that
-roll onto their toes, aimed lower, the touchdown after them came 10.2 m per metre of aim per
-flight sooner (median; 6.8 to 11.4), but aimed higher a high flight was followed by a low one
-on three of six seeds (0.9; -11.8 to 6.3); on flat feet 3.7 (1.0 to 6.3) lower and 2.8 (1.2 to
-3.7) higher, a weaker handle (the flat stance does not deliver the push it is asked for).
+``trim_raise_cap`` (the same unless set: a toe-off stride answers a raise unreliably, below). A
+lower flight is a shorter stride at the same speed. How far a stride answers its aim was
+measured with examples/09 (steady runs, three flights aimed 3 cm off, six seeds;
+docs/humanoid-jump.md, thirty-third session): on feet that roll onto their toes, aimed lower,
+the touchdown after them came 10.2 m per metre of aim per flight sooner (median; 6.8 to 11.4),
+but aimed higher a high flight was followed by a low one on three of six seeds (0.9; -11.8 to
+6.3); on flat feet 3.7 (1.0 to 6.3) lower and 2.8 (1.2 to 3.7) higher, a weaker handle (the
+flat stance does not deliver the push it is asked for). Behind the toe-off approach held 0.3 m/s
+slow, the raises cost jumps: with ``trim_raise_cap`` 0, 10 of 32 jittered jumps completed
+against 4, and held fast the same 20 (thirty-fourth session).
 """
 
 from __future__ import annotations
