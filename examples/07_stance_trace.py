@@ -22,8 +22,15 @@ release V m/s off the gait's speed and held there, as examples/05's):
 
       python examples/07_stance_trace.py --stance landing
 
+The toe-off approach of examples/05's batches (seventeenth to thirty-fourth sessions) takes its
+flags too, so a seed of those batches runs as it did there:
+
+      python examples/07_stance_trace.py --seed 5 --approach-speed-error -0.3 --stance thrust \
+          --toe-off --toe-off-stances run,landing --toe-off-ramp 4 --approach-lean 0.3 --board-shift 0.25
+
 Run:  python examples/07_stance_trace.py [--seed N [--approach-speed-error V]] [--stance thrust|landing|run]
-      [--index K] [--window MS] [--toe-off [--toe-off-stances LABELS]] [--flat] [--fast]
+      [--index K] [--window MS] [--toe-off [--toe-off-stances LABELS] [--toe-off-ramp N]]
+      [--approach-lean RAD] [--board-shift M] [--flat] [--fast]
 """
 
 from __future__ import annotations
@@ -57,6 +64,15 @@ def parse(argv: list[str]) -> argparse.Namespace:
     ap.add_argument("--toe-off", action="store_true", help="the stance feet roll onto their toes at the ankle's stop")
     ap.add_argument("--toe-off-stances", default=None, metavar="LABELS",
                     help="with --toe-off: the stances whose feet may roll (as examples/05)")
+    ap.add_argument("--toe-off-ramp", type=int, default=0, metavar="N",
+                    help="with --toe-off: the run-on stances over which the feet come to roll at the stop "
+                         "(RunnerSettings.toe_off_ramp_stances, as examples/05)")
+    ap.add_argument("--approach-lean", type=float, default=0.0, metavar="RAD",
+                    help="the torso target's extra forward pitch from the sixth running stance until the thrust "
+                         "(RunnerSettings.approach_lean, as examples/05)")
+    ap.add_argument("--board-shift", type=float, default=0.0, metavar="M",
+                    help="the pit and the re-solve's board window end this much further from the calibrated board "
+                         "[m] (simulate_jump(board_shift=...), as examples/05)")
     ap.add_argument("--flat", action="store_true", help="a flat runway instead of the pit")
     ap.add_argument("--fast", action="store_true",
                     help="a flat runway, 2 running stances before the thrust and 1 after (for the tests)")
@@ -71,6 +87,8 @@ def parse(argv: list[str]) -> argparse.Namespace:
         raise ConfigError(f"--approach-speed-error={args.approach_speed_error!r} is not allowed without --seed")
     if args.toe_off_stances is not None and not args.toe_off:
         raise ConfigError(f"--toe-off-stances={args.toe_off_stances!r} is not allowed without --toe-off")
+    if args.toe_off_ramp != 0 and not args.toe_off:
+        raise ConfigError(f"--toe-off-ramp={args.toe_off_ramp!r} is not allowed without --toe-off")
     return args
 
 
@@ -84,7 +102,8 @@ def main(argv: list[str] | None = None) -> int:
         from ljump.sim.robustness import jittered_release
         from ljump.sim.stance_wrench import FOOT_PLANT_TIME, foot_plant, stance_wrench
 
-        options: dict[str, object] = {"approach_speed_error": args.approach_speed_error}
+        options: dict[str, object] = {"approach_speed_error": args.approach_speed_error,
+                                      "toe_off_ramp_stances": args.toe_off_ramp, "approach_lean": args.approach_lean}
         if args.toe_off_stances is not None:
             options["toe_off_stances"] = tuple(s for s in args.toe_off_stances.split(",") if s)
         settings = RunnerSettings(**options)  # type: ignore[arg-type]  # a bad error is a ConfigError here
@@ -94,7 +113,7 @@ def main(argv: list[str] | None = None) -> int:
         gap = None if args.flat or args.fast else setup.template_span - GAP_BELOW_SPAN
         short = {"steps_before": 2, "steps_after": 1} if args.fast else {}
         result, doc = simulate_jump(SPEED, gap=gap, setup=setup, release_velocity=release, toe_off=args.toe_off,
-                                    settings=settings, **short)
+                                    settings=settings, board_shift=args.board_shift, **short)
     except LjumpError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -166,6 +166,12 @@ def test_example7_stance_trace() -> None:
                               cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert unseeded.returncode == 2 and unseeded.stderr.strip().count("\n") == 0, unseeded.stderr
     assert "--approach-speed-error=0.3 is not allowed without --seed" in unseeded.stderr
+    for flags, message in ((["--toe-off-ramp", "4"], "--toe-off-ramp=4 is not allowed without --toe-off"),
+                           (["--board-shift", "-0.1"], "board_shift=-0.1 is not allowed")):
+        refused = subprocess.run([sys.executable, str(EXAMPLES / "07_stance_trace.py"), *flags], cwd=ROOT,
+                                 capture_output=True, text=True, timeout=60)
+        assert refused.returncode == 2 and refused.stderr.strip().count("\n") == 0, refused.stderr
+        assert message in refused.stderr and refused.stdout == "", refused.stderr
 
 
 def test_example8_branch_screen(tmp_path: Path) -> None:
