@@ -1,8 +1,14 @@
 """Adaptive high-accuracy re-simulation of a template stance phase.
 
 Used to check every NLP optimum (its trajectory and constraint peaks) and by the paper's
-simulate-and-optimize baseline. The stiff Long Jump damper (rates of 1e3-1e4 1/s early in
-stance) calls for an implicit method (Radau/BDF) fed with CasADi's exact Jacobian.
+simulate-and-optimize baseline. The default is the implicit Radau fed with CasADi's exact
+Jacobian. The stance is not stiff at these tolerances: on the 6 m/s thrust and landing the
+largest Jacobian eigenvalue is ~800 1/s (the foot plant's damper, late in stance), and the
+explicit DOP853 (``method="DOP853"``, what the gait check and the paper-method baseline use)
+reaches the same liftoff state (~2e-11 from an rtol-1e-13 run, as Radau) in a tenth of the
+time. Radau stays the default of the jump's re-simulations because its short steps (~0.14 ms
+against DOP853's ~1 ms) are the samples the jump plan interpolates linearly and the humanoid
+tracks; changing them changes every humanoid run (docs/performance.md).
 """
 
 from __future__ import annotations

@@ -107,7 +107,8 @@ def thrust_setup() -> tuple[object, object, object]:
 
 def test_baseline_shooting_matches_the_pipeline_resimulation(thrust_setup) -> None:
     """The baseline's single-shooting evaluation is the same physics as the pipeline's
-    re-simulation: same span estimate, peaks and liftoff values for the same parameters."""
+    re-simulation: same span estimate, peaks and liftoff values for the same parameters, from
+    two integrators (the baseline's DOP853, the pipeline's Radau)."""
     from ljump.bench.baseline import ThrustShooting
     from ljump.jump.simulate import simulate_step
     from ljump.templates.flight import time_to_height

@@ -4,9 +4,9 @@ Wensing & Orin optimize the five step parameters of Table III by simulating the 
 standard integrator and handing the result to a gradient-based optimizer. This module does the
 same for ljump's thrust step, with the same physics and constraints as the NLP:
 
-- simulation: closed-form flight to touchdown, the stance with the adaptive stiff integrator
-  :func:`ljump.integrate.simulate_stance` (Radau, exact Jacobian, liftoff event), so the stance
-  duration is not a variable but the liftoff event time;
+- simulation: closed-form flight to touchdown, the stance with an adaptive integrator
+  (:func:`ljump.integrate.simulate_stance` with :data:`BASELINE_METHOD`, liftoff event), so the
+  stance duration is not a variable but the liftoff event time;
 - constraints: peak vertical GRF (the signal chosen by ``thrust.grf_limit``) and minimum CoM
   height from the dense solution (:func:`ljump.integrate.peak_output`), leg length and lateral
   velocity at liftoff, rising CoM at liftoff;
@@ -27,6 +27,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ljump.errors import LjumpError
+
+#: The baseline's stance integrator: scipy's explicit DOP853. A fair version of the paper's
+#: method uses the fastest integrator that resolves its finite differences, and the stance is
+#: not stiff at these tolerances (largest Jacobian eigenvalue ~800 1/s on the 6 m/s thrust, so
+#: the steps are set by accuracy): at rtol 1e-9 DOP853 reaches the same optimum as Radau (7
+#: SLSQP iterations, 43 simulations, span within 1e-9) in a quarter of the time
+#: (docs/performance.md). Until the thirty-fifth session it was Radau, which made the
+#: baseline ~4x slower and ljump's ratio against it ~4x larger.
+BASELINE_METHOD = "DOP853"
 
 FloatArray = NDArray[np.float64]
 
@@ -81,18 +90,20 @@ class ThrustShooting:
 
     ``spec`` is the thrust :class:`~ljump.jump.step.StepSpec`, ``config`` the ljump config,
     ``touchdown_span`` [m] the gait's (as in the NLP's span estimate). ``rtol``/``atol`` are the
-    integrator tolerances; the results of the last ``cache_size`` points are kept so that the
-    objective and every constraint at one point cost one simulation.
+    integrator tolerances and ``method`` its scipy method (default :data:`BASELINE_METHOD`);
+    the results of the last ``cache_size`` points are kept so that the objective and every
+    constraint at one point cost one simulation.
     """
 
     def __init__(self, spec: Any, config: Any, touchdown_span: float, *, rtol: float = 1e-9,
-                 atol: float = 1e-11, cache_size: int = 32) -> None:
+                 atol: float = 1e-11, cache_size: int = 32, method: str | None = None) -> None:
         from ljump.jump.simulate import stance_function
 
         self.spec = spec
         self.config = config
         self.touchdown_span = float(touchdown_span)
         self.rtol, self.atol = rtol, atol
+        self.method = method or BASELINE_METHOD
         self.stance = stance_function("long_jump", config.model)
         self.simulations = 0
         self._cache: OrderedDict[bytes, ShootingPoint] = OrderedDict()
@@ -133,7 +144,8 @@ class ThrustShooting:
         p_st = np.asarray(stance_parameters("long_jump", geom, k_s, b_a), dtype=float).reshape(-1)
         self.simulations += 1
         sim = simulate_stance(self.stance, np.asarray(x0, dtype=float).reshape(-1), p_st,
-                              rtol=self.rtol, atol=self.atol, liftoff=True, dense=True)
+                              rtol=self.rtol, atol=self.atol, liftoff=True, dense=True,
+                              method=self.method)
         if sim.x_liftoff is None:
             raise InfeasibleError("no liftoff")
         signal = "spring_grf_z" if self.config.thrust.grf_limit == "spring" else "grf"
@@ -171,7 +183,8 @@ def solve_thrust_single_shooting(spec: Any, config: Any, touchdown_span: float, 
                                  span_tolerance: float = 1e-3,
                                  constraint_tolerance: float = 5e-3,
                                  rtol: float = 1e-9, fd_step: float = 1e-5,
-                                 ftol: float = 1e-8, max_iter: int = 100) -> BaselineResult:
+                                 ftol: float = 1e-8, max_iter: int = 100,
+                                 method: str | None = None) -> BaselineResult:
     """Optimize the thrust step the paper's way, from the same initial guess as the NLP.
 
     ``fd_step`` is the forward-difference step in scaled variables (rad, m, 10 kN/m,
@@ -179,11 +192,11 @@ def solve_thrust_single_shooting(spec: Any, config: Any, touchdown_span: float, 
     difference it resolves. ``reference_span`` [m] (ljump's re-simulated optimum) defines
     "equal accuracy": the first iterate within ``span_tolerance`` (relative) of it with every
     constraint within ``constraint_tolerance`` (scaled units: kN, m, m/s) sets
-    ``time_to_accuracy``.
+    ``time_to_accuracy``. ``method``: the stance integrator (:class:`ThrustShooting`).
     """
     from scipy.optimize import minimize
 
-    shoot = ThrustShooting(spec, config, touchdown_span, rtol=rtol, atol=rtol * 1e-2)
+    shoot = ThrustShooting(spec, config, touchdown_span, rtol=rtol, atol=rtol * 1e-2, method=method)
     b = spec.bounds
     lower = np.array([b.theta[0], b.phi[0], b.l_td[0], b.k_s[0], b.b_a[0]]) / PARAMETER_SCALES
     upper = np.array([b.theta[1], b.phi[1], b.l_td[1], b.k_s[1], b.b_a[1]]) / PARAMETER_SCALES

@@ -173,7 +173,7 @@ def baseline(config: Any, gait: Any, reference_span: float, ljump_cold: Row | No
              repeats: int, max_iter: int = 100) -> list[Row]:
     """Single shooting + SLSQP (:mod:`ljump.bench.baseline`) on the thrust step, and the ratio
     of its time to ljump's thrust cold solve row ``ljump_cold`` (same problem, same guess)."""
-    from ljump.bench.baseline import solve_thrust_single_shooting
+    from ljump.bench.baseline import BASELINE_METHOD, solve_thrust_single_shooting
     from ljump.jump.pipeline import thrust_spec
 
     spec = thrust_spec(gait, config)
@@ -183,7 +183,7 @@ def baseline(config: Any, gait: Any, reference_span: float, ljump_cold: Row | No
     res = sample.values[-1]
     to_acc = Stats.of([r.time_to_accuracy for r in sample.values])
     rel = abs(res.span - reference_span) / abs(reference_span)
-    detail = {"iterations": res.iterations, "simulations": res.simulations,
+    detail = {"integrator": BASELINE_METHOD, "iterations": res.iterations, "simulations": res.simulations,
               "success": res.success, "message": res.message, "span": res.span,
               "reference_span": reference_span, "span_rel_diff": rel,
               "max_violation": res.max_violation,
