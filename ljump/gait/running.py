@@ -46,6 +46,7 @@ from ljump.gait.step_map import (
 )
 from ljump.gait.verify import StepSimulation, simulate_step
 from ljump.templates.params import ModelParams
+from ljump.threads import one_thread
 
 Vec3 = tuple[float, float, float]
 
@@ -419,7 +420,8 @@ def _solve_nlp(sym: _Symbolic, w0: np.ndarray, par: np.ndarray, speed: float,
     lbx[0:5] = [-3.0, -1.0, THETA_BOUNDS[0], PHI_BOUNDS[0], STANCE_TIME_BOUNDS[0]]
     ubx[0:5] = [3.0, 1.0, THETA_BOUNDS[1], PHI_BOUNDS[1], STANCE_TIME_BOUNDS[1]]
     lbx[7::6] = 0.0  # CoM height above the ground at every node (z is index 2 of each node)
-    sol = sym.nlp(x0=w0, p=par, lbx=lbx, ubx=ubx, lbg=sym.lbg, ubg=sym.ubg)
+    with one_thread():  # as every IPOPT solve (ljump/threads.py)
+        sol = sym.nlp(x0=w0, p=par, lbx=lbx, ubx=ubx, lbg=sym.lbg, ubg=sym.ubg)
     stats = sym.nlp.stats()
     w = np.asarray(sol["x"], float).reshape(-1)
     g = np.asarray(sol["g"], float).reshape(-1)

@@ -7,7 +7,8 @@ different run. In issue 8's batches, seed 1's jittered jump gave spans of 2.3120
 the same bits on one. The controller's matrices are small (27 velocities), and the limit cost
 nothing measurable: the done-when jump's tick median was 1.78 ms with it, 1.77 ms without. Pure
 Python over :mod:`threadpoolctl`, which limits the libraries already loaded, where an
-environment variable would be read only when a library loads.
+environment variable would be read only when a library loads; :func:`ljump.threads.one_thread`
+adds CasADi's own OpenBLAS, under the thrust and landing re-solves' IPOPT.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import functools
 from collections.abc import Callable
 from typing import ParamSpec, TypeVar
 
-from threadpoolctl import threadpool_limits
+from ljump.threads import one_thread
 
 _P = ParamSpec("_P")
 _R = TypeVar("_R")
@@ -28,7 +29,7 @@ def single_threaded(function: Callable[_P, _R]) -> Callable[_P, _R]:
 
     @functools.wraps(function)
     def wrapper(*args: _P.args, **kwargs: _P.kwargs) -> _R:
-        with threadpool_limits(limits=1):
+        with one_thread():
             return function(*args, **kwargs)
 
     return wrapper

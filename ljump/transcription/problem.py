@@ -31,6 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ljump.errors import ConfigError, InfeasibleError, LjumpError, SolverError
+from ljump.threads import one_thread
 from ljump.transcription.structured import (
     FunctionHook,
     MappedBlock,
@@ -750,7 +751,8 @@ class NlpProblem:
             args.update(x0=warm_start.x, lam_x0=warm_start.lam_x, lam_g0=warm_start.lam_g)
         else:
             args["x0"] = self._guess_vector()
-        out = solver(**args)
+        with one_thread():  # IPOPT's MUMPS gains nothing from a second BLAS thread (ljump/threads.py)
+            out = solver(**args)
         raw_stats = solver.stats()
         return self._make_solution(out, raw_stats, p, options, build_time)
 
