@@ -3,10 +3,10 @@
 Used to check every NLP optimum (its trajectory and constraint peaks) and by the paper's
 simulate-and-optimize baseline. The default is the implicit Radau fed with CasADi's exact
 Jacobian. The stance is not stiff at these tolerances: on the 6 m/s thrust and landing the
-largest Jacobian eigenvalue is ~800 1/s (the foot plant's damper, late in stance), and the
-explicit DOP853 (``method="DOP853"``, what the gait check and the paper-method baseline use)
-reaches the same liftoff state (~2e-11 from an rtol-1e-13 run, as Radau) in a tenth of the
-time. Radau stays the default of the jump's re-simulations because its short steps (~0.14 ms
+largest Jacobian eigenvalue is ~700 1/s (near liftoff; ~15 1/s at touchdown), and the explicit
+DOP853 (``method="DOP853"``, what the gait check and the paper-method baseline use) reaches the
+same liftoff state (within 3e-11 of an rtol-1e-13 run, as Radau) in a fifth to a tenth of the
+time (``examples/10_stance_integrators.py``). Radau stays the default of the jump's re-simulations because its short steps (~0.14 ms
 against DOP853's ~1 ms) are the samples the jump plan interpolates linearly and the humanoid
 tracks; changing them changes every humanoid run (docs/performance.md).
 """

@@ -4,10 +4,10 @@ CasADi's wheels ship a private OpenBLAS (``libcasadi-tp-openblas``) under MUMPS,
 solver inside IPOPT. :mod:`threadpoolctl` does not know that file name, so neither its limits
 nor an environment variable set after the library has loaded reached it, and on the 2-core
 machines ljump is measured on it ran two threads. They did no useful work: the 6 m/s thrust
-collocation solve took the same wall time on one thread as on two (521-578 ms against
-525-574 ms, fresh processes alternated) at half the CPU time, and with the other core busy
-the two-thread solve took 1.14-1.27 s against 0.51-0.53 s on one (thirty-fifth session,
-docs/performance.md). :func:`one_thread` therefore limits every BLAS known to threadpoolctl,
+collocation solve took the same wall time on one thread as on two (567 ms against 587 ms,
+medians of 3, ``examples/10_stance_integrators.py --threads``) at half the CPU time (608
+against 1148 ms), and with another core busy the two-thread solve took 1232 ms against 571 ms
+on one (``--busy``; docs/performance.md, "IPOPT's threads"). :func:`one_thread` therefore limits every BLAS known to threadpoolctl,
 CasADi's included, for the length of a solve.
 
 The limit leaves the results' bits alone: ``ljump optimize --speed 6`` writes the same

@@ -27,7 +27,7 @@ def run(script: str, *args: str) -> str:
 
 def test_every_example_has_a_docstring_and_fast_flag() -> None:
     scripts = sorted(EXAMPLES.glob("[0-9][0-9]_*.py"))
-    assert len(scripts) == 9
+    assert len(scripts) == 10
     for path in scripts:
         text = path.read_text()
         assert text.startswith('"""Example '), path.name
@@ -309,3 +309,22 @@ def test_example9_stride_response() -> None:
                              capture_output=True, text=True, timeout=60)
         assert bad.returncode == 2 and bad.stderr.strip().count("\n") == 0, (flag, bad.stderr)
         assert f"{flag[2:]}=" in bad.stderr, bad.stderr
+
+
+def test_example10_stance_integrators() -> None:
+    """Both integrators re-simulate the thrust and the landing to the same liftoff (within
+    1e-9 of the rtol-1e-13 run), DOP853 in fewer steps; the Jacobian's largest eigenvalue is
+    printed; --threads times the solve both ways; a bad flag is a one-line error, exit 2."""
+    out = run("10_stance_integrators.py", "--threads", "--repeats", "1")
+    rows = re.findall(r"^(thrust|landing)\s+(Radau|DOP853)\s+1e-10\s+([\d.]+)\s+(\d+)\s+([\d.e+-]+)$", out, re.M)
+    assert {(r[0], r[1]) for r in rows} == {(s, m) for s in ("thrust", "landing") for m in ("Radau", "DOP853")}, out
+    for stance in ("thrust", "landing"):
+        steps = {r[1]: int(r[3]) for r in rows if r[0] == stance}
+        assert steps["DOP853"] < steps["Radau"], out
+    assert all(float(r[4]) < 1e-9 for r in rows), out
+    assert len(re.findall(r"largest \|eigenvalue\| of the Jacobian: \d+ 1/s", out)) == 2, out
+    assert "one thread (ljump)" in out and "unlimited" in out, out
+    for args in (("--repeats", "0"), ("--busy",)):
+        bad = subprocess.run([sys.executable, str(EXAMPLES / "10_stance_integrators.py"), *args], cwd=ROOT,
+                             capture_output=True, text=True, timeout=60)
+        assert bad.returncode == 2 and bad.stderr.strip().count("\n") == 0, (args, bad.stderr)

@@ -30,11 +30,11 @@ from ljump.errors import LjumpError
 
 #: The baseline's stance integrator: scipy's explicit DOP853. A fair version of the paper's
 #: method uses the fastest integrator that resolves its finite differences, and the stance is
-#: not stiff at these tolerances (largest Jacobian eigenvalue ~800 1/s on the 6 m/s thrust, so
+#: not stiff at these tolerances (largest Jacobian eigenvalue ~710 1/s on the 6 m/s thrust, so
 #: the steps are set by accuracy): at rtol 1e-9 DOP853 reaches the same optimum as Radau (7
-#: SLSQP iterations, 43 simulations, span within 1e-9) in a quarter of the time
-#: (docs/performance.md). Until the thirty-fifth session it was Radau, which made the
-#: baseline ~4x slower and ljump's ratio against it ~4x larger.
+#: SLSQP iterations, 43 simulations, span within 1e-10 m) in a fifth of the time
+#: (``examples/10_stance_integrators.py --baseline``). Until the thirty-fifth session it was
+#: Radau, which made the baseline and ljump's ratio against it 4-5x larger.
 BASELINE_METHOD = "DOP853"
 
 FloatArray = NDArray[np.float64]

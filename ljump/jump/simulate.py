@@ -109,8 +109,12 @@ def stance_function(model: str, params: ModelParams) -> Any:
 def simulate_step(model: str, start_position: Any, start_velocity: Any, step: StepParameters,
                   p_hip: Any, params: ModelParams, *, leg_twist: str = "min_rotation",
                   m2_touchdown_velocity: str = "com", rtol: float = 1e-10,
-                  atol: float = 1e-12, t_max: float = 1.5) -> SimulatedStep:
+                  atol: float = 1e-12, t_max: float = 1.5, method: str = "Radau") -> SimulatedStep:
     """Flight from ``start_*`` to touchdown, then the stance until liftoff, adaptively.
+
+    ``method``: scipy's integrator for the stance (:func:`ljump.integrate.simulate_stance`).
+    Radau's short steps are the samples a jump plan interpolates (docs/performance.md, "The
+    integrators"); ``"DOP853"`` reaches the same liftoff in a tenth of the time.
 
     Raises :class:`~ljump.errors.InfeasibleError` if the CoM never reaches the touchdown height
     or the stance never lifts off within ``t_max`` [s].
@@ -130,7 +134,7 @@ def simulate_step(model: str, start_position: Any, start_velocity: Any, step: St
     p_stance = np.asarray(stance_parameters(model, geom, step.k_s, step.b_a), dtype=float)
     fn = stance_function(model, params)
     sim = simulate_stance(fn, np.asarray(x0, dtype=float), p_stance, t_max=t_max, rtol=rtol,
-                          atol=atol, liftoff=True, dense=True)
+                          atol=atol, liftoff=True, dense=True, method=method)
     if sim.t_liftoff is None or not np.isfinite(sim.t_liftoff):
         raise InfeasibleError(f"{model} stance did not lift off within {t_max} s")
     out = sim.outputs
