@@ -97,16 +97,17 @@ def main(argv: list[str] | None = None) -> int:
         args = parse(sys.argv[1:] if argv is None else argv)
         logging.disable(logging.WARNING)
         from ljump.control.running import RunnerSettings
-        from ljump.sim.jump import simulate_jump
+        from ljump.sim.jump import board_layout, simulate_jump
         from ljump.sim.plans import jump_plan
         from ljump.sim.robustness import jittered_release
-        from ljump.sim.stance_wrench import FOOT_PLANT_TIME, foot_plant, stance_wrench
+        from ljump.sim.stance_wrench import FOOT_PLANT_TIME, MIN_COP_FORCE, foot_plant, stance_wrench
 
         options: dict[str, object] = {"approach_speed_error": args.approach_speed_error,
                                       "toe_off_ramp_stances": args.toe_off_ramp, "approach_lean": args.approach_lean}
         if args.toe_off_stances is not None:
             options["toe_off_stances"] = tuple(s for s in args.toe_off_stances.split(",") if s)
         settings = RunnerSettings(**options)  # type: ignore[arg-type]  # a bad error is a ConfigError here
+        board_layout(0.0, args.board_shift)  # simulate_jump's own check, before the plan's ~12 s solve
         setup = jump_plan(SPEED)
         release = (None if args.seed is None
                    else jittered_release(setup.gait, args.seed, JITTER, args.approach_speed_error))
@@ -132,8 +133,10 @@ def main(argv: list[str] | None = None) -> int:
           f"delivered {delivered:+.1f} kg m²/s (positive pitches the body forward)")
     print("   t [ms]  CoM-foot x, z [m]   force x, z [N]   moment planned / got [N m]   CoP ahead [m]   torso [deg]   k_y [kg m²/s]")
     for row in trace.windows(args.window / 1e3):
+        # no centre of pressure under a small vertical force (MIN_COP_FORCE): say so, not "+nan"
+        cop = f"{row['cop_ahead']:+.3f}" if math.isfinite(row["cop_ahead"]) else f"<{MIN_COP_FORCE:.0f} N"
         print(f"   {1e3 * row['time']:6.0f}  {row['com_x']:+.3f} {row['com_z']:.3f}     {row['force_x']:+6.0f} {row['force_z']:5.0f}"
-              f"        {row['planned_moment']:+6.0f} / {row['delivered_moment']:+6.0f}           {row['cop_ahead']:+.3f}"
+              f"        {row['planned_moment']:+6.0f} / {row['delivered_moment']:+6.0f}           {cop:>6s}"
               f"        {math.degrees(row['torso_pitch']):5.1f}         {row['pitch_momentum']:+6.1f}")
     try:
         plant = foot_plant(result, step)
