@@ -106,6 +106,7 @@ for _threads in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 from ljump.control.running import JUMP_STANCE_LABELS, STANCE_LABELS  # noqa: E402
+from ljump.control.runup import STRIDE_TRIM_CAP  # noqa: E402
 from ljump.errors import ConfigError, LjumpError  # noqa: E402
 from ljump.io import write_json  # noqa: E402
 from ljump.sim.batch_stats import paired_comparison, paired_shift, wilson_interval  # noqa: E402
@@ -180,7 +181,7 @@ class Robot:
     #: the approach's stride trim (``RunnerSettings.stride_trim_gain`` [m/m], ``stride_trim_cap`` [m],
     #: ``stride_trim_raise_cap`` [m]; None: the lowering cap)
     stride_trim: float = 0.0
-    stride_trim_cap: float = 0.03
+    stride_trim_cap: float = STRIDE_TRIM_CAP
     stride_trim_raise_cap: float | None = None
 
     def settings(self) -> Any:
@@ -471,8 +472,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--stride-trim", type=float, default=0.0, metavar="G",
                     help="the approach's flights aim G [m/m] times their apex's lead over the board's calibration "
                          "run, per flight left, lower (RunnerSettings.stride_trim_gain; default 0: no trim)")
-    ap.add_argument("--stride-trim-cap", type=float, default=0.03, metavar="M",
-                    help="the stride trim's largest lowering of an apex aim [m] (RunnerSettings.stride_trim_cap)")
+    ap.add_argument("--stride-trim-cap", type=float, default=STRIDE_TRIM_CAP, metavar="M",
+                    help="the stride trim's largest lowering of an apex aim [m] (RunnerSettings.stride_trim_cap; "
+                         f"default {STRIDE_TRIM_CAP})")
     ap.add_argument("--stride-trim-raise-cap", type=float, default=None, metavar="M",
                     help="the stride trim's largest raise of an apex aim [m] (RunnerSettings.stride_trim_raise_cap; "
                          "default: the lowering cap; 0: the trim only lowers)")
