@@ -36,7 +36,7 @@ import numpy as np
 import ljump.transcription.problem as nlp_problem
 from ljump.bench.baseline import solve_thrust_single_shooting
 from ljump import load_config, update_config
-from ljump.integrate import _symbolic_parts, dense_evaluator
+from ljump.integrate import stance_jacobian
 from ljump.jump import pipeline
 from ljump.jump.simulate import SimulatedStep, simulate_step, stance_function
 from ljump.templates.touchdown import stance_parameters, tof_to_touchdown, touchdown_state
@@ -66,7 +66,7 @@ def largest_eigenvalues(sol: Any, spec: Any, cfg: Any, sim: SimulatedStep) -> np
     _, geom = touchdown_state("long_jump", td["p_c"], td["v_c"], np.asarray(td["p_f"]), cfg.model,
                               leg_twist=spec.leg_twist, m2_touchdown_velocity=spec.m2_touchdown_velocity)
     p = np.asarray(stance_parameters("long_jump", geom, sol.parameters.k_s, sol.parameters.b_a), dtype=float)
-    jacobian = dense_evaluator(_symbolic_parts(stance_function("long_jump", cfg.model), p)[1])
+    jacobian = stance_jacobian(stance_function("long_jump", cfg.model), p)
     return np.array([np.max(np.abs(np.linalg.eigvals(jacobian(x)))) for x in sim.x])
 
 
@@ -128,6 +128,7 @@ def threads(result: Any, cfg: Any, repeats: int, busy: bool) -> None:
     tr = pipeline.make_transcription(cfg.transcription, cfg.transcription.method)
     problem = pipeline.build_thrust(result.gait, cfg, tr, ())
     problem.solve()  # builds the solver, loads IPOPT and its BLAS
+    # ljump always limits IPOPT's BLAS; to time it unlimited the example swaps the limit out
     limited = nlp_problem.one_thread
     samples: dict[str, list[tuple[float, float, Any]]] = {"one thread (ljump)": [], "unlimited": []}
     with busy_core(busy):

@@ -6,9 +6,10 @@ Jacobian. The stance is not stiff at these tolerances: on the 6 m/s thrust and l
 largest Jacobian eigenvalue is ~700 1/s (near liftoff; ~15 1/s at touchdown), and the explicit
 DOP853 (``method="DOP853"``, what the gait check and the paper-method baseline use) reaches the
 same liftoff state (within 3e-11 of an rtol-1e-13 run, as Radau) in a fifth to a tenth of the
-time (``examples/10_stance_integrators.py``). Radau stays the default of the jump's re-simulations because its short steps (~0.14 ms
-against DOP853's ~1 ms) are the samples the jump plan interpolates linearly and the humanoid
-tracks; changing them changes every humanoid run (docs/performance.md).
+time (``examples/10_stance_integrators.py``, :func:`stance_jacobian`). Radau stays the default
+of the jump's re-simulations because its short steps (~0.14 ms against DOP853's ~1 ms) are the
+samples the jump plan interpolates linearly and the humanoid tracks; changing them changes
+every humanoid run (docs/performance.md).
 """
 
 from __future__ import annotations
@@ -97,6 +98,12 @@ def _symbolic_parts(stance: ca.Function, p: np.ndarray) -> tuple[ca.Function, ca
     jac = ca.Function("rhs_jacobian", [x], [ca.jacobian(xdot, x)])
     fsf = ca.Function("rhs_spring_force", [x], [fs])
     return rhs, jac, fsf
+
+
+def stance_jacobian(stance: ca.Function, p: Any) -> Callable[[np.ndarray], np.ndarray]:
+    """``x -> d xdot/dx`` [1/s] of a stance Function with its parameters frozen to ``p``: its
+    eigenvalues say how stiff the stance is at ``x``."""
+    return dense_evaluator(_symbolic_parts(stance, np.asarray(p, dtype=float).reshape(-1))[1])
 
 
 def dense_evaluator(fn: ca.Function) -> Callable[[np.ndarray], np.ndarray]:

@@ -7,8 +7,8 @@ machines ljump is measured on it ran two threads. They did no useful work: the 6
 collocation solve took the same wall time on one thread as on two (567 ms against 587 ms,
 medians of 3, ``examples/10_stance_integrators.py --threads``) at half the CPU time (608
 against 1148 ms), and with another core busy the two-thread solve took 1232 ms against 571 ms
-on one (``--busy``; docs/performance.md, "IPOPT's threads"). :func:`one_thread` therefore limits every BLAS known to threadpoolctl,
-CasADi's included, for the length of a solve.
+on one (``--busy``; docs/performance.md, "IPOPT's threads"). :func:`one_thread` therefore
+limits every BLAS known to threadpoolctl, CasADi's included, for the length of a solve.
 
 The limit leaves the results' bits alone: ``ljump optimize --speed 6`` writes the same
 result.json and trajectory.npz with it as without, and the humanoid's done-when jump (whose

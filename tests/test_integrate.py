@@ -82,3 +82,24 @@ def test_mx_stance_function_is_accepted() -> None:
     a = simulate_stance(sx, [0, 0, R0, 0, 0, -V0], [K_S, R0])
     b = simulate_stance(mx, [0, 0, R0, 0, 0, -V0], [K_S, R0])
     assert b.t_liftoff == pytest.approx(a.t_liftoff, abs=1e-12)
+
+
+def test_stance_jacobian_matches_finite_differences() -> None:
+    """stance_jacobian is d xdot/dx of the stance with its parameters frozen (central
+    differences of the stance's own xdot agree to 1e-6 relative)."""
+    import casadi as ca
+
+    from ljump.integrate import stance_jacobian
+
+    stance = slip3d_stance(PARAMS)
+    p = np.array([K_S, R0])
+    x = np.array([0.05, 0.01, 0.85, 5.5, 0.1, -0.4])
+
+    def xdot(y: np.ndarray) -> np.ndarray:
+        return np.array(stance(x=ca.DM(y), p=ca.DM(p))["xdot"], dtype=float).reshape(-1)
+
+    h = 1e-6
+    numeric = np.column_stack([(xdot(x + h * e) - xdot(x - h * e)) / (2 * h) for e in np.eye(x.size)])
+    exact = stance_jacobian(stance, p)(x)
+    assert exact.shape == (6, 6)
+    np.testing.assert_allclose(exact, numeric, rtol=1e-6, atol=1e-6 * np.abs(numeric).max())

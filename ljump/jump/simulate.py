@@ -114,7 +114,7 @@ def simulate_step(model: str, start_position: Any, start_velocity: Any, step: St
 
     ``method``: scipy's integrator for the stance (:func:`ljump.integrate.simulate_stance`).
     Radau's short steps are the samples a jump plan interpolates (docs/performance.md, "The
-    integrators"); ``"DOP853"`` reaches the same liftoff in a tenth of the time.
+    integrators"); ``"DOP853"`` reaches the same liftoff in a fifth to a tenth of the time.
 
     Raises :class:`~ljump.errors.InfeasibleError` if the CoM never reaches the touchdown height
     or the stance never lifts off within ``t_max`` [s].
