@@ -28,9 +28,21 @@ flags too, so a seed of those batches runs as it did there:
       python examples/07_stance_trace.py --seed 5 --approach-speed-error -0.3 --stance thrust \
           --toe-off --toe-off-stances run,landing --toe-off-ramp 4 --approach-lean 0.3 --board-shift 0.25
 
+``--stride-trim G [--stride-trim-raise-cap M]`` adds examples/05's stride trim. ``--flight``
+also prints the jump's flight every 20 ms from the thrust's liftoff to the landing's touchdown
+(or the fall): where the CoM is against the pit, its height, the pelvis height (the fall test
+is the pelvis too low or the torso tilted past 60 deg), the torso's pitch and tilt, and the
+pitch momentum; and before it the pit, how far before it the thrust foot came down, and the
+re-solved plan. Seed 22 of the thirty-fifth session's held-slow batch falls into the pit:
+
+      python examples/07_stance_trace.py --seed 22 --approach-speed-error -0.3 --flight --toe-off \
+          --toe-off-stances run,landing --toe-off-ramp 4 --approach-lean 0.3 --board-shift 0.25 \
+          --stride-trim 0.1 --stride-trim-raise-cap 0
+
 Run:  python examples/07_stance_trace.py [--seed N [--approach-speed-error V]] [--stance thrust|landing|run]
       [--index K] [--window MS] [--toe-off [--toe-off-stances LABELS] [--toe-off-ramp N]]
-      [--approach-lean RAD] [--board-shift M] [--flat] [--fast]
+      [--approach-lean RAD] [--board-shift M] [--stride-trim G [--stride-trim-raise-cap M]] [--flight]
+      [--flat] [--fast]
 """
 
 from __future__ import annotations
@@ -73,6 +85,13 @@ def parse(argv: list[str]) -> argparse.Namespace:
     ap.add_argument("--board-shift", type=float, default=0.0, metavar="M",
                     help="the pit and the re-solve's board window end this much further from the calibrated board "
                          "[m] (simulate_jump(board_shift=...), as examples/05)")
+    ap.add_argument("--stride-trim", type=float, default=0.0, metavar="G",
+                    help="the approach's stride trim gain [m/m] (RunnerSettings.stride_trim_gain, as examples/05)")
+    ap.add_argument("--stride-trim-raise-cap", type=float, default=None, metavar="M",
+                    help="the stride trim's largest raise of an apex aim [m] (RunnerSettings.stride_trim_raise_cap, "
+                         "as examples/05)")
+    ap.add_argument("--flight", action="store_true",
+                    help="also print the jump's flight every 20 ms: the CoM against the pit, the pelvis, the torso")
     ap.add_argument("--flat", action="store_true", help="a flat runway instead of the pit")
     ap.add_argument("--fast", action="store_true",
                     help="a flat runway, 2 running stances before the thrust and 1 after (for the tests)")
@@ -92,6 +111,34 @@ def parse(argv: list[str]) -> argparse.Namespace:
     return args
 
 
+def print_flight(result: object, doc: dict[str, object]) -> None:
+    """The jump's flight every 20 ms, thrust liftoff to landing touchdown or the fall."""
+    import numpy as np
+
+    steps = result.steps  # type: ignore[attr-defined]
+    thrust = next((s for s in steps if s.label == "thrust"), None)
+    if thrust is None or thrust.liftoff_time is None:
+        print("no jump flight: the run did not lift off from a thrust")
+        return
+    landing = next((s for s in steps if s.label == "landing"), None)
+    sim = result.sim  # type: ignore[attr-defined]
+    end = landing.touchdown_time if landing is not None else (sim.fall_time if sim.fell else sim.t[-1])
+    gap = doc.get("gap")
+    if gap:
+        print(f"pit {gap['start']:.3f}-{gap['end']:.3f} m (x, world); the thrust foot came down "  # type: ignore[index]
+              f"{doc['takeoff_margin']:.2f} m before it; re-solved plan {doc['template_span']:.3f} m")
+    else:
+        print("no pit (a flat runway)")
+    edge, name = (gap["end"], "past the pit") if gap else (thrust.foot[0], "past the thrust foot")  # type: ignore[index]
+    print(f"   t [s]   CoM x {name} [m]   CoM z [m]   pelvis z [m]   torso pitch / tilt [deg]   k_y [kg m²/s]")
+    for i in np.flatnonzero((sim.t >= thrust.liftoff_time) & (sim.t <= end))[::20]:
+        print(f"   {sim.t[i]:.3f}   {sim.com[i][0] - edge:+18.3f}   {sim.com[i][2]:9.3f}   {sim.pelvis_height[i]:12.3f}"
+              f"   {math.degrees(result.torso_pitch[i]):+11.1f} / {math.degrees(sim.torso_tilt[i]):4.1f}"  # type: ignore[attr-defined]
+              f"   {result.angular_momentum[i][1]:+13.1f}")  # type: ignore[attr-defined]
+    print(f"   the flight ends at {end:.3f} s: " + ("the landing's touchdown" if landing is not None
+                                                    else "the fall" if sim.fell else "the run's end"))
+
+
 def main(argv: list[str] | None = None) -> int:
     try:
         args = parse(sys.argv[1:] if argv is None else argv)
@@ -103,7 +150,8 @@ def main(argv: list[str] | None = None) -> int:
         from ljump.sim.stance_wrench import FOOT_PLANT_TIME, MIN_COP_FORCE, foot_plant, stance_wrench
 
         options: dict[str, object] = {"approach_speed_error": args.approach_speed_error,
-                                      "toe_off_ramp_stances": args.toe_off_ramp, "approach_lean": args.approach_lean}
+                                      "toe_off_ramp_stances": args.toe_off_ramp, "approach_lean": args.approach_lean,
+                                      "stride_trim_gain": args.stride_trim, "stride_trim_raise_cap": args.stride_trim_raise_cap}
         if args.toe_off_stances is not None:
             options["toe_off_stances"] = tuple(s for s in args.toe_off_stances.split(",") if s)
         settings = RunnerSettings(**options)  # type: ignore[arg-type]  # a bad error is a ConfigError here
@@ -122,6 +170,8 @@ def main(argv: list[str] | None = None) -> int:
     outcome = "completed" if not result.sim.fell else f"fell at t = {result.sim.fall_time:.3f} s"
     print(f"run-jump-run ({'seed ' + str(args.seed) if args.seed is not None else 'the gait release'}"
           f"{', toe-off' if args.toe_off else ''}): {outcome}; span {doc['measured_span']} m, plan {doc['template_span']:.3f} m")
+    if args.flight:
+        print_flight(result, doc)
     if len(chosen) <= args.index:
         print(f"no {args.stance} stance number {args.index} (the run has {len(chosen)})")
         return 1

@@ -150,7 +150,10 @@ def test_example6_span_falls_with_the_approach_apex() -> None:
 def test_example7_stance_trace() -> None:
     """The thrust of a short run-jump-run, window by window: the header, the impulse line and a
     row per 10 ms; a bad --stance is a one-line error with exit status 2."""
-    out = run("07_stance_trace.py", "--stance", "thrust")
+    out = run("07_stance_trace.py", "--stance", "thrust", "--flight")
+    assert "no pit (a flat runway)" in out and re.search(r"the flight ends at \d\.\d{3} s: the landing's touchdown", out), out
+    flight = re.findall(r"^\s+\d\.\d{3}\s+[+-]\d\.\d{3}\s+\d\.\d{3}\s+\d\.\d{3}\s+[+-]\d+\.\d / +\d+\.\d\s+[+-]\d+\.\d$", out, re.M)
+    assert len(flight) >= 10, out  # a 0.3-0.4 s flight, a row per 20 ms
     assert re.search(r"thrust stance \((right|left) foot\), touchdown at \d\.\d{3} s, \d+ ms; pitch impulse planned "
                      r"[+-]\d+\.\d, delivered [+-]\d+\.\d kg m²/s", out), out
     rows = re.findall(r"^\s+\d+\s+[+-]\d\.\d{3} \d\.\d{3}\s", out, re.M)
@@ -167,7 +170,8 @@ def test_example7_stance_trace() -> None:
     assert unseeded.returncode == 2 and unseeded.stderr.strip().count("\n") == 0, unseeded.stderr
     assert "--approach-speed-error=0.3 is not allowed without --seed" in unseeded.stderr
     for flags, message in ((["--toe-off-ramp", "4"], "--toe-off-ramp=4 is not allowed without --toe-off"),
-                           (["--board-shift", "-0.1"], "board_shift=-0.1 is not allowed")):
+                           (["--board-shift", "-0.1"], "board_shift=-0.1 is not allowed"),
+                           (["--stride-trim-raise-cap", "-1"], "stride_trim_raise_cap=-1.0 is not allowed")):
         refused = subprocess.run([sys.executable, str(EXAMPLES / "07_stance_trace.py"), *flags], cwd=ROOT,
                                  capture_output=True, text=True, timeout=60)
         assert refused.returncode == 2 and refused.stderr.strip().count("\n") == 0, refused.stderr
