@@ -52,12 +52,16 @@ import logging
 import math
 import os
 import sys
+from typing import TYPE_CHECKING, Any
 
 for _threads in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_threads, "1")  # as examples/05: a seed repeats bit for bit
 
 from ljump.control.running import STANCE_LABELS as LABELS  # noqa: E402
 from ljump.errors import ConfigError, LjumpError  # noqa: E402
+
+if TYPE_CHECKING:
+    from ljump.sim.run_record import RunResult
 
 SPEED = 6.0  # [m/s]
 GAP_BELOW_SPAN = 0.6  # [m] the pit is this much narrower than the nominal template span (issue 8)
@@ -111,30 +115,30 @@ def parse(argv: list[str]) -> argparse.Namespace:
     return args
 
 
-def print_flight(result: object, doc: dict[str, object]) -> None:
-    """The jump's flight every 20 ms, thrust liftoff to landing touchdown or the fall."""
+def print_flight(result: RunResult, doc: dict[str, Any], every: float = 0.02) -> None:
+    """The jump's flight every ``every`` s, thrust liftoff to landing touchdown or the fall."""
     import numpy as np
 
-    steps = result.steps  # type: ignore[attr-defined]
-    thrust = next((s for s in steps if s.label == "thrust"), None)
+    thrust = next((s for s in result.steps if s.label == "thrust"), None)
     if thrust is None or thrust.liftoff_time is None:
         print("no jump flight: the run did not lift off from a thrust")
         return
-    landing = next((s for s in steps if s.label == "landing"), None)
-    sim = result.sim  # type: ignore[attr-defined]
+    landing = next((s for s in result.steps if s.label == "landing"), None)
+    sim = result.sim
     end = landing.touchdown_time if landing is not None else (sim.fall_time if sim.fell else sim.t[-1])
     gap = doc.get("gap")
     if gap:
-        print(f"pit {gap['start']:.3f}-{gap['end']:.3f} m (x, world); the thrust foot came down "  # type: ignore[index]
+        print(f"pit {gap['start']:.3f}-{gap['end']:.3f} m (x, world); the thrust foot came down "
               f"{doc['takeoff_margin']:.2f} m before it; re-solved plan {doc['template_span']:.3f} m")
     else:
         print("no pit (a flat runway)")
-    edge, name = (gap["end"], "past the pit") if gap else (thrust.foot[0], "past the thrust foot")  # type: ignore[index]
+    edge, name = (gap["end"], "past the pit") if gap else (thrust.foot[0], "past the thrust foot")
+    stride = max(int(round(every / float(np.median(np.diff(sim.t))))), 1)  # ticks per row
     print(f"   t [s]   CoM x {name} [m]   CoM z [m]   pelvis z [m]   torso pitch / tilt [deg]   k_y [kg m²/s]")
-    for i in np.flatnonzero((sim.t >= thrust.liftoff_time) & (sim.t <= end))[::20]:
+    for i in np.flatnonzero((sim.t >= thrust.liftoff_time) & (sim.t <= end))[::stride]:
         print(f"   {sim.t[i]:.3f}   {sim.com[i][0] - edge:+18.3f}   {sim.com[i][2]:9.3f}   {sim.pelvis_height[i]:12.3f}"
-              f"   {math.degrees(result.torso_pitch[i]):+11.1f} / {math.degrees(sim.torso_tilt[i]):4.1f}"  # type: ignore[attr-defined]
-              f"   {result.angular_momentum[i][1]:+13.1f}")  # type: ignore[attr-defined]
+              f"   {math.degrees(result.torso_pitch[i]):+11.1f} / {math.degrees(sim.torso_tilt[i]):4.1f}"
+              f"   {result.angular_momentum[i][1]:+13.1f}")
     print(f"   the flight ends at {end:.3f} s: " + ("the landing's touchdown" if landing is not None
                                                     else "the fall" if sim.fell else "the run's end"))
 
