@@ -34,12 +34,11 @@ from typing import Any
 import numpy as np
 
 import ljump.transcription.problem as nlp_problem
-from ljump.bench.baseline import solve_thrust_single_shooting
 from ljump import load_config, update_config
+from ljump.bench.baseline import solve_thrust_single_shooting
 from ljump.integrate import stance_jacobian
 from ljump.jump import pipeline
-from ljump.jump.simulate import SimulatedStep, simulate_step, stance_function
-from ljump.templates.touchdown import stance_parameters, tof_to_touchdown, touchdown_state
+from ljump.jump.simulate import SimulatedStep, stance_function
 
 FAST = {"transcription.intervals": 14, "transcription.graded_intervals": 6}
 SPEED = 6.0  # [m/s]
@@ -53,20 +52,9 @@ def timed(call: Callable[[], Any]) -> tuple[float, float, Any]:
     return time.perf_counter() - wall, time.process_time() - cpu, out
 
 
-def resimulate(sol: Any, spec: Any, cfg: Any, method: str, rtol: float) -> SimulatedStep:
-    return simulate_step("long_jump", spec.start_position, spec.start_velocity, sol.parameters, spec.p_hip,
-                         cfg.model, leg_twist=spec.leg_twist, m2_touchdown_velocity=spec.m2_touchdown_velocity,
-                         rtol=rtol, atol=rtol * 1e-2, method=method)
-
-
-def largest_eigenvalues(sol: Any, spec: Any, cfg: Any, sim: SimulatedStep) -> np.ndarray:
+def largest_eigenvalues(cfg: Any, sim: SimulatedStep) -> np.ndarray:
     """|largest eigenvalue| [1/s] of the stance Jacobian at each of ``sim``'s samples."""
-    td = tof_to_touchdown(np.asarray(spec.start_position), np.asarray(spec.start_velocity), sol.parameters.theta,
-                          sol.parameters.phi, sol.parameters.l_td, np.asarray(spec.p_hip), cfg.model.g)
-    _, geom = touchdown_state("long_jump", td["p_c"], td["v_c"], np.asarray(td["p_f"]), cfg.model,
-                              leg_twist=spec.leg_twist, m2_touchdown_velocity=spec.m2_touchdown_velocity)
-    p = np.asarray(stance_parameters("long_jump", geom, sol.parameters.k_s, sol.parameters.b_a), dtype=float)
-    jacobian = stance_jacobian(stance_function("long_jump", cfg.model), p)
+    jacobian = stance_jacobian(stance_function("long_jump", cfg.model), sim.stance_parameters)
     return np.array([np.max(np.abs(np.linalg.eigvals(jacobian(x)))) for x in sim.x])
 
 
@@ -76,13 +64,13 @@ def stiffness(result: Any, cfg: Any) -> None:
     steps = (("thrust", result.thrust, thrust_spec), ("landing", result.landing, pipeline.landing_spec(apex_p, apex_v, cfg)))
     print("stance    method  rtol   wall [ms]  steps  liftoff state vs DOP853 rtol 1e-13")
     for name, sol, spec in steps:
-        reference = resimulate(sol, spec, cfg, "DOP853", 1e-13)
+        reference = pipeline.resimulate(sol, spec, cfg.model, method="DOP853", rtol=1e-13)
         ref_state = np.concatenate([reference.liftoff_position, reference.liftoff_velocity])
         for method in METHODS:
-            wall, _, sim = timed(lambda: resimulate(sol, spec, cfg, method, 1e-10))
+            wall, _, sim = timed(lambda: pipeline.resimulate(sol, spec, cfg.model, method=method))
             error = np.max(np.abs(np.concatenate([sim.liftoff_position, sim.liftoff_velocity]) - ref_state))
             print(f"{name:9s} {method:7s} 1e-10 {wall * 1e3:9.1f}  {sim.n_steps:5d}  {error:.1e}")
-        eig = largest_eigenvalues(sol, spec, cfg, reference)
+        eig = largest_eigenvalues(cfg, reference)
         worst = int(np.argmax(eig))
         print(f"{name:9s} largest |eigenvalue| of the Jacobian: {eig[worst]:.0f} 1/s at "
               f"{reference.t[worst] * 1e3:.0f} ms (touchdown {eig[0]:.0f}, median {np.median(eig):.0f}); "

@@ -163,12 +163,15 @@ def check_solution(sol: StepSolution) -> None:
         raise SolverError(f"{sol.name} step: IPOPT status {sol.status}")
 
 
-def resimulate(sol: StepSolution, spec: StepSpec, params: Any) -> SimulatedStep:
-    """The step re-simulated with the adaptive Radau integrator (rtol 1e-10); ``params`` are
-    the template constants (:class:`~ljump.templates.params.ModelParams`)."""
+def resimulate(sol: StepSolution, spec: StepSpec, params: Any, *, method: str = "Radau",
+               rtol: float = 1e-10) -> SimulatedStep:
+    """The step re-simulated with an adaptive integrator (default Radau, rtol 1e-10, atol
+    rtol/100); ``params`` are the template constants
+    (:class:`~ljump.templates.params.ModelParams`)."""
     return simulate_step("long_jump", spec.start_position, spec.start_velocity, sol.parameters,
                          spec.p_hip, params, leg_twist=spec.leg_twist,
-                         m2_touchdown_velocity=spec.m2_touchdown_velocity)
+                         m2_touchdown_velocity=spec.m2_touchdown_velocity, rtol=rtol,
+                         atol=rtol * 1e-2, method=method)
 
 
 def _rel(a: float, b: float, floor: float) -> float:

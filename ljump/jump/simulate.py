@@ -8,7 +8,7 @@ optimum is checked, and the source of the dense CoM plan.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Any
 
@@ -40,7 +40,8 @@ class SimulatedStep:
 
     t: stance time from touchdown [s]; com_position / com_velocity (n x 3); grf (n x 3) [N];
     spring_force, spring_grf_z [N], leg_length [m] (n,); flight_time: start -> touchdown [s];
-    x: the template's stance states on ``t`` (n x nx, foot-relative).
+    x: the template's stance states on ``t`` (n x nx, foot-relative); stance_parameters: the
+    stance Function's parameters the step ran with (its ``p``: stiffness, rest length, ...).
     """
 
     model: str
@@ -63,6 +64,7 @@ class SimulatedStep:
     liftoff_velocity: FloatArray
     n_steps: int
     x: FloatArray
+    stance_parameters: FloatArray = field(default_factory=lambda: np.zeros(0))
 
     def state_at(self, fraction: float) -> FloatArray:
         """Stance state at ``fraction`` in [0, 1] of the stance time (linear interpolation)."""
@@ -154,4 +156,4 @@ def simulate_step(model: str, start_position: Any, start_velocity: Any, step: St
         leg_length=np.asarray(out["leg_length"], dtype=float).reshape(-1),
         stance_time=float(sim.t_liftoff), liftoff_position=np.asarray(p_lo, dtype=float),
         liftoff_velocity=np.asarray(v_lo, dtype=float), n_steps=int(sim.n_steps),
-        x=np.asarray(sim.x, dtype=float))
+        x=np.asarray(sim.x, dtype=float), stance_parameters=p_stance)
