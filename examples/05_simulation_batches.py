@@ -281,7 +281,8 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
         return {"seed": seed, "outcome": "stopped by an error", "error": f"{type(exc).__name__}: {exc}", "span": None,
                 "plan": None, "nominal_plan": None, "board_lead": None, "approach_apex": None, "plan_tof_height": tof_height,
                 "cleared": None, "gap": gap,
-                "rotation": {}, "touchdown": {}, "thrust_index": None, "reach_floor": None, "ankle_stop_peak": None,
+                "rotation": {}, "touchdown": {}, "thrust_index": None, "reach_floor": None, "on_board": None,
+                "takeoff_margin": None, "replan_error": None, "ankle_stop_peak": None,
                 "ankle_stop_impulse": None, "run_on_late_ms": [], "pitch_impulse": {},
                 "fallback_ticks": None, "first_fallback": None}
     labels = [s.label for s in result.steps]
@@ -342,6 +343,11 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
             "thrust_index": (doc["runup"] or {}).get("thrust_index"),  # running steps before the thrust
             # [m] the thrust's CoM floor lowered so a late run-up's plan reaches the board (or None)
             "reach_floor": replan.get("reach_floor"),
+            # whether the re-solved thrust put its foot on the board (False: the free plan was
+            # taken, the board out of its reach or its plan short), and where the foot came down:
+            # the pit's near edge minus the thrust foot [m] (None: no thrust stance completed)
+            "on_board": replan.get("on_board"), "takeoff_margin": doc.get("takeoff_margin"),
+            "replan_error": replan.get("error"),  # e.g. IPOPT's status and the board's violation
             "ankle_stop_peak": stop_peak, "ankle_stop_impulse": stop_impulse,
             # how late each running touchdown after the landing came [ms] (docs/humanoid-jump.md,
             # thirteenth and fourteenth sessions)
@@ -630,6 +636,14 @@ def main(argv: list[str] | None = None) -> int:
                                for f in sorted({j["reach_floor"] for j in deeper}, reverse=True))
             print(f"  the thrust's CoM floor was lowered to reach the board in {len(deeper)} runs ({floors}); "
                   f"{sum(j['outcome'] == 'completed' for j in deeper)} of them completed")
+        # A run-up whose board the re-solve could not reach (or whose on-board plan was short)
+        # flies the free plan: where its foot came down against the pit.
+        off_board = [j for j in jumps if j.get("on_board") is False]
+        if off_board:
+            margins = sorted(j["takeoff_margin"] for j in off_board if j.get("takeoff_margin") is not None)
+            where = (f"; its foot {margins[0]:+.2f} to {margins[-1]:+.2f} m before the pit" if margins else "")
+            print(f"  the thrust flew the free plan, not the board's, in {len(off_board)} runs "
+                  f"({sum(j['outcome'] == 'completed' for j in off_board)} completed){where}")
         apexes = [j["approach_apex"] for j in jumps if j["approach_apex"] is not None]
         if apexes:
             print(f"  the thrust was re-solved from an apex {statistics.median(apexes):.3f} m high (template point, "
