@@ -11,8 +11,10 @@ a batch repeats), and reports what happened:
    pitch and pitch momentum with which the body left the thrust and the landing, and the
    pitch momentum the stances gave the body as the QP planned it against as the robot got it
    (sim.json's ``planned_angular_impulse`` and ``delivered_angular_impulse``), the ticks at
-   which no QP answered and fallback torques acted, with the phase of the first, and the runs
-   whose late run-up reached the board by a deeper thrust (sim.json's ``replan.reach_floor``).
+   which no QP answered and fallback torques acted, with the phase of the first, the runs
+   whose late run-up reached the board by a deeper thrust (sim.json's ``replan.reach_floor``),
+   and those whose thrust flew the free plan instead of the board's (``replan.on_board``),
+   with where their foot came down (``takeoff_margin``).
 
 3. with ``--robustness``: the eight cases of :mod:`ljump.sim.robustness` (controller-model
    masses +-5%, a 30 N s lateral push, +-0.3 m/s at release, +-0.3 m/s held over the
