@@ -424,16 +424,9 @@ def _print_split(jumps: list[dict[str, Any]], value: Callable[[dict[str, Any]], 
         print(f"  {describe(name)}: {done_jumps} of {len(group)} completed")
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--runs", type=int, default=26, help="steady runs")
-    ap.add_argument("--jumps", type=int, default=16, help="run-jump-runs over the pit")
-    ap.add_argument("--duration", type=float, default=6.0, help="steady run length [s]")
-    ap.add_argument("--jitter", type=float, default=0.05, help="release velocity noise, std [m/s]")
-    ap.add_argument("--first-seed", type=int, default=0, help="seed of the first run-jump-run (the rest follow)")
-    ap.add_argument("--first-run-seed", type=int, default=0, help="seed of the first steady run (the rest follow)")
-    ap.add_argument("--release-offset", type=float, default=0.0,
-                    help="added to the steady runs' release speed [m/s] (e.g. -0.3: a slow start)")
+def add_robot_flags(ap: argparse.ArgumentParser) -> None:
+    """The flags that set up the simulated robot and its approach (a :class:`Robot`, by
+    :func:`robot_from_args`); examples/07 takes them too, so that it traces a seed of any batch."""
     ap.add_argument("--toe-off", action="store_true",
                     help="the stance feet roll onto their toes at the ankle's stop, in every run (ljump simulate --toe-off)")
     ap.add_argument("--toe-off-stances", metavar="LABELS", default=None,
@@ -491,6 +484,61 @@ def main(argv: list[str] | None = None) -> int:
                          "(simulate_jump(board_with_speed_error=True)), which takes the run-up's error out")
     ap.add_argument("--model", metavar="MJCF", default=None,
                     help="a humanoid variant written by 'python models/build_humanoid.py --out' (ljump simulate --model)")
+
+
+def robot_from_args(args: argparse.Namespace) -> Robot:
+    """The :class:`Robot` of the :func:`add_robot_flags` flags; a one-line ConfigError naming
+    the flag, its value and what is allowed for a bad value or combination, before any
+    simulation (a missing model, an unknown stance label, a bad lean, board shift, run-up
+    count or CoM offset)."""
+    from ljump.control.running import TOE_OFF_LABELS
+    from ljump.sim.jump import board_layout, check_runup_early, load_models
+    from ljump.sim.plans import check_com_offset
+
+    if args.model is not None:
+        load_models(None, args.model)
+    stances = None
+    if args.toe_off_stances is not None:
+        if not args.toe_off:
+            raise ConfigError(f"--toe-off-stances={args.toe_off_stances!r} is not allowed without --toe-off")
+        stances = _labels(args.toe_off_stances)
+        if not stances:
+            raise ConfigError(f"toe-off-stances={args.toe_off_stances!r} is not allowed: expected labels among "
+                              f"{','.join(TOE_OFF_LABELS)}")
+    if args.toe_off_ramp != 0 and not args.toe_off:
+        raise ConfigError(f"--toe-off-ramp={args.toe_off_ramp!r} is not allowed without --toe-off")
+    if args.board_with_speed_error and args.approach_speed_error == 0.0:
+        raise ConfigError("board-with-speed-error is not allowed with approach-speed-error=0.0: expected a nonzero "
+                          "--approach-speed-error (the board is calibrated on the approach with it)")
+    robot = Robot(toe_off=args.toe_off, model=args.model, toe_off_stances=stances, toe_off_ramp=args.toe_off_ramp,
+                  approach_lean=args.approach_lean, approach_lean_from=args.approach_lean_from,
+                  approach_lean_until=args.approach_lean_until,
+                  board_shift=args.board_shift, runup_early=args.runup_early, run_com_offset=args.run_com_offset,
+                  jump_com_offset=args.jump_com_offset, approach_speed_error=args.approach_speed_error,
+                  board_with_speed_error=args.board_with_speed_error, landing_clearance=args.landing_clearance,
+                  landing_retraction=args.landing_retraction, tuck_height=args.tuck_height,
+                  progress_stances=_labels(args.progress_stances), stride_trim=args.stride_trim,
+                  stride_trim_cap=args.stride_trim_cap, stride_trim_raise_cap=args.stride_trim_raise_cap)
+    robot.settings()  # an unknown label or a bad lean, trim or speed error
+    board_layout(0.0, robot.board_shift)
+    check_runup_early(robot.runup_early)
+    for offset in (robot.run_com_offset, robot.jump_com_offset):
+        if offset is not None:
+            check_com_offset(offset)
+    return robot
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=26, help="steady runs")
+    ap.add_argument("--jumps", type=int, default=16, help="run-jump-runs over the pit")
+    ap.add_argument("--duration", type=float, default=6.0, help="steady run length [s]")
+    ap.add_argument("--jitter", type=float, default=0.05, help="release velocity noise, std [m/s]")
+    ap.add_argument("--first-seed", type=int, default=0, help="seed of the first run-jump-run (the rest follow)")
+    ap.add_argument("--first-run-seed", type=int, default=0, help="seed of the first steady run (the rest follow)")
+    ap.add_argument("--release-offset", type=float, default=0.0,
+                    help="added to the steady runs' release speed [m/s] (e.g. -0.3: a slow start)")
+    add_robot_flags(ap)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--robustness", action="store_true", help="also the robustness cases (16 simulations)")
     ap.add_argument("--cases", metavar="NAMES", default=None,
@@ -509,30 +557,6 @@ def main(argv: list[str] | None = None) -> int:
         args.runs, args.jumps, args.duration = 2, 0, 1.0
     overrides = tuple(args.set)
     _plan_config(overrides)  # a bad key or value stops here, before any simulation
-    if args.model is not None:
-        from ljump.sim.jump import load_models
-
-        load_models(None, args.model)  # so does a missing or unreadable model
-    from ljump.control.running import TOE_OFF_LABELS
-    from ljump.sim.jump import board_layout, check_runup_early
-    from ljump.sim.plans import check_com_offset
-
-    stances = None
-    if args.toe_off_stances is not None:
-        stances = _labels(args.toe_off_stances)
-        if not stances:
-            print(f"error: toe-off-stances={args.toe_off_stances!r} is not allowed: expected labels among "
-                  f"{','.join(TOE_OFF_LABELS)}", file=sys.stderr)
-            return 2
-    robot = Robot(toe_off=args.toe_off, model=args.model, toe_off_stances=stances, toe_off_ramp=args.toe_off_ramp,
-                  approach_lean=args.approach_lean, approach_lean_from=args.approach_lean_from,
-                  approach_lean_until=args.approach_lean_until,
-                  board_shift=args.board_shift, runup_early=args.runup_early, run_com_offset=args.run_com_offset,
-                  jump_com_offset=args.jump_com_offset, approach_speed_error=args.approach_speed_error,
-                  board_with_speed_error=args.board_with_speed_error, landing_clearance=args.landing_clearance,
-                  landing_retraction=args.landing_retraction, tuck_height=args.tuck_height,
-                  progress_stances=_labels(args.progress_stances), stride_trim=args.stride_trim,
-                  stride_trim_cap=args.stride_trim_cap, stride_trim_raise_cap=args.stride_trim_raise_cap)
     if args.robustness and args.approach_speed_error != 0.0:
         print(f"error: approach-speed-error={args.approach_speed_error!r} is not allowed with --robustness: "
               "expected 0 (the robustness cases set their own speed errors)", file=sys.stderr)
@@ -541,18 +565,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: cases={args.cases!r} is not allowed without --robustness: expected --robustness too",
               file=sys.stderr)
         return 2
-    if args.board_with_speed_error and args.approach_speed_error == 0.0:
-        print("error: board-with-speed-error is not allowed with approach-speed-error=0.0: expected a nonzero "
-              "--approach-speed-error (the board is calibrated on the approach with it)", file=sys.stderr)
-        return 2
     try:
-        cases = _robustness_cases(args.cases) if args.robustness else []  # an unknown case stops here
-        robot.settings()  # so does an unknown label or a bad lean, before any simulation
-        board_layout(0.0, robot.board_shift)  # so does a bad board shift
-        check_runup_early(robot.runup_early)  # and a bad run-up count
-        for offset in (args.run_com_offset, args.jump_com_offset):  # and a bad CoM offset
-            if offset is not None:
-                check_com_offset(offset)
+        robot = robot_from_args(args)  # a bad robot flag stops here, before any simulation
+        cases = _robustness_cases(args.cases) if args.robustness else []  # so does an unknown case
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

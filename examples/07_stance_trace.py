@@ -22,13 +22,15 @@ release V m/s off the gait's speed and held there, as examples/05's):
 
       python examples/07_stance_trace.py --stance landing
 
-The toe-off approach of examples/05's batches (seventeenth to thirty-fourth sessions) takes its
-flags too, so a seed of those batches runs as it did there:
+It takes examples/05's robot flags (``--toe-off``, ``--approach-lean``, ``--board-shift``,
+``--stride-trim`` and the rest: ``python examples/07_stance_trace.py --help``), so a seed of any of
+those batches runs as it did there, e.g. the toe-off approach of the seventeenth to thirty-fourth
+sessions:
 
       python examples/07_stance_trace.py --seed 5 --approach-speed-error -0.3 --stance thrust \
           --toe-off --toe-off-stances run,landing --toe-off-ramp 4 --approach-lean 0.3 --board-shift 0.25
 
-``--stride-trim G [--stride-trim-raise-cap M]`` adds examples/05's stride trim. ``--flight``
+``--flight``
 also prints the jump's flight every 20 ms from the thrust's liftoff to the landing's touchdown
 (or the fall): where the CoM is against the pit, its height, the pelvis height (the fall test
 is the pelvis too low or the torso tilted past 60 deg), the torso's pitch and tilt, and the
@@ -40,18 +42,19 @@ re-solved plan. Seed 22 of the thirty-fifth session's held-slow batch falls into
           --stride-trim 0.1 --stride-trim-raise-cap 0
 
 Run:  python examples/07_stance_trace.py [--seed N [--approach-speed-error V]] [--stance thrust|landing|run]
-      [--index K] [--window MS] [--toe-off [--toe-off-stances LABELS] [--toe-off-ramp N]]
-      [--approach-lean RAD] [--board-shift M] [--stride-trim G [--stride-trim-raise-cap M]] [--flight]
-      [--flat] [--fast]
+      [--index K] [--window MS] [--flight] [--flat] [--fast] [examples/05's robot flags]
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import logging
 import math
 import os
 import sys
+from pathlib import Path
+from types import ModuleType
 from typing import TYPE_CHECKING, Any
 
 for _threads in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
@@ -63,42 +66,33 @@ from ljump.errors import ConfigError, LjumpError  # noqa: E402
 if TYPE_CHECKING:
     from ljump.sim.run_record import RunResult
 
-SPEED = 6.0  # [m/s]
-GAP_BELOW_SPAN = 0.6  # [m] the pit is this much narrower than the nominal template span (issue 8)
-JITTER = 0.05  # [m/s] examples/05's release noise
+JITTER = 0.05  # [m/s] examples/05's default release noise (its --jitter)
 
 
-def parse(argv: list[str]) -> argparse.Namespace:
+def _load_batches() -> ModuleType:
+    """examples/05, whose robot flags and :class:`Robot` this trace takes."""
+    path = Path(__file__).with_name("05_simulation_batches.py")
+    spec = importlib.util.spec_from_file_location("simulation_batches", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # its dataclasses look their module up there
+    spec.loader.exec_module(module)
+    return module
+
+
+def parse(argv: list[str], batches: ModuleType) -> tuple[argparse.Namespace, Any]:
+    """The parsed flags and examples/05's ``Robot`` of them; a ConfigError for a bad one."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seed", type=int, default=None, help="examples/05's jittered release of this seed (default: the gait's own)")
-    ap.add_argument("--approach-speed-error", type=float, default=0.0, metavar="V",
-                    help="with --seed: release V m/s off the gait's speed and hold the aim there until the landing "
-                         "(RunnerSettings.approach_speed_error, as examples/05)")
     ap.add_argument("--stance", default="thrust", help="the stance's label: run, thrust or landing")
     ap.add_argument("--index", type=int, default=0, help="which stance of that label (0: the first)")
     ap.add_argument("--window", type=float, default=10.0, help="window [ms]")
-    ap.add_argument("--toe-off", action="store_true", help="the stance feet roll onto their toes at the ankle's stop")
-    ap.add_argument("--toe-off-stances", default=None, metavar="LABELS",
-                    help="with --toe-off: the stances whose feet may roll (as examples/05)")
-    ap.add_argument("--toe-off-ramp", type=int, default=0, metavar="N",
-                    help="with --toe-off: the run-on stances over which the feet come to roll at the stop "
-                         "(RunnerSettings.toe_off_ramp_stances, as examples/05)")
-    ap.add_argument("--approach-lean", type=float, default=0.0, metavar="RAD",
-                    help="the torso target's extra forward pitch from the sixth running stance until the thrust "
-                         "(RunnerSettings.approach_lean, as examples/05)")
-    ap.add_argument("--board-shift", type=float, default=0.0, metavar="M",
-                    help="the pit and the re-solve's board window end this much further from the calibrated board "
-                         "[m] (simulate_jump(board_shift=...), as examples/05)")
-    ap.add_argument("--stride-trim", type=float, default=0.0, metavar="G",
-                    help="the approach's stride trim gain [m/m] (RunnerSettings.stride_trim_gain, as examples/05)")
-    ap.add_argument("--stride-trim-raise-cap", type=float, default=None, metavar="M",
-                    help="the stride trim's largest raise of an apex aim [m] (RunnerSettings.stride_trim_raise_cap, "
-                         "as examples/05)")
     ap.add_argument("--flight", action="store_true",
                     help="also print the jump's flight every 20 ms: the CoM against the pit, the pelvis, the torso")
     ap.add_argument("--flat", action="store_true", help="a flat runway instead of the pit")
     ap.add_argument("--fast", action="store_true",
                     help="a flat runway, 2 running stances before the thrust and 1 after (for the tests)")
+    batches.add_robot_flags(ap)
     args = ap.parse_args(argv)
     if args.stance not in LABELS:
         raise ConfigError(f"--stance={args.stance!r} is not allowed: expected one of {', '.join(LABELS)}")
@@ -108,11 +102,10 @@ def parse(argv: list[str]) -> argparse.Namespace:
         raise ConfigError(f"--window={args.window!r} is not allowed: expected a number > 0 ms")
     if args.approach_speed_error != 0.0 and args.seed is None:
         raise ConfigError(f"--approach-speed-error={args.approach_speed_error!r} is not allowed without --seed")
-    if args.toe_off_stances is not None and not args.toe_off:
-        raise ConfigError(f"--toe-off-stances={args.toe_off_stances!r} is not allowed without --toe-off")
-    if args.toe_off_ramp != 0 and not args.toe_off:
-        raise ConfigError(f"--toe-off-ramp={args.toe_off_ramp!r} is not allowed without --toe-off")
-    return args
+    if args.run_com_offset is not None:  # examples/05's steady runs' flag: a jump runs at --jump-com-offset
+        raise ConfigError(f"--run-com-offset={args.run_com_offset!r} is not allowed: this trace runs a jump "
+                          "(its running stances take --jump-com-offset)")
+    return args, batches.robot_from_args(args)
 
 
 def print_flight(result: RunResult, doc: dict[str, Any], every: float = 0.02) -> None:
@@ -145,28 +138,23 @@ def print_flight(result: RunResult, doc: dict[str, Any], every: float = 0.02) ->
 
 def main(argv: list[str] | None = None) -> int:
     try:
-        args = parse(sys.argv[1:] if argv is None else argv)
+        batches = _load_batches()
+        args, robot = parse(sys.argv[1:] if argv is None else argv, batches)  # checked before the plan's ~12 s solve
         logging.disable(logging.WARNING)
-        from ljump.control.running import RunnerSettings
-        from ljump.sim.jump import board_layout, simulate_jump
+        from ljump.sim.jump import simulate_jump
         from ljump.sim.plans import jump_plan
         from ljump.sim.robustness import jittered_release
         from ljump.sim.stance_wrench import FOOT_PLANT_TIME, MIN_COP_FORCE, foot_plant, stance_wrench
 
-        options: dict[str, object] = {"approach_speed_error": args.approach_speed_error,
-                                      "toe_off_ramp_stances": args.toe_off_ramp, "approach_lean": args.approach_lean,
-                                      "stride_trim_gain": args.stride_trim, "stride_trim_raise_cap": args.stride_trim_raise_cap}
-        if args.toe_off_stances is not None:
-            options["toe_off_stances"] = tuple(s for s in args.toe_off_stances.split(",") if s)
-        settings = RunnerSettings(**options)  # type: ignore[arg-type]  # a bad error is a ConfigError here
-        board_layout(0.0, args.board_shift)  # simulate_jump's own check, before the plan's ~12 s solve
-        setup = jump_plan(SPEED)
+        setup = jump_plan(batches.SPEED, com_offset=robot.jump_com_offset)
         release = (None if args.seed is None
-                   else jittered_release(setup.gait, args.seed, JITTER, args.approach_speed_error))
-        gap = None if args.flat or args.fast else setup.template_span - GAP_BELOW_SPAN
+                   else jittered_release(setup.gait, args.seed, JITTER, robot.approach_speed_error))
+        gap = None if args.flat or args.fast else setup.template_span - batches.GAP_BELOW_SPAN
         short = {"steps_before": 2, "steps_after": 1} if args.fast else {}
-        result, doc = simulate_jump(SPEED, gap=gap, setup=setup, release_velocity=release, toe_off=args.toe_off,
-                                    settings=settings, board_shift=args.board_shift, **short)
+        result, doc = simulate_jump(batches.SPEED, gap=gap, setup=setup, release_velocity=release, toe_off=robot.toe_off,
+                                    model_file=robot.model, settings=robot.settings(), board_shift=robot.board_shift,
+                                    board_with_speed_error=robot.board_with_speed_error,
+                                    runup_early=robot.runup_early, **short)
     except LjumpError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

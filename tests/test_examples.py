@@ -171,7 +171,10 @@ def test_example7_stance_trace() -> None:
     assert "--approach-speed-error=0.3 is not allowed without --seed" in unseeded.stderr
     for flags, message in ((["--toe-off-ramp", "4"], "--toe-off-ramp=4 is not allowed without --toe-off"),
                            (["--board-shift", "-0.1"], "board_shift=-0.1 is not allowed"),
-                           (["--stride-trim-raise-cap", "-1"], "stride_trim_raise_cap=-1.0 is not allowed")):
+                           (["--stride-trim-raise-cap", "-1"], "stride_trim_raise_cap=-1.0 is not allowed"),
+                           (["--run-com-offset", "0"], "--run-com-offset=0.0 is not allowed"),
+                           (["--jump-com-offset", "0.5"], "com_offset=0.5 is not allowed"),
+                           (["--model", "none.xml"], "none.xml")):
         refused = subprocess.run([sys.executable, str(EXAMPLES / "07_stance_trace.py"), *flags], cwd=ROOT,
                                  capture_output=True, text=True, timeout=60)
         assert refused.returncode == 2 and refused.stderr.strip().count("\n") == 0, refused.stderr
