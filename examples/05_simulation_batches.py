@@ -486,15 +486,19 @@ def add_robot_flags(ap: argparse.ArgumentParser) -> None:
                     help="a humanoid variant written by 'python models/build_humanoid.py --out' (ljump simulate --model)")
 
 
-def robot_from_args(args: argparse.Namespace) -> Robot:
+def robot_from_args(args: argparse.Namespace, *, jump_only: bool = False) -> Robot:
     """The :class:`Robot` of the :func:`add_robot_flags` flags; a one-line ConfigError naming
     the flag, its value and what is allowed for a bad value or combination, before any
     simulation (a missing model, an unknown stance label, a bad lean, board shift, run-up
-    count or CoM offset)."""
+    count or CoM offset). ``jump_only``: the caller runs only jumps (examples/07 and 08), so
+    the steady runs' ``--run-com-offset`` is refused rather than ignored."""
     from ljump.control.running import TOE_OFF_LABELS
     from ljump.sim.jump import board_layout, check_runup_early, load_models
     from ljump.sim.plans import check_com_offset
 
+    if jump_only and args.run_com_offset is not None:
+        raise ConfigError(f"--run-com-offset={args.run_com_offset!r} is not allowed: only jumps run here "
+                          "(their running stances take --jump-com-offset)")
     if args.model is not None:
         load_models(None, args.model)
     stances = None

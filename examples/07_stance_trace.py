@@ -102,10 +102,7 @@ def parse(argv: list[str], batches: ModuleType) -> tuple[argparse.Namespace, Any
         raise ConfigError(f"--window={args.window!r} is not allowed: expected a number > 0 ms")
     if args.approach_speed_error != 0.0 and args.seed is None:
         raise ConfigError(f"--approach-speed-error={args.approach_speed_error!r} is not allowed without --seed")
-    if args.run_com_offset is not None:  # examples/05's steady runs' flag: a jump runs at --jump-com-offset
-        raise ConfigError(f"--run-com-offset={args.run_com_offset!r} is not allowed: this trace runs a jump "
-                          "(its running stances take --jump-com-offset)")
-    return args, batches.robot_from_args(args)
+    return args, batches.robot_from_args(args, jump_only=True)
 
 
 def print_flight(result: RunResult, doc: dict[str, Any], every: float = 0.02) -> None:

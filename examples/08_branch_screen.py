@@ -49,16 +49,17 @@ on 32 seeds cannot. It predicts outcomes across seeds, but a change that lowers 
 complete more jumps: a landing foot aimed 1 cm above the ground lowered it by 3 kg m²/s and
 completed 44 of 64 against 42 (docs/humanoid-jump.md, twenty-third session).
 
+It takes examples/05's robot flags (``python examples/08_branch_screen.py --help``): e.g.
 ``--approach-speed-error V`` releases every run V m/s off the gait's speed and holds its aim there
-until the landing, as examples/05's flag of that name (issue 8's held ±0.3 m/s approaches); the
-base run then repeats examples/05's batch with the same flag.
+until the landing (issue 8's held ±0.3 m/s approaches), and ``--toe-off ...`` runs the toe-off
+approach; the base run then repeats examples/05's batch with the same flags.
 
 Wall time: 32 seeds with the base run and five variants, branched in the jump's flight, took
 23 min on 2 cores (sharing them with another screen for the first 10), where six examples/05
 batches of 32 jumps take about 48 min.
 
 Run:  python examples/08_branch_screen.py [--fast] [--seeds 0-31] [--at landing|thrust] [--variant NAME:CHANGE[;CHANGE]] ...
-      [--nudges K] [--approach-speed-error V] [--baseline BATCH.json] [--json FILE]
+      [--nudges K] [--baseline BATCH.json] [--json FILE] [examples/05's robot flags]
       python examples/08_branch_screen.py --summarize FILE [--baseline BATCH.json]
 e.g.  python examples/08_branch_screen.py --seeds 0-31 --variant "slow_ramp:settings.recovery_rate=0.05" --baseline base.json
 """
@@ -257,11 +258,11 @@ class Brancher:
 
 
 def run_seed(batches: ModuleType, brancher: Brancher, seed: int, jitter: float,
-             approach_speed_error: float = 0.0) -> dict[str, dict[str, Any]]:
-    """One seed: the shared run and its copies (``approach_speed_error`` [m/s], held until the
-    landing, as examples/05's ``Robot``); returns variant name -> row."""
+             robot: Any = None) -> dict[str, dict[str, Any]]:
+    """One seed: the shared run and its copies, of examples/05's ``Robot`` ``robot`` (None: its
+    default); returns variant name -> row."""
     brancher.reset()
-    robot = batches.Robot(approach_speed_error=approach_speed_error)
+    robot = batches.Robot() if robot is None else robot
     try:
         row = batches.jump_run(seed, jitter, robot=robot, before_replan=brancher.before_replan)
     except Exception as exc:  # a copy that crashes records it and still exits below
@@ -416,14 +417,13 @@ def main(argv: list[str] | None = None) -> int:
                     help=f"also run K copies of each variant and of the base run nudged by k x {NUDGE:g} m/s "
                          "forward at the branch (k = 1..K): more draws per run-up of seeds whose outcome is chance")
     ap.add_argument("--jitter", type=float, default=0.05, help="release velocity noise, std [m/s] (examples/05's)")
-    ap.add_argument("--approach-speed-error", type=float, default=0.0, metavar="V",
-                    help="release the runs V m/s off the gait's speed and hold the aim there until the landing "
-                         "(examples/05's flag; RunnerSettings.approach_speed_error)")
     ap.add_argument("--baseline", metavar="BATCH.json", help="an examples/05 --json batch the base runs should repeat")
     ap.add_argument("--json", metavar="FILE", help="write every variant's rows to FILE")
     ap.add_argument("--summarize", metavar="FILE", help="print the summary of a screen's --json FILE again; runs nothing")
     ap.add_argument("--fast", action="store_true",
                     help="seed 0 only, with an unchanged copy and a slow speed ramp after the landing (for the tests)")
+    batches = _load_batches()
+    batches.add_robot_flags(ap)
     args = ap.parse_args(argv)
     try:
         if args.at not in BRANCH_POINTS:
@@ -440,12 +440,12 @@ def main(argv: list[str] | None = None) -> int:
         if not 0 <= args.nudges <= 16:
             raise ConfigError(f"--nudges={args.nudges!r} is not allowed: expected a whole number in 0..16")
         _check_approach_speed_error(args.approach_speed_error)
+        robot = batches.robot_from_args(args, jump_only=True)
         baseline = None if args.baseline is None else (args.baseline, load_baseline(args.baseline))
         saved = None if args.summarize is None else load_screen(args.summarize)
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    batches = _load_batches()
     if saved is not None:
         nudges, rows = saved
         summarize(batches, {n: g for n, g in rows.items() if "~" not in n}, baseline)
@@ -458,7 +458,7 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix="ljump-branch-") as out_dir:
         brancher = Brancher(args.at, copies, out_dir)
         for seed in seeds:
-            got = run_seed(batches, brancher, seed, args.jitter, args.approach_speed_error)
+            got = run_seed(batches, brancher, seed, args.jitter, robot)
             for name in rows:
                 rows[name].append(got[name])
             line = "; ".join(f"{name} {rows[name][-1]['outcome']}" for name in unnudged)

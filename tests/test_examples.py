@@ -214,6 +214,8 @@ def test_example8_branch_screen(tmp_path: Path) -> None:
                                 ("--baseline", str(not_a_batch), f"--baseline={str(not_a_batch)!r} is not allowed"),
                                 ("--summarize", str(batch), f"--summarize={str(batch)!r} is not allowed"),
                                 ("--approach-speed-error", "1.5", "--approach-speed-error=1.5 is not allowed"),
+                                ("--toe-off-ramp", "3", "--toe-off-ramp=3 is not allowed without --toe-off"),
+                                ("--run-com-offset", "0", "--run-com-offset=0.0 is not allowed"),
                                 ("--variant", "x:planner.landing_stance='slpi'", "landing_stance='slpi' is not allowed")):
         bad = subprocess.run([sys.executable, str(EXAMPLES / "08_branch_screen.py"), flag, value],
                              cwd=ROOT, capture_output=True, text=True, timeout=60)
