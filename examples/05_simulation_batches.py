@@ -492,10 +492,15 @@ def robot_from_args(args: argparse.Namespace, *, jump_only: bool = False) -> Rob
     simulation (a missing model, an unknown stance label, a bad lean, board shift, run-up
     count or CoM offset). ``jump_only``: the caller runs only jumps (examples/07 and 08), so
     the steady runs' ``--run-com-offset`` is refused rather than ignored."""
-    from ljump.control.running import TOE_OFF_LABELS
+    from ljump.control.running import MAX_APPROACH_SPEED_ERROR, TOE_OFF_LABELS, RunnerSettings
     from ljump.sim.jump import board_layout, check_runup_early, load_models
     from ljump.sim.plans import check_com_offset
 
+    try:  # RunnerSettings' own bound, with the flag's name
+        RunnerSettings(approach_speed_error=args.approach_speed_error)
+    except ConfigError:
+        raise ConfigError(f"--approach-speed-error={args.approach_speed_error!r} is not allowed: expected a speed "
+                          f"within ±{MAX_APPROACH_SPEED_ERROR} m/s (RunnerSettings.approach_speed_error)") from None
     if jump_only and args.run_com_offset is not None:
         raise ConfigError(f"--run-com-offset={args.run_com_offset!r} is not allowed: only jumps run here "
                           "(their running stances take --jump-com-offset)")
@@ -523,7 +528,7 @@ def robot_from_args(args: argparse.Namespace, *, jump_only: bool = False) -> Rob
                   landing_retraction=args.landing_retraction, tuck_height=args.tuck_height,
                   progress_stances=_labels(args.progress_stances), stride_trim=args.stride_trim,
                   stride_trim_cap=args.stride_trim_cap, stride_trim_raise_cap=args.stride_trim_raise_cap)
-    robot.settings()  # an unknown label or a bad lean, trim or speed error
+    robot.settings()  # an unknown label or a bad lean or trim
     board_layout(0.0, robot.board_shift)
     check_runup_early(robot.runup_early)
     for offset in (robot.run_com_offset, robot.jump_com_offset):

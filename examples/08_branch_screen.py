@@ -258,11 +258,10 @@ class Brancher:
 
 
 def run_seed(batches: ModuleType, brancher: Brancher, seed: int, jitter: float,
-             robot: Any = None) -> dict[str, dict[str, Any]]:
-    """One seed: the shared run and its copies, of examples/05's ``Robot`` ``robot`` (None: its
-    default); returns variant name -> row."""
+             robot: Any) -> dict[str, dict[str, Any]]:
+    """One seed: the shared run and its copies, of examples/05's ``Robot`` ``robot``; returns
+    variant name -> row."""
     brancher.reset()
-    robot = batches.Robot() if robot is None else robot
     try:
         row = batches.jump_run(seed, jitter, robot=robot, before_replan=brancher.before_replan)
     except Exception as exc:  # a copy that crashes records it and still exits below
@@ -396,17 +395,6 @@ def summarize_draws(batches: ModuleType, rows: dict[str, list[dict[str, Any]]], 
                   f"(median of {len(spread)} seeds); between seeds (sd of their means) {statistics.stdev(means):.2f}")
 
 
-def _check_approach_speed_error(error: float) -> None:
-    """``--approach-speed-error`` [m/s] within what RunnerSettings takes (a ConfigError naming the flag)."""
-    from ljump.control.running import MAX_APPROACH_SPEED_ERROR, RunnerSettings
-
-    try:
-        RunnerSettings(approach_speed_error=error)
-    except ConfigError:
-        raise ConfigError(f"--approach-speed-error={error!r} is not allowed: "
-                          f"expected a speed within ±{MAX_APPROACH_SPEED_ERROR} m/s") from None
-
-
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", default="0-31", help="run-jump-run seeds, A-B inclusive (examples/05's --first-seed)")
@@ -439,7 +427,6 @@ def main(argv: list[str] | None = None) -> int:
             raise ConfigError(f"--variant names {','.join(names)!r} are not allowed: expected each name once")
         if not 0 <= args.nudges <= 16:
             raise ConfigError(f"--nudges={args.nudges!r} is not allowed: expected a whole number in 0..16")
-        _check_approach_speed_error(args.approach_speed_error)
         robot = batches.robot_from_args(args, jump_only=True)
         baseline = None if args.baseline is None else (args.baseline, load_baseline(args.baseline))
         saved = None if args.summarize is None else load_screen(args.summarize)
