@@ -228,6 +228,23 @@ def test_plan_contacts_and_span(plan, result: JumpResult) -> None:  # type: igno
         assert np.allclose(ref["foot_position"], c.position)
 
 
+def test_plan_of_thrust_and_landing_alone_simulates_no_gait_step(result: JumpResult, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """Every humanoid re-solve builds this plan: the gait period that places the steps before
+    the thrust is not needed then (two adaptive stance simulations saved); the plan starts at
+    the thrust's TOF, unshifted."""
+    import ljump.jump.simulate as simulate_module
+    from ljump.jump.plan import build_plan
+
+    def no_gait_step(*args, **kwargs):  # type: ignore[no-untyped-def]
+        raise AssertionError("build_plan simulated a gait step")
+
+    monkeypatch.setattr(simulate_module, "simulate_step", no_gait_step)
+    alone = build_plan(result, steps_before=0, steps_after=0)
+    assert [c.step for c in alone.contacts] == ["thrust", "landing"]
+    assert alone.meta["world_offset"] == [0.0, 0.0, 0.0]
+    assert np.array_equal(alone.com_position[0], result.thrust_sim.start_position)
+
+
 def test_plan_npz_round_trip(plan, tmp_path) -> None:  # type: ignore[no-untyped-def]
     from ljump.jump.plan import JumpPlan
 

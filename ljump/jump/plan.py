@@ -261,16 +261,21 @@ def build_plan(result: Any, *, steps_before: int = 2, steps_after: int = 2) -> J
         _, p_next, v_next = apex(sim.liftoff_position, sim.liftoff_velocity, g)
         return sim, np.asarray(p_next, dtype=float), np.asarray(v_next, dtype=float)
 
-    # One gait period (two steps) from the thrust TOF gives the distance run per period.
-    p_tof = np.asarray(gait.tof_position, dtype=float)
-    v_tof = np.asarray(gait.tof_velocity, dtype=float)
-    p, v = p_tof.copy(), v_tof.copy()
-    for k in range(2):
-        _, p, v = gait_step(p, v, k)
-    period_dx = float(p[0] - p_tof[0])
     if steps_before % 2:
         raise ValueError("steps_before must be even: the thrust uses the gait's stance leg")
-    p = p_tof - np.array([period_dx * steps_before / 2, 0.0, 0.0])
+    p_tof = np.asarray(gait.tof_position, dtype=float)
+    v_tof = np.asarray(gait.tof_velocity, dtype=float)
+    p = p_tof.copy()
+    if steps_before:
+        # One gait period (two steps) from the thrust TOF gives the distance run per period.
+        # Without steps before the thrust (every humanoid re-solve) it is not needed: two
+        # adaptive stance simulations, ~0.3 s, saved.
+        end = p_tof.copy()
+        v = v_tof.copy()
+        for k in range(2):
+            _, end, v = gait_step(end, v, k)
+        period_dx = float(end[0] - p_tof[0])
+        p = p_tof - np.array([period_dx * steps_before / 2, 0.0, 0.0])
     v = v_tof.copy()
     builder = _PlanBuilder(g, params.m)
 
