@@ -449,6 +449,31 @@ def test_a_board_beyond_a_late_run_ups_reach_is_reached_by_a_deeper_thrust(jump_
     assert state["span"] > setup.template_span + 0.1  # a deeper thrust also jumps further
 
 
+def test_a_callers_thrust_hook_binds_the_re_solve(jump_setup) -> None:
+    """``thrust_replanner(thrust_hooks=...)``: a caller's own term (here the touchdown foot at
+    most 6 cm less far ahead of the CoM than the plan's) is in the re-solve's thrust NLP, and the
+    re-solved plan keeps it."""
+    from ljump.control.step_planners import PlanStep
+    from ljump.sim.plans import thrust_replanner
+
+    setup = jump_setup
+    gait = setup.result.gait
+    apex, velocity = np.array(gait.tof_position), np.array(gait.tof_velocity)
+    ahead = float(PlanStep.from_plan(setup.plan, "thrust").foot_rel[0])  # [m] foot - CoM at touchdown
+    hooked = []
+
+    def foot_nearer(problem) -> None:  # type: ignore[no-untyped-def]
+        hooked.append(problem.spec.name)
+        problem.add_constraint("foot_nearer", lambda q: q.foot_position[0] - q.com_position[0],
+                               at="touchdown", upper=ahead - 0.06)
+
+    replan = thrust_replanner(setup, thrust_hooks=(foot_nearer,))
+    thrust, _ = replan(apex, velocity)
+    assert hooked == ["thrust"] and replan.state["ok"]
+    assert float(thrust.foot_rel[0]) == pytest.approx(ahead - 0.06, abs=1e-6)  # active
+    assert replan.state["span"] < setup.template_span
+
+
 def test_a_jump_runs_its_approach_at_the_offset_it_was_tuned_behind(short_jump) -> None:
     """The thrust, landing and board were tuned behind an approach with the CoM 3 cm above the
     template point; a steady run has it at the point (see ``ljump.sim.plans``). sim.json

@@ -211,7 +211,7 @@ def apex_gait(setup: JumpSetup, apex: np.ndarray, velocity: np.ndarray) -> Any:
 
 def thrust_replanner(
     setup: JumpSetup, config: Any = None, board_x: float | None = None,
-    board_window: tuple[float, float] | None = None,
+    board_window: tuple[float, float] | None = None, thrust_hooks: tuple[Any, ...] = (),
 ) -> Callable[[np.ndarray, np.ndarray], Any]:
     """A :attr:`JumpPlanner.replan` callback: thrust and landing re-optimized (warm-started from
     the nominal result) from a measured apex, i.e. the gait's TOF replaced by it. The solve runs
@@ -226,7 +226,11 @@ def thrust_replanner(
     (:func:`prefer_free_plan`; ``state['short_board_span']`` keeps the span set aside). A board
     out of reach of a late run-up (the free plan's foot lands before the window) is reached by a
     deeper thrust: the free plan at the highest of :data:`REACH_FLOORS` whose foot lands on the
-    board, re-solved on it if the foot lands past it (``state['reach_floor']``)."""
+    board, re-solved on it if the foot lands past it (``state['reach_floor']``).
+
+    ``thrust_hooks``: pipeline hooks (``problem -> None``, as ``optimize_jump(thrust_hooks=...)``
+    takes them) added to every thrust solve of the re-solve: a caller's own terms, e.g. a
+    constraint from the robot's measured state (docs/screens/hip_reach.py)."""
     from ljump.api import update_config
     from ljump.jump.pipeline import optimize_jump
     from ljump.jump.plan import build_plan
@@ -243,7 +247,8 @@ def thrust_replanner(
             """(result, plan), or None with the error recorded: a plan that cannot be built
             (e.g. its landing's flight never reaches the gait's touchdown) counts as a failure."""
             try:
-                res = optimize_jump(setup.result.speed, step_cfg, gait=gait, warm_start=setup.result)
+                res = optimize_jump(setup.result.speed, step_cfg, gait=gait, warm_start=setup.result,
+                                   thrust_hooks=tuple(thrust_hooks))
                 return res, build_plan(res, steps_before=0, steps_after=0)
             except LjumpError as exc:
                 errors.append(str(exc))
