@@ -548,6 +548,32 @@ def test_landing_re_solve_from_a_low_flight_retries_without_the_warm_start(jump_
     assert replan.state["error"] is None
 
 
+def test_landing_re_solve_returns_to_the_callers_target_gait(jump_setup) -> None:
+    """``landing_replanner(target_gait=...)``: the landing returns to the TOF of the gait the
+    caller picks from the flight's velocity (here a 6.3 m/s gait), not the plan's 6 m/s one."""
+    from ljump.gait.running import solve_gait
+    from ljump.jump.pipeline import apex_after
+    from ljump.sim.plans import landing_replanner
+
+    setup = jump_setup
+    cfg = setup.result.config
+    apex, velocity = apex_after(setup.result.thrust_sim, cfg.model.g)
+    faster = solve_gait(6.3, cfg.gait, cfg.model, warm_start=setup.result.gait)
+    asked = []
+
+    def pick(flight_velocity: np.ndarray):  # type: ignore[no-untyped-def]
+        asked.append(np.array(flight_velocity))
+        return faster
+
+    plain = landing_replanner(setup)(apex, velocity)
+    aimed = landing_replanner(setup, target_gait=pick)(apex, velocity)
+    assert len(asked) == 1 and np.array_equal(asked[0], velocity)
+    # Least squares toward the faster TOF: the landing leaves a little faster and flatter. Only
+    # a little (8 mm/s, 45 mm/s): the humanoid's landing sits on its bounds.
+    assert aimed.velocity[-1][0] > plain.velocity[-1][0] + 0.004
+    assert aimed.velocity[-1][2] < plain.velocity[-1][2] - 0.02
+
+
 def test_short_jump_span_is_within_ten_percent_of_the_resolved_template(short_jump) -> None:
     # Against the re-solved plan, not the nominal 6 m/s template: after only 2 running steps
     # the approach is at 5.6-5.8 m/s (the release transient), the plan re-solved from that apex

@@ -28,7 +28,6 @@ import argparse
 import importlib.util
 import json
 import sys
-import time
 from pathlib import Path
 from typing import Any, Callable
 
@@ -37,10 +36,8 @@ import mujoco
 import numpy as np
 
 import ljump.sim.jump as sim_jump
-from ljump.control.step_planners import PlanStep
 from ljump.errors import LjumpError
-from ljump.control.gait_spec import other
-from ljump.sim.plans import JUMP_COM_OFFSET, humanoid_config
+from ljump.sim.plans import JUMP_COM_OFFSET
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -112,44 +109,24 @@ def hip_reach_variant(reach: float, hip_shift: float, log: str) -> None:
 def landing_speed_variant(clip: float, log: str) -> None:
     """Patch the landing re-solve (see the module docstring) into ``ljump.sim.jump``."""
     from ljump.gait.running import solve_gait
-    from ljump.jump.pipeline import make_transcription, solve_landing
+    from ljump.sim.plans import landing_replanner
 
     def replanner(setup: Any, config: Any = None) -> Callable[..., Any]:
-        cfg = setup.result.config if config is None else humanoid_config(config)
+        cfg = setup.result.config
         base = setup.result.gait
-        leg = other(setup.gait.leg)
-        transcription = make_transcription(cfg.transcription, setup.result.transcription)
-        state: dict[str, Any] = {}
         gaits: dict[float, Any] = {}
 
-        def replan(apex: np.ndarray, velocity: np.ndarray) -> PlanStep | None:
-            start = time.perf_counter()
-            errors: list[str] = []
+        def at_flight_speed(velocity: np.ndarray) -> Any:
             target = round(base.speed + float(np.clip(velocity[0] - base.speed, -clip, clip)), 2)
             if target not in gaits:
                 try:
                     gaits[target] = solve_gait(target, cfg.gait, cfg.model, warm_start=base)
-                except LjumpError as exc:
-                    gaits[target] = None
-                    errors.append(str(exc))
-            gait = gaits[target] or base
-            for warm_start in (setup.result, None):  # as ljump.sim.plans.landing_replanner
-                try:
-                    sol, sim, _ = solve_landing(apex, velocity, gait, cfg, transcription, warm_start=warm_start)
-                    break
-                except LjumpError as exc:
-                    errors.append(str(exc))
-            else:
-                state.update(ok=False, error="; ".join(errors), wall_time=time.perf_counter() - start)
-                return None
-            state.update(ok=True, error="; ".join(errors) or None, wall_time=time.perf_counter() - start,
-                         warm_started=not errors, parameters=sol.parameters.as_array().tolist(),
-                         target_speed=gait.speed)
-            append_line(log, {"v_apex": float(velocity[0]), "target_speed": gait.speed})
-            return PlanStep.from_step(sim, "landing", leg, cfg.model.m, cfg.model.g)
+                except LjumpError:
+                    gaits[target] = base
+            append_line(log, {"v_apex": float(velocity[0]), "target_speed": gaits[target].speed})
+            return gaits[target]
 
-        replan.state = state  # type: ignore[attr-defined]
-        return replan
+        return landing_replanner(setup, config, target_gait=at_flight_speed)
 
     sim_jump.landing_replanner = replanner
 

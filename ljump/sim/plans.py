@@ -332,7 +332,9 @@ def prefer_free_plan(board_span: float, free_span: float, free_foot_x: float, la
     return free_foot_x <= latest_foot_x and free_span > board_span
 
 
-def landing_replanner(setup: JumpSetup, config: Any = None) -> Callable[[np.ndarray, np.ndarray], PlanStep | None]:
+def landing_replanner(
+    setup: JumpSetup, config: Any = None, target_gait: Callable[[np.ndarray], Any] | None = None,
+) -> Callable[[np.ndarray, np.ndarray], PlanStep | None]:
     """A :attr:`JumpPlanner.replan_landing` callback: the landing NLP re-solved (warm-started
     from the nominal landing) from the apex of the measured jump flight [template point, m and
     m/s], re-simulated with the adaptive integrator; a failed solve keeps the previous landing.
@@ -340,6 +342,10 @@ def landing_replanner(setup: JumpSetup, config: Any = None) -> Callable[[np.ndar
     The humanoid's thrust brakes less than its plan (it leaves ~1 m/s faster), so the plan's
     landing, made for the planned flight, met the robot 1 m/s too fast: it braked hard late in
     the stance and the body pitched forward over the next step.
+
+    ``target_gait``: the gait (a :class:`ljump.gait.running.Gait`) whose TOF the landing returns
+    to, as a function of the flight apex's velocity [m/s]; default the plan's gait. (A gait at
+    the flight's own speed completed main's counts: docs/screens/replan_screens.py.)
     """
     from ljump.jump.pipeline import make_transcription, solve_landing
 
@@ -353,12 +359,13 @@ def landing_replanner(setup: JumpSetup, config: Any = None) -> Callable[[np.ndar
     def replan(apex: np.ndarray, velocity: np.ndarray) -> PlanStep | None:
         t0 = time.perf_counter()
         errors: list[str] = []
+        target = gait if target_gait is None else target_gait(velocity)
         # Warm-started first; then from the NLP's own guess. A low flight can leave the nominal
         # landing's touchdown out of reach: IPOPT then stops at iteration 0 with
         # Invalid_Number_Detected (21 of 656 landing re-solves in the issue-8 batches).
         for warm_start in (setup.result, None):
             try:
-                sol, sim, _ = solve_landing(apex, velocity, gait, cfg, transcription, warm_start=warm_start)
+                sol, sim, _ = solve_landing(apex, velocity, target, cfg, transcription, warm_start=warm_start)
                 break
             except LjumpError as exc:
                 errors.append(str(exc))
