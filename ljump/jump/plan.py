@@ -269,12 +269,11 @@ def build_plan(result: Any, *, steps_before: int = 2, steps_after: int = 2) -> J
     if steps_before:
         # One gait period (two steps) from the thrust TOF gives the distance run per period.
         # Without steps before the thrust (every humanoid re-solve) it is not needed: two
-        # adaptive stance simulations, ~0.3 s, saved.
-        end = p_tof.copy()
-        v = v_tof.copy()
+        # adaptive stance simulations, 0.2-0.3 s, saved.
+        p_end, v_end = p_tof.copy(), v_tof.copy()
         for k in range(2):
-            _, end, v = gait_step(end, v, k)
-        period_dx = float(end[0] - p_tof[0])
+            _, p_end, v_end = gait_step(p_end, v_end, k)
+        period_dx = float(p_end[0] - p_tof[0])
         p = p_tof - np.array([period_dx * steps_before / 2, 0.0, 0.0])
     v = v_tof.copy()
     builder = _PlanBuilder(g, params.m)

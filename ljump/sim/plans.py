@@ -211,7 +211,7 @@ def apex_gait(setup: JumpSetup, apex: np.ndarray, velocity: np.ndarray) -> Any:
 
 def thrust_replanner(
     setup: JumpSetup, config: Any = None, board_x: float | None = None,
-    board_window: tuple[float, float] | None = None, thrust_hooks: tuple[Any, ...] = (),
+    board_window: tuple[float, float] | None = None, thrust_hooks: tuple[Callable[[Any], None], ...] = (),
 ) -> Callable[[np.ndarray, np.ndarray], Any]:
     """A :attr:`JumpPlanner.replan` callback: thrust and landing re-optimized (warm-started from
     the nominal result) from a measured apex, i.e. the gait's TOF replaced by it. The solve runs
@@ -230,7 +230,7 @@ def thrust_replanner(
 
     ``thrust_hooks``: pipeline hooks (``problem -> None``, as ``optimize_jump(thrust_hooks=...)``
     takes them) added to every thrust solve of the re-solve: a caller's own terms, e.g. a
-    constraint from the robot's measured state (docs/screens/hip_reach.py)."""
+    constraint from the robot's measured state (docs/screens/replan_screens.py)."""
     from ljump.api import update_config
     from ljump.jump.pipeline import optimize_jump
     from ljump.jump.plan import build_plan
