@@ -36,7 +36,7 @@ from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ljump.config import Config, config_from_dict, load_config, to_dict
+from ljump.config import Config, config_from_dict, explicit_keys, load_config, to_dict, with_explicit_keys
 from ljump.errors import ConfigError
 
 if TYPE_CHECKING:  # heavy modules (CasADi) load only when a function needs them
@@ -78,7 +78,9 @@ def update_config(config: Config, values: Mapping[str, Any]) -> Config:
 
     ``update_config(cfg, {"thrust.terms.friction_cone.mu": 0.6, "transcription.intervals": 20})``;
     an unknown key or a value out of range raises ConfigError naming the key.
-    (For one field, ``dataclasses.replace`` works too but skips validation.)
+    (For one field, ``dataclasses.replace`` works too but skips validation.) The keys changed
+    here join ``config``'s :func:`ljump.config.explicit_keys`: a layer with its own defaults
+    (the humanoid's) keeps them even where they equal the default config's.
     """
     data = to_dict(config)
     for key, value in values.items():
@@ -93,7 +95,7 @@ def update_config(config: Config, values: Mapping[str, Any]) -> Config:
             raise ConfigError(f"unknown key {key!r}: allowed keys at {'.'.join(parts[:-1])} "
                               f"are {', '.join(sorted(node))}")
         node[parts[-1]] = list(value) if isinstance(value, tuple) else value
-    return config_from_dict(data)
+    return with_explicit_keys(config_from_dict(data), [*explicit_keys(config), *values])
 
 
 def config_value(config: Config, key: str) -> Any:

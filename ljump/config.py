@@ -19,7 +19,7 @@ import types
 import typing
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Iterable, Mapping
 
 import yaml
 
@@ -399,11 +399,28 @@ def load_config(path: str | Path | None = None, overrides: list[str] | tuple[str
     """
     base = DEFAULT_CONFIG_PATH if path is None else Path(path)
     data = read_yaml(base) if base.exists() or path is not None else {}
-    for key, value in (extra or {}).items():
+    given = list((extra or {}).items()) + [parse_override(text) for text in overrides]
+    for key, value in given:
         _set_dotted(data, key, value)
-    for text in overrides:
-        _set_dotted(data, *parse_override(text))
-    return config_from_dict(data)
+    return with_explicit_keys(config_from_dict(data), (key for key, _ in given))
+
+
+def with_explicit_keys(config: Config, keys: Iterable[str]) -> Config:
+    """``config`` with ``keys`` (dotted) recorded as set by the caller (:func:`explicit_keys`).
+
+    The record is not a field: it stays out of ``to_dict`` and result.json, and a config
+    rebuilt from a dict has none. It exists for layers that put their own defaults on top of a
+    config, such as the humanoid's (``ljump.sim.plans.humanoid_config``). Those layers cannot
+    tell a key set to its default value from an untouched one by comparing values."""
+    object.__setattr__(config, "_explicit_keys", explicit_keys(config) | frozenset(keys))
+    return config
+
+
+def explicit_keys(config: Config) -> frozenset[str]:
+    """The dotted keys a caller set on ``config``: :func:`load_config`'s ``overrides`` (``--set``)
+    and ``extra``, and :func:`ljump.api.update_config`'s ``values``, at any value (a YAML file's
+    keys are not counted: a copy of the defaults would count them all)."""
+    return frozenset(getattr(config, "_explicit_keys", frozenset()))
 
 
 def to_dict(config: Any) -> dict[str, Any]:

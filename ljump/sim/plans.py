@@ -114,16 +114,19 @@ HUMANOID_JUMP_SETTINGS: dict[str, Any] = {
 
 def humanoid_config(config: Any = None) -> Any:
     """``config`` (default: the default config) with :data:`HUMANOID_JUMP_SETTINGS` on top,
-    except for the keys ``config`` changed from the default config: a user's ``--set`` or YAML
-    value wins over the humanoid's. (A key set explicitly to its default value cannot be told
-    apart from an untouched one and gets the humanoid's value.)"""
+    except for the keys the user set: those ``config`` changes from the default config (a YAML
+    file's) and those set explicitly at any value (``--set``, ``load_config``'s overrides,
+    ``update_config``; :func:`ljump.config.explicit_keys`). So ``--set
+    landing.max_vertical_grf=4000``, the default config's value, runs the humanoid at 4 kN; it
+    used to be taken as untouched and ran at the humanoid's 3.5 kN."""
     from ljump.api import config_value, update_config
-    from ljump.config import load_config
+    from ljump.config import explicit_keys, load_config
 
     default = load_config()
     given = default if config is None else config
+    chosen = explicit_keys(given)
     untouched = {key: value for key, value in HUMANOID_JUMP_SETTINGS.items()
-                 if config_value(given, key) == config_value(default, key)}
+                 if key not in chosen and config_value(given, key) == config_value(default, key)}
     return update_config(given, untouched)
 
 
