@@ -74,11 +74,14 @@ flights onto the board's calibration run by their apex aims (``RunnerSettings.st
 thirty-third and thirty-fourth sessions; a raise cap of 0: the trim only lowers).
 ``--runup-early N`` calibrates the take-off board N running stances after the sixth, so that a
 run-up that arrives early can still take off after six (``simulate_jump(runup_early=N)``, also
-in the robustness cases; thirteenth and twenty-sixth sessions).
+in the robustness cases; thirteenth and twenty-sixth sessions). ``--steps-before N`` runs N
+running stances before the thrust instead of six, the board calibrated after N
+(``simulate_jump(steps_before=N)``, also in the robustness cases; the issue asks for at least
+six; docs/humanoid-jump.md, thirty-eighth session).
 
 Run:  python examples/05_simulation_batches.py [--fast] [--runs 26] [--jumps 16] [--first-seed 0] [--first-run-seed 0] [--workers 2] [--robustness [--cases NAMES]]
       [--release-offset -0.3] [--toe-off [--toe-off-stances run,landing] [--toe-off-ramp N]] [--model MJCF]
-      [--approach-lean RAD [--approach-lean-from N] [--approach-lean-until N]] [--board-shift M] [--runup-early N] [--run-com-offset M] [--jump-com-offset M]
+      [--approach-lean RAD [--approach-lean-from N] [--approach-lean-until N]] [--board-shift M] [--runup-early N] [--steps-before N] [--run-com-offset M] [--jump-com-offset M]
       [--approach-speed-error V [--board-with-speed-error]] [--landing-clearance M] [--landing-retraction F] [--tuck-height M] [--progress-stances LABELS] [--stride-trim G [--stride-trim-cap M] [--stride-trim-raise-cap M]] [--set KEY=VALUE ...]
       [--json FILE]
       python examples/05_simulation_batches.py --compare BASELINE.json CHANGED.json
@@ -158,6 +161,9 @@ class Robot:
     #: arrives early may take off sooner (``simulate_jump(runup_early=...)``; 0, as the library's
     #: ``RUNUP_EARLY``: the six-stance board)
     runup_early: int = 0
+    #: running stances before the thrust, the board calibrated after them
+    #: (``simulate_jump(steps_before=...)``; the library's ``STEPS_BEFORE``, 6)
+    steps_before: int = 6
     #: the robot's CoM above the template point in the steady runs and in the jumps' running
     #: stances [m] (None: ``steady_com_offset(toe_off)`` and ``JUMP_COM_OFFSET`` of ljump.sim.plans)
     run_com_offset: float | None = None
@@ -277,7 +283,7 @@ def jump_run(seed: int, jitter: float, overrides: tuple[str, ...] = (), robot: R
         result, doc = simulate_jump(SPEED, gap=gap, setup=setup, release_velocity=release,
                                     toe_off=robot.toe_off, model_file=robot.model, settings=robot.settings(),
                                     board_shift=robot.board_shift, board_with_speed_error=robot.board_with_speed_error,
-                                    runup_early=robot.runup_early,
+                                    runup_early=robot.runup_early, steps_before=robot.steps_before,
                                     before_replan=before_replan)
     except LjumpError as exc:  # recorded as this run's outcome; the batch goes on
         return {"seed": seed, "outcome": "stopped by an error", "error": f"{type(exc).__name__}: {exc}", "span": None,
@@ -382,7 +388,8 @@ def robustness(case: str, jump: bool, overrides: tuple[str, ...] = (), robot: Ro
         setup = jump_plan(SPEED, _plan_config(overrides), com_offset=robot.jump_com_offset)
         doc = robustness_check(case, jump=setup, gap=setup.template_span - GAP_BELOW_SPAN, speed=SPEED,
                                toe_off=robot.toe_off, model_file=robot.model, settings=robot.settings(),
-                               board_shift=robot.board_shift, runup_early=robot.runup_early)
+                               board_shift=robot.board_shift, runup_early=robot.runup_early,
+                               steps_before=robot.steps_before)
     else:
         doc = robustness_check(case, duration=6.0, speed=SPEED, toe_off=robot.toe_off, model_file=robot.model,
                                settings=robot.settings(), com_offset=robot.run_com_offset)
@@ -450,6 +457,9 @@ def add_robot_flags(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--runup-early", type=int, default=0, metavar="N",
                     help="calibrate the take-off board N running stances after the sixth, so an approach that "
                          "arrives early can still take off after six (simulate_jump(runup_early=N); default 0)")
+    ap.add_argument("--steps-before", type=int, default=6, metavar="N",
+                    help="running stances before the thrust, the take-off board calibrated after them "
+                         "(simulate_jump(steps_before=N); default 6, the issue's least)")
     ap.add_argument("--run-com-offset", type=float, default=None, metavar="M",
                     help="the steady runs' CoM above the template point [m] (default: 0 on flat feet, 0.03 "
                          "with --toe-off; 0.03 gives the seventeenth session's flat-footed steady running)")
@@ -493,7 +503,7 @@ def robot_from_args(args: argparse.Namespace, *, jump_only: bool = False) -> Rob
     count or CoM offset). ``jump_only``: the caller runs only jumps (examples/07 and 08), so
     the steady runs' ``--run-com-offset`` is refused rather than ignored."""
     from ljump.control.running import MAX_APPROACH_SPEED_ERROR, TOE_OFF_LABELS, RunnerSettings
-    from ljump.sim.jump import board_layout, check_runup_early, load_models
+    from ljump.sim.jump import board_layout, check_runup_early, check_steps_before, load_models
     from ljump.sim.plans import check_com_offset
 
     try:  # RunnerSettings' own bound, with the flag's name
@@ -522,7 +532,8 @@ def robot_from_args(args: argparse.Namespace, *, jump_only: bool = False) -> Rob
     robot = Robot(toe_off=args.toe_off, model=args.model, toe_off_stances=stances, toe_off_ramp=args.toe_off_ramp,
                   approach_lean=args.approach_lean, approach_lean_from=args.approach_lean_from,
                   approach_lean_until=args.approach_lean_until,
-                  board_shift=args.board_shift, runup_early=args.runup_early, run_com_offset=args.run_com_offset,
+                  board_shift=args.board_shift, runup_early=args.runup_early,
+                  steps_before=args.steps_before, run_com_offset=args.run_com_offset,
                   jump_com_offset=args.jump_com_offset, approach_speed_error=args.approach_speed_error,
                   board_with_speed_error=args.board_with_speed_error, landing_clearance=args.landing_clearance,
                   landing_retraction=args.landing_retraction, tuck_height=args.tuck_height,
@@ -531,6 +542,7 @@ def robot_from_args(args: argparse.Namespace, *, jump_only: bool = False) -> Rob
     robot.settings()  # an unknown label or a bad lean or trim
     board_layout(0.0, robot.board_shift)
     check_runup_early(robot.runup_early)
+    check_steps_before(robot.steps_before)
     for offset in (robot.run_com_offset, robot.jump_com_offset):
         if offset is not None:
             check_com_offset(offset)

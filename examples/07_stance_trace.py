@@ -147,7 +147,7 @@ def main(argv: list[str] | None = None) -> int:
         release = (None if args.seed is None
                    else jittered_release(setup.gait, args.seed, JITTER, robot.approach_speed_error))
         gap = None if args.flat or args.fast else setup.template_span - batches.GAP_BELOW_SPAN
-        short = {"steps_before": 2, "steps_after": 1} if args.fast else {}
+        short = {"steps_before": 2, "steps_after": 1} if args.fast else {"steps_before": robot.steps_before}
         result, doc = simulate_jump(batches.SPEED, gap=gap, setup=setup, release_velocity=release, toe_off=robot.toe_off,
                                     model_file=robot.model, settings=robot.settings(), board_shift=robot.board_shift,
                                     board_with_speed_error=robot.board_with_speed_error,

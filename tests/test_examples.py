@@ -105,7 +105,7 @@ def test_example5_simulation_batches(tmp_path: Path) -> None:
                              ("--landing-clearance", "-0.01", "landing_touchdown_clearance"),
                              ("--landing-retraction", "2", "landing_retraction"),
                              ("--tuck-height", "-0.1", "jump_tuck_height"),
-                             ("--runup-early", "-1", "runup_early")):
+                             ("--runup-early", "-1", "runup_early"), ("--steps-before", "0", "steps_before")):
         refused = subprocess.run([sys.executable, str(EXAMPLES / "05_simulation_batches.py"), "--fast", flag, value],
                                  cwd=ROOT, capture_output=True, text=True, timeout=60)
         assert refused.returncode == 2 and refused.stderr.count("\n") == 1 and key in refused.stderr, refused.stderr

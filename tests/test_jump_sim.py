@@ -659,10 +659,13 @@ def test_a_jump_calibrates_its_board_on_its_own_robot(humanoid_builder, jump_set
     assert seen == {"margin": jump.TOE_OFF_MARGIN, "ankle_limit": 700.0}
 
 
-@pytest.mark.parametrize(("early", "calibrated", "window"), [(0, 6, (6, 8)), (1, 7, (6, 9))])
-def test_an_early_runup_window_calibrates_the_board_later(jump_setup, monkeypatch, early, calibrated, window) -> None:
-    """``runup_early=N``: the board comes from an approach of 6 + N stances, and the thrust
-    may come from the 6th stance (the issue's fewest running steps) to 2 after the board's."""
+@pytest.mark.parametrize(("early", "before", "calibrated", "window"),
+                         [(0, 6, 6, (6, 8)), (1, 6, 7, (6, 9)), (0, 8, 8, (8, 10)), (1, 5, 6, (5, 8))])
+def test_an_early_runup_window_calibrates_the_board_later(jump_setup, monkeypatch, early, before, calibrated,
+                                                          window) -> None:
+    """``runup_early=N``: the board comes from an approach of ``steps_before`` + N stances, and
+    the thrust may come from stance ``steps_before`` (6 by default, the issue's fewest running
+    steps) to 2 after the board's."""
     import ljump.sim.jump as jump
 
     seen = {}
@@ -682,11 +685,14 @@ def test_an_early_runup_window_calibrates_the_board_later(jump_setup, monkeypatc
     monkeypatch.setattr(jump, "approach_board", board)
     monkeypatch.setattr(jump, "run_simulation", run)
     with pytest.raises(Planned):
-        jump.simulate_jump(6.0, gap=1.5, setup=jump_setup, runup_early=early)
+        jump.simulate_jump(6.0, gap=1.5, setup=jump_setup, runup_early=early, steps_before=before)
     assert seen == {"calibrated": calibrated, "window": window}
     for gap in (1.5, None):  # refused with or without a pit, before any simulation
         with pytest.raises(ConfigError, match="runup_early=-1"):
             jump.simulate_jump(6.0, gap=gap, setup=jump_setup, runup_early=-1)
+        for bad in (0, 2.0, True):
+            with pytest.raises(ConfigError, match=f"steps_before={bad!r} is not allowed"):
+                jump.simulate_jump(6.0, gap=gap, setup=jump_setup, steps_before=bad)
 
 
 @pytest.mark.parametrize(

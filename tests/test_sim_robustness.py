@@ -82,8 +82,8 @@ def test_an_approach_speed_error_holds_the_run_off_the_gait_speed_where_a_releas
 
 
 def test_a_robustness_jump_passes_its_case_and_run_up_count_to_simulate_jump(monkeypatch) -> None:
-    """``robustness_check(..., runup_early=N)`` runs the jump with the board calibrated N
-    stances later, with the case's release and approach speed error; a bad count is a one-line
+    """``robustness_check(..., runup_early=N, steps_before=M)`` runs the jump after M running
+    stances with the board calibrated N stances later, with the case's release and approach speed error; a bad count is a one-line
     error before any simulation."""
     from types import SimpleNamespace
 
@@ -99,14 +99,14 @@ def test_a_robustness_jump_passes_its_case_and_run_up_count_to_simulate_jump(mon
     monkeypatch.setattr(robustness, "simulate_jump", fake_jump)
     gait = running_gait(6.0)
     setup = SimpleNamespace(gait=gait)
-    doc = robustness.robustness_check("approach_minus_0.3", jump=setup, gap=1.5, runup_early=1)
+    doc = robustness.robustness_check("approach_minus_0.3", jump=setup, gap=1.5, runup_early=1, steps_before=7)
     assert doc["case"] == "approach_minus_0.3" and len(calls) == 1
     kw = calls[0]
-    assert kw["runup_early"] == 1 and kw["gap"] == 1.5 and kw["setup"] is setup
+    assert kw["runup_early"] == 1 and kw["steps_before"] == 7 and kw["gap"] == 1.5 and kw["setup"] is setup
     assert kw["settings"].approach_speed_error == -0.3
     assert np.allclose(kw["release_velocity"], gait.tof_velocity(gait.leg) + np.array([-0.3, 0.0, 0.0]))
     robustness.robustness_check("nominal", jump=setup, gap=1.5)
-    assert calls[1]["runup_early"] == 0  # the library's default: the six-stance board
+    assert calls[1]["runup_early"] == 0 and calls[1]["steps_before"] == 6  # the library's default: the six-stance board
 
     from ljump.sim.jump import check_runup_early
 

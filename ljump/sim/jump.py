@@ -619,6 +619,15 @@ def board_layout(board_x: float, board_shift: float = 0.0) -> tuple[float, tuple
     return board_x + (GAP_MARGIN + board_shift), (lo, hi + board_shift)
 
 
+def check_steps_before(steps_before: int) -> int:
+    """``steps_before`` (:func:`simulate_jump`'s running stances before the thrust) if it is a
+    whole number >= 1, else a one-line ConfigError. Issue 8 asks for at least
+    :data:`STEPS_BEFORE`; fewer are for tests and studies."""
+    if isinstance(steps_before, bool) or not isinstance(steps_before, int) or steps_before < 1:
+        raise ConfigError(f"steps_before={steps_before!r} is not allowed: expected a whole number >= 1")
+    return steps_before
+
+
 def check_runup_early(runup_early: int) -> int:
     """``runup_early`` (:func:`simulate_jump`'s, running stances) if it is a whole number >= 0,
     else a one-line ConfigError."""
@@ -753,6 +762,7 @@ def simulate_jump(
     ``board_with_speed_error``: the board's calibration approach runs with the settings'
     approach speed error (:func:`approach_board`'s ``with_speed_error``, a diagnostic).
     """
+    check_steps_before(steps_before)
     check_runup_early(runup_early)
     board_layout(0.0, board_shift)  # a bad shift is an error before the calibration run
     if plan_offset is None:
@@ -866,6 +876,7 @@ __all__ = [
     "board_layout",
     "body_angular_momentum",
     "check_runup_early",
+    "check_steps_before",
     "jump_span",
     "load_models",
     "pitch_rotation",

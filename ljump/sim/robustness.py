@@ -19,7 +19,7 @@ import pinocchio as pin
 from ljump.control.robot import load_pinocchio
 from ljump.control.running import GaitSpec, RunnerSettings
 from ljump.errors import ConfigError
-from ljump.sim.jump import RUNUP_EARLY, release_off_speed, run_simulation, run_summary, running_gains, simulate_jump
+from ljump.sim.jump import RUNUP_EARLY, STEPS_BEFORE, release_off_speed, run_simulation, run_summary, running_gains, simulate_jump
 from ljump.sim.plans import JumpSetup, running_gait
 from ljump.sim.scenes import load_runway
 
@@ -62,11 +62,12 @@ def robustness_check(
     case: str, *, duration: float = 4.0, speed: float = 6.0, jump: JumpSetup | None = None, gap: float | None = None,
     toe_off: bool = False, model_file: str | Path | None = None, settings: RunnerSettings | None = None,
     board_shift: float = 0.0, com_offset: float | None = None, runup_early: int = RUNUP_EARLY,
+    steps_before: int = STEPS_BEFORE,
 ) -> dict[str, Any]:
     """Steady running (or, with ``jump``, the run-jump-run, over a pit ``gap`` m wide if given)
     under one of :data:`ROBUSTNESS_CASES`; returns the sim.json document plus ``case``.
     ``toe_off``, ``model_file`` (a humanoid variant), ``settings`` (the state machine's),
-    ``board_shift`` and ``runup_early`` (the jump only) as in :func:`~ljump.sim.jump.simulate_jump`;
+    ``board_shift``, ``runup_early`` and ``steps_before`` (the jump only) as in :func:`~ljump.sim.jump.simulate_jump`;
     ``com_offset``: the steady run's CoM above the template point [m] (default
     :func:`~ljump.sim.plans.steady_com_offset`; a jump runs at its ``jump.gait``'s)."""
     if case not in ROBUSTNESS_CASES:
@@ -82,7 +83,7 @@ def robustness_check(
               "settings": settings}
     if jump is not None:
         _, doc = simulate_jump(speed, gap=gap, setup=jump, toe_off=toe_off, model_file=model_file,
-                               board_shift=board_shift, runup_early=runup_early, **kwargs)
+                               board_shift=board_shift, runup_early=runup_early, steps_before=steps_before, **kwargs)
     else:
         mj_model, mj_data = load_runway(None, model_file)
         result = run_simulation(gait, duration=duration, models=(mj_model, mj_data, pin_model),
