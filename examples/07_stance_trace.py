@@ -22,6 +22,9 @@ release V m/s off the gait's speed and held there, as examples/05's):
 
       python examples/07_stance_trace.py --stance landing
 
+``--set KEY=VALUE`` changes the jump plan's config as examples/05's ``--set`` does (the
+thirty-eighth session's held-slow landing stance with the robot's own leg mass: ``--seed 3
+--approach-speed-error -0.3 --stance landing --set model.m2=4 --set model.m1=68.6``).
 It takes examples/05's robot flags (``--toe-off``, ``--approach-lean``, ``--board-shift``,
 ``--stride-trim`` and the rest: ``python examples/07_stance_trace.py --help``), so a seed of any of
 those batches runs as it did there, e.g. the toe-off approach of the seventeenth to thirty-fourth
@@ -92,8 +95,11 @@ def parse(argv: list[str], batches: ModuleType) -> tuple[argparse.Namespace, Any
     ap.add_argument("--flat", action="store_true", help="a flat runway instead of the pit")
     ap.add_argument("--fast", action="store_true",
                     help="a flat runway, 2 running stances before the thrust and 1 after (for the tests)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="config override for the jump plan, as examples/05's --set (repeatable), e.g. model.m2=4")
     batches.add_robot_flags(ap)
     args = ap.parse_args(argv)
+    batches._plan_config(tuple(args.set))  # a bad key or value stops here, before any simulation
     if args.stance not in LABELS:
         raise ConfigError(f"--stance={args.stance!r} is not allowed: expected one of {', '.join(LABELS)}")
     if args.index < 0:
@@ -143,7 +149,7 @@ def main(argv: list[str] | None = None) -> int:
         from ljump.sim.robustness import jittered_release
         from ljump.sim.stance_wrench import FOOT_PLANT_TIME, MIN_COP_FORCE, foot_plant, stance_wrench
 
-        setup = jump_plan(batches.SPEED, com_offset=robot.jump_com_offset)
+        setup = jump_plan(batches.SPEED, batches._plan_config(tuple(args.set)), com_offset=robot.jump_com_offset)
         release = (None if args.seed is None
                    else jittered_release(setup.gait, args.seed, JITTER, robot.approach_speed_error))
         gap = None if args.flat or args.fast else setup.template_span - batches.GAP_BELOW_SPAN

@@ -174,7 +174,8 @@ def test_example7_stance_trace() -> None:
                            (["--stride-trim-raise-cap", "-1"], "stride_trim_raise_cap=-1.0 is not allowed"),
                            (["--run-com-offset", "0"], "--run-com-offset=0.0 is not allowed"),
                            (["--jump-com-offset", "0.5"], "com_offset=0.5 is not allowed"),
-                           (["--model", "none.xml"], "none.xml")):
+                           (["--model", "none.xml"], "none.xml"),
+                           (["--set", "model.m2=-4"], "m2")):
         refused = subprocess.run([sys.executable, str(EXAMPLES / "07_stance_trace.py"), *flags], cwd=ROOT,
                                  capture_output=True, text=True, timeout=60)
         assert refused.returncode == 2 and refused.stderr.strip().count("\n") == 0, refused.stderr
