@@ -22,9 +22,11 @@ release V m/s off the gait's speed and held there, as examples/05's):
 
       python examples/07_stance_trace.py --stance landing
 
-``--set KEY=VALUE`` changes the jump plan's config as examples/05's ``--set`` does (the
-thirty-eighth session's held-slow landing stance with the robot's own leg mass: ``--seed 3
---approach-speed-error -0.3 --stance landing --set model.m2=4 --set model.m1=68.6``).
+``--set KEY=VALUE`` changes the jump plan's config as examples/05's ``--set`` does, e.g. the
+thirty-eighth session's held-fast landing with the robot's own stance-leg mass (``--seed 0
+--approach-speed-error 0.3 --stance landing --set model.m2=4 --set model.m1=68.6``). A stance
+the run fell in has no record to trace; docs/screens/landing_at_edge.py reads a fallen
+landing's ticks instead.
 It takes examples/05's robot flags (``--toe-off``, ``--approach-lean``, ``--board-shift``,
 ``--stride-trim`` and the rest: ``python examples/07_stance_trace.py --help``), so a seed of any of
 those batches runs as it did there, e.g. the toe-off approach of the seventeenth to thirty-fourth
