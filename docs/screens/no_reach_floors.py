@@ -7,13 +7,10 @@ session, docs/humanoid-jump.md). Run from the repository root:
 
 from __future__ import annotations
 
-import importlib.util
 import sys
-from pathlib import Path
 
 import ljump.sim.plans as plans
-
-ROOT = Path(__file__).resolve().parents[2]
+from batches05 import load_batches
 
 
 def main(argv: list[str]) -> int:
@@ -21,11 +18,7 @@ def main(argv: list[str]) -> int:
     workers inherit it), then run examples/05 with the arguments after ``--``."""
     plans.REACH_FLOORS = ()
     rest = argv[argv.index("--") + 1:] if "--" in argv else argv
-    spec = importlib.util.spec_from_file_location("batches05", ROOT / "examples" / "05_simulation_batches.py")
-    batches = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
-    sys.modules["batches05"] = batches
-    spec.loader.exec_module(batches)  # type: ignore[union-attr]
-    return int(batches.main(rest))
+    return int(load_batches().main(rest))
 
 
 if __name__ == "__main__":

@@ -9,11 +9,9 @@ repository root:
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import sys
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
+from batches05 import load_batches
 
 
 def main(argv: list[str]) -> int:
@@ -23,10 +21,7 @@ def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--below", type=float, required=True, help="the pit is the nominal span minus this [m]")
     opts = ap.parse_args(ours)
-    spec = importlib.util.spec_from_file_location("batches05", ROOT / "examples" / "05_simulation_batches.py")
-    batches = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
-    sys.modules["batches05"] = batches
-    spec.loader.exec_module(batches)  # type: ignore[union-attr]
+    batches = load_batches()
     batches.GAP_BELOW_SPAN = opts.below
     return int(batches.main(rest))
 

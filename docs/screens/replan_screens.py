@@ -25,10 +25,8 @@ Each re-solve appends one JSON line to ``--log``. Run from the repository root:
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import sys
-from pathlib import Path
 from typing import Any, Callable
 
 import casadi as ca
@@ -36,10 +34,9 @@ import mujoco
 import numpy as np
 
 import ljump.sim.jump as sim_jump
+from batches05 import load_batches
 from ljump.errors import LjumpError
 from ljump.sim.plans import JUMP_COM_OFFSET
-
-ROOT = Path(__file__).resolve().parents[2]
 
 
 def append_line(path: str, record: dict[str, Any]) -> None:
@@ -145,11 +142,7 @@ def main(argv: list[str] | None = None) -> int:
         hip_reach_variant(opts.reach, opts.hip_shift, opts.log)
     else:
         landing_speed_variant(opts.clip, opts.log)
-    spec = importlib.util.spec_from_file_location("batches05", ROOT / "examples" / "05_simulation_batches.py")
-    batches = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
-    sys.modules["batches05"] = batches  # its forked workers find it by name
-    spec.loader.exec_module(batches)  # type: ignore[union-attr]
-    return int(batches.main(batch))
+    return int(load_batches().main(batch))
 
 
 if __name__ == "__main__":
