@@ -121,6 +121,7 @@ if TYPE_CHECKING:  # ljump.sim.jump loads MuJoCo: imported where a run needs it
 
 SPEED = 6.0  # [m/s]
 GAP_BELOW_SPAN = 0.6  # [m] the pit is this much narrower than the nominal template span (issue 8)
+JITTER = 0.05  # [m/s] the release velocity noise of the batches' runs (--jitter's default)
 LANDING_PITCH_SPLIT = 12.0  # [deg] torso pitch at the landing's liftoff that the summary splits on
 #: re-solved plan span / nominal span that the summary splits on. A run-up that arrives late at
 #: the take-off board gets a short plan on it. 0.93 (2.22 of 2.39 m) was read off jittered runs
@@ -554,7 +555,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--runs", type=int, default=26, help="steady runs")
     ap.add_argument("--jumps", type=int, default=16, help="run-jump-runs over the pit")
     ap.add_argument("--duration", type=float, default=6.0, help="steady run length [s]")
-    ap.add_argument("--jitter", type=float, default=0.05, help="release velocity noise, std [m/s]")
+    ap.add_argument("--jitter", type=float, default=JITTER, help="release velocity noise, std [m/s]")
     ap.add_argument("--first-seed", type=int, default=0, help="seed of the first run-jump-run (the rest follow)")
     ap.add_argument("--first-run-seed", type=int, default=0, help="seed of the first steady run (the rest follow)")
     ap.add_argument("--release-offset", type=float, default=0.0,

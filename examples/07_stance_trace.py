@@ -71,7 +71,6 @@ from ljump.errors import ConfigError, LjumpError  # noqa: E402
 if TYPE_CHECKING:
     from ljump.sim.run_record import RunResult
 
-JITTER = 0.05  # [m/s] examples/05's default release noise (its --jitter)
 
 
 def _load_batches() -> ModuleType:
@@ -153,7 +152,7 @@ def main(argv: list[str] | None = None) -> int:
 
         setup = jump_plan(batches.SPEED, batches._plan_config(tuple(args.set)), com_offset=robot.jump_com_offset)
         release = (None if args.seed is None
-                   else jittered_release(setup.gait, args.seed, JITTER, robot.approach_speed_error))
+                   else jittered_release(setup.gait, args.seed, batches.JITTER, robot.approach_speed_error))
         gap = None if args.flat or args.fast else setup.template_span - batches.GAP_BELOW_SPAN
         short = {"steps_before": 2, "steps_after": 1} if args.fast else {"steps_before": robot.steps_before}
         result, doc = simulate_jump(batches.SPEED, gap=gap, setup=setup, release_velocity=release, toe_off=robot.toe_off,

@@ -18,12 +18,12 @@ from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 import numpy as np
+from batches05 import load_batches
 
-JITTER = 0.05  # [m/s] examples/05's release jitter
 
-
-def approach(seed: int, stances: int, speed_error: float) -> tuple[int, bool, list[dict[str, float]]]:
-    """One approach of ``stances`` running stances: (seed, fell, per-stance records)."""
+def approach(seed: int, stances: int, speed_error: float, jitter: float) -> tuple[int, bool, list[dict[str, float]]]:
+    """One approach of ``stances`` running stances, released with ``jitter`` [m/s] of noise:
+    (seed, fell, per-stance records)."""
     logging.disable(logging.WARNING)
     from ljump.control.running import RunnerSettings
     from ljump.control.step_planners import JumpPlanner, SlipRunPlanner
@@ -38,7 +38,7 @@ def approach(seed: int, stances: int, speed_error: float) -> tuple[int, bool, li
         setup.gait, duration=stances * setup.gait.step_time + 1.5, planner=planner, models=load_models(None, None),
         stop_after_steps=stances, gains=running_gains(False),
         settings=RunnerSettings(approach_speed_error=speed_error),
-        release_velocity=jittered_release(setup.gait, seed, JITTER, speed_error))
+        release_velocity=jittered_release(setup.gait, seed, jitter, speed_error))
     records = []
     for step in result.steps:
         touchdown = result.tick(step.touchdown_time)
@@ -60,7 +60,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--approach-speed-error", type=float, default=0.0, help="held off the gait's speed [m/s]")
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args(argv)
-    jobs: list[Any] = [(seed, args.stances, args.approach_speed_error) for seed in range(args.seeds)]
+    jitter = load_batches().JITTER  # examples/05's
+    jobs: list[Any] = [(seed, args.stances, args.approach_speed_error, jitter) for seed in range(args.seeds)]
     with ProcessPoolExecutor(args.workers) as pool:
         rows = list(pool.map(approach, *zip(*jobs)))
     print(f"fell: {[seed for seed, fell, _ in rows if fell] or 'none'}")

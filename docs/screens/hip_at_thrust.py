@@ -19,6 +19,7 @@ import mujoco
 import numpy as np
 
 import ljump.sim.jump as sim_jump
+from batches05 import load_batches
 from ljump.control.running import RunnerSettings
 from ljump.sim.plans import jump_plan
 from ljump.sim.robustness import jittered_release
@@ -61,9 +62,10 @@ def main(argv: list[str]) -> int:
 
     sim_jump.load_models, sim_jump.thrust_replanner, sim_jump.frame_hooks = loading, replanner, recording
     setup = jump_plan(6.0, None)
-    _, doc = sim_jump.simulate_jump(6.0, gap=setup.template_span - 0.6, setup=setup,
+    batches = load_batches()  # examples/05's release jitter and pit
+    _, doc = sim_jump.simulate_jump(6.0, gap=setup.template_span - batches.GAP_BELOW_SPAN, setup=setup,
                                     settings=RunnerSettings(approach_speed_error=error),
-                                    release_velocity=jittered_release(setup.gait, seed, 0.05, error))
+                                    release_velocity=jittered_release(setup.gait, seed, batches.JITTER, error))
     thrust = next(s for s in doc["steps"] if s["label"] == "thrust")
     leg, touchdown = thrust["foot"], thrust["touchdown_time"]
     t_apex, at_apex = seen["apex"]

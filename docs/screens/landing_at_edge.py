@@ -16,7 +16,6 @@ import sys
 import numpy as np
 from batches05 import load_batches
 
-JITTER = 0.05  # [m/s] examples/05's release jitter
 
 
 def main(argv: list[str]) -> int:
@@ -29,8 +28,9 @@ def main(argv: list[str]) -> int:
     logging.disable(logging.WARNING)
     seed, error, sets = int(argv[0]), float(argv[1]), argv[2:]
     setup = jump_plan(6.0, load_config(None, sets) if sets else None)
-    release = jittered_release(setup.gait, seed, JITTER, error)
-    result, doc = simulate_jump(6.0, gap=setup.template_span - load_batches().GAP_BELOW_SPAN, setup=setup, release_velocity=release,
+    batches = load_batches()  # examples/05's release jitter and pit
+    release = jittered_release(setup.gait, seed, batches.JITTER, error)
+    result, doc = simulate_jump(6.0, gap=setup.template_span - batches.GAP_BELOW_SPAN, setup=setup, release_velocity=release,
                                 settings=RunnerSettings(approach_speed_error=error))
     sim = result.sim
     landing = np.flatnonzero((np.array(result.labels) == "landing") & (np.array(result.phase) == "stance"))
