@@ -619,21 +619,25 @@ def board_layout(board_x: float, board_shift: float = 0.0) -> tuple[float, tuple
     return board_x + (GAP_MARGIN + board_shift), (lo, hi + board_shift)
 
 
+def _check_stance_count(name: str, value: int, least: int) -> int:
+    """``value`` (a count of running stances named ``name``) if it is a whole number >= ``least``,
+    else a one-line ConfigError naming it."""
+    if isinstance(value, bool) or not isinstance(value, int) or value < least:
+        raise ConfigError(f"{name}={value!r} is not allowed: expected a whole number >= {least}")
+    return value
+
+
 def check_steps_before(steps_before: int) -> int:
     """``steps_before`` (:func:`simulate_jump`'s running stances before the thrust) if it is a
     whole number >= 1, else a one-line ConfigError. Issue 8 asks for at least
     :data:`STEPS_BEFORE`; fewer are for tests and studies."""
-    if isinstance(steps_before, bool) or not isinstance(steps_before, int) or steps_before < 1:
-        raise ConfigError(f"steps_before={steps_before!r} is not allowed: expected a whole number >= 1")
-    return steps_before
+    return _check_stance_count("steps_before", steps_before, 1)
 
 
 def check_runup_early(runup_early: int) -> int:
     """``runup_early`` (:func:`simulate_jump`'s, running stances) if it is a whole number >= 0,
     else a one-line ConfigError."""
-    if isinstance(runup_early, bool) or not isinstance(runup_early, int) or runup_early < 0:
-        raise ConfigError(f"runup_early={runup_early!r} is not allowed: expected a whole number >= 0")
-    return runup_early
+    return _check_stance_count("runup_early", runup_early, 0)
 
 
 def runs_after_landing(steps: list[StepRecord] | tuple[StepRecord, ...]) -> int:
